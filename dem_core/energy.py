@@ -1,0 +1,25 @@
+"""Kinetic and elastic energy, for conservation checks and diagnostics."""
+import numpy as np
+
+from dem_core.kernels.flat_joint import BONDED
+
+
+def kinetic_energy(mass, inertia, vel, spin):
+    """Translational plus rotational kinetic energy [J per m thickness]."""
+    return 0.5 * float(np.sum(mass[:, None] * vel ** 2) + np.sum(inertia * spin ** 2))
+
+
+def bonded_strain_energy(pos, rot, rad, fj):
+    """Elastic energy stored in the bonded elements of the flat joints [J/m]:
+    normal 1/2 kn (Le ge^2 + Le^3/12 theta_b^2) plus shear fs^2 / (2 ks Le)."""
+    nr = fj.state.shape[1]
+    d = np.hypot(*(pos[fj.j] - pos[fj.i]).T)
+    gc = d - rad[fj.i] - rad[fj.j] - fj.g0
+    thb = rot[fj.j] - rot[fj.i] - fj.th0
+    le = 2.0 * fj.rbar / nr
+    se = -fj.rbar[:, None] + (np.arange(nr) + 0.5)[None, :] * le[:, None]
+    ge = gc[:, None] - thb[:, None] * se
+    bonded = (fj.state == BONDED) & (fj.active[:, None] != 0)
+    normal = 0.5 * fj.kn[:, None] * (le[:, None] * ge ** 2 + (le ** 3 / 12.0 * thb ** 2)[:, None])
+    shear = fj.fs ** 2 / (2.0 * (fj.ks * le)[:, None])
+    return float(np.sum(np.where(bonded, normal + shear, 0.0)))

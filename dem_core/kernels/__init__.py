@@ -1,0 +1,1 @@
+"""Numba kernels: pure functions over arrays, SI units, unit disc thickness."""

@@ -1,0 +1,94 @@
+"""The calculation cycle: many steps in one compiled call.
+
+Per step: flat joints, linear contacts, walls, wall motion (velocity or servo),
+law of motion. The cycle returns early when the Python side has work to do:
+rebuild the candidate list, grow the crack buffer, or record an instability.
+"""
+
+from dem_core.jit import jit
+from dem_core.kernels.flat_joint import flat_joint_forces
+from dem_core.kernels.linear_contact import linear_forces, wall_forces
+from dem_core.kernels.motion import leapfrog
+
+DONE = 0
+REBUILD = 1
+CRACKS_FULL = 2
+UNSTABLE = 3
+
+VELOCITY = 0
+SERVO = 1
+
+
+@jit
+def _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
+           wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
+           wall_vmax, servo_gain, dt):
+    """Wall speed that removes ``servo_gain`` of the stress error per step."""
+    for w in range(wall_p.shape[0]):
+        if wall_mode[w] != SERVO:
+            continue
+        a = wall_len_a[w]
+        b = wall_len_b[w]
+        if a >= 0:
+            length = abs((wall_p[a, 0] - wall_p[b, 0]) * wall_n[a, 0]
+                         + (wall_p[a, 1] - wall_p[b, 1]) * wall_n[a, 1])
+        else:
+            length = wall_len_fixed[w]
+        push = -(wall_force[w, 0] * wall_n[w, 0] + wall_force[w, 1] * wall_n[w, 1])
+        err = push / length - wall_target[w]
+        nc = max(wall_ncontact[w], 1)
+        speed = servo_gain * length * err / (wall_kn[w] * nc * dt)
+        if speed > wall_vmax[w]:
+            speed = wall_vmax[w]
+        elif speed < -wall_vmax[w]:
+            speed = -wall_vmax[w]
+        # positive error (too much stress): retreat, i.e. move along -n
+        wall_v[w, 0] = -speed * wall_n[w, 0]
+        wall_v[w, 1] = -speed * wall_n[w, 1]
+
+
+@jit
+def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
+              pos, vel, rot, spin, rad, mass, inertia, force, moment, ref_pos,
+              fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks, fj_sigb, fj_cb,
+              fj_tanphi, fj_mu, fj_family, fj_state, fj_fs, fj_active,
+              delete_gap_ratio,
+              lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs,
+              wall_p, wall_n, wall_v, wall_kn, wall_ks, wall_mu, wall_fs,
+              wall_force, wall_ncontact, wall_mode, wall_target, wall_len_a,
+              wall_len_b, wall_len_fixed, wall_vmax, servo_gain,
+              crack_f, crack_i, n_cracks, crack_margin):
+    """Run up to ``nsteps`` steps; return (status, steps done)."""
+    n = pos.shape[0]
+    for s in range(nsteps):
+        step = step0 + s
+        time = time0 + s * dt
+        for i in range(n):
+            force[i, 0] = 0.0
+            force[i, 1] = 0.0
+            moment[i] = 0.0
+        n_deleted = flat_joint_forces(
+            pos, vel, rot, spin, rad, force, moment,
+            fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks, fj_sigb, fj_cb,
+            fj_tanphi, fj_mu, fj_family, fj_state, fj_fs, fj_active,
+            delete_gap_ratio, dt, step, time, crack_f, crack_i, n_cracks)
+        linear_forces(pos, vel, spin, rad, force, moment,
+                      lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs, dt)
+        wall_forces(pos, vel, spin, rad, force, moment, wall_p, wall_n, wall_v,
+                    wall_kn, wall_ks, wall_mu, wall_fs, wall_force,
+                    wall_ncontact, dt)
+        _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
+               wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
+               wall_vmax, servo_gain, dt)
+        for w in range(wall_p.shape[0]):
+            wall_p[w, 0] += wall_v[w, 0] * dt
+            wall_p[w, 1] += wall_v[w, 1] * dt
+        d2, s2 = leapfrog(pos, vel, rot, spin, force, moment, mass, inertia,
+                          damping, dt, ref_pos)
+        if not s2 <= max_step2:
+            return UNSTABLE, s + 1
+        if d2 > half_skin2 or n_deleted > 0:
+            return REBUILD, s + 1
+        if n_cracks[0] > crack_f.shape[0] - crack_margin:
+            return CRACKS_FULL, s + 1
+    return DONE, nsteps

@@ -1,0 +1,150 @@
+"""Flat-joint contact law in 2D (Potyondy 2012; reference sections 2.4-2.9).
+
+Bond stresses are tension-positive. The interface of half-width ``rbar`` is split
+into ``nr`` equal elements; the normal force and bending moment of each element are
+integrated in closed form from the linear gap field g(s) = g_c - theta_b * s, and
+strength is checked at the element centroids.
+"""
+import math
+
+from dem_core.jit import jit
+
+UNBONDED = 0        # slit at genesis
+BROKEN_TENSION = 1
+BROKEN_SHEAR = 2
+BONDED = 3
+
+
+@jit
+def unbonded_element(g_e, theta_b, le, kn):
+    """Compression-only resultant (F tension-positive, M about the centroid).
+
+    Only the part of the element where the surfaces overlap carries stress; the
+    gap varies linearly, so that part is a triangle or the whole element.
+    """
+    g1 = g_e + 0.5 * theta_b * le   # gap at u = -le/2
+    g2 = g_e - 0.5 * theta_b * le   # gap at u = +le/2
+    if g1 <= 0.0 and g2 <= 0.0:
+        return kn * le * g_e, -kn * le * le * le / 12.0 * theta_b
+    if g1 >= 0.0 and g2 >= 0.0:
+        return 0.0, 0.0
+    if g1 < 0.0:
+        ell = le * g1 / (g1 - g2)
+        f = 0.5 * kn * g1 * ell
+        return f, f * (-0.5 * le + ell / 3.0)
+    ell = le * g2 / (g2 - g1)
+    f = 0.5 * kn * g2 * ell
+    return f, f * (0.5 * le - ell / 3.0)
+
+
+@jit
+def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
+                      fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks,
+                      fj_sigb, fj_cb, fj_tanphi, fj_mu, fj_family,
+                      fj_state, fj_fs, fj_active, delete_gap_ratio,
+                      dt, step, time, crack_f, crack_i, n_cracks):
+    """Add every active flat joint's force and moment to both discs.
+
+    Breaks elements (tension first, then Coulomb shear), logs each break in the
+    crack buffers, and deactivates fully broken interfaces that have opened by
+    more than ``delete_gap_ratio * rbar``. Returns the number of interfaces
+    deactivated this call (the caller then rebuilds the neighbour list).
+    """
+    nr = fj_state.shape[1]
+    cap = crack_f.shape[0]
+    n_deleted = 0
+    for c in range(fj_i.shape[0]):
+        if fj_active[c] == 0:
+            continue
+        i = fj_i[c]
+        j = fj_j[c]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        nx = dx / d
+        ny = dy / d
+        tx = -ny
+        ty = nx
+        gs = d - rad[i] - rad[j]
+        a = rad[i] + 0.5 * gs
+        xcx = pos[i, 0] + a * nx
+        xcy = pos[i, 1] + a * ny
+        # contact-point velocity of each disc: v + omega z x (xc - x)
+        rjx = xcx - pos[j, 0]
+        rjy = xcy - pos[j, 1]
+        rix = xcx - pos[i, 0]
+        riy = xcy - pos[i, 1]
+        vrx = (vel[j, 0] - spin[j] * rjy) - (vel[i, 0] - spin[i] * riy)
+        vry = (vel[j, 1] + spin[j] * rjx) - (vel[i, 1] + spin[i] * rix)
+        dus = (vrx * tx + vry * ty) * dt
+
+        rbar = fj_rbar[c]
+        le = 2.0 * rbar / nr
+        kn = fj_kn[c]
+        ks_ae = fj_ks[c] * le
+        gc = gs - fj_g0[c]
+        thb = (rot[j] - rot[i]) - fj_th0[c]
+        fn = 0.0
+        fsum = 0.0
+        mc = 0.0
+        n_bonded = 0
+        for e in range(nr):
+            se = -rbar + (e + 0.5) * le
+            ge = gc - thb * se
+            fs = fj_fs[c, e] - ks_ae * dus
+            st = fj_state[c, e]
+            if st == BONDED:
+                fe = kn * le * ge
+                me = -kn * le * le * le / 12.0 * thb
+                sig = kn * ge
+                mode = 0
+                if sig > fj_sigb[c]:
+                    mode = BROKEN_TENSION
+                elif abs(fs) / le > fj_cb[c] - sig * fj_tanphi[c]:
+                    mode = BROKEN_SHEAR
+                if mode != 0:
+                    st = mode
+                    fj_state[c, e] = mode
+                    k = n_cracks[0]
+                    if k < cap:
+                        crack_f[k, 0] = time
+                        crack_f[k, 1] = xcx + se * tx
+                        crack_f[k, 2] = xcy + se * ty
+                        crack_f[k, 3] = math.atan2(ty, tx)
+                        crack_i[k, 0] = step
+                        crack_i[k, 1] = c
+                        crack_i[k, 2] = e
+                        crack_i[k, 3] = mode
+                        crack_i[k, 4] = fj_family[c]
+                    n_cracks[0] = k + 1
+                else:
+                    n_bonded += 1
+            if st != BONDED:
+                fe, me = unbonded_element(ge, thb, le, kn)
+                fmax = -fj_mu[c] * fe
+                if fe >= 0.0:
+                    fs = 0.0
+                elif fs > fmax:
+                    fs = fmax
+                elif fs < -fmax:
+                    fs = -fmax
+            fj_fs[c, e] = fs
+            fn += fe
+            fsum += fs
+            mc += fe * se + me
+        if n_bonded == 0 and gc - abs(thb) * rbar > delete_gap_ratio * rbar:
+            fj_active[c] = 0
+            for e in range(nr):
+                fj_fs[c, e] = 0.0
+            n_deleted += 1
+            continue
+        # force on disc j: tension (fn > 0) pulls it back along -n
+        f2x = -fn * nx + fsum * tx
+        f2y = -fn * ny + fsum * ty
+        force[j, 0] += f2x
+        force[j, 1] += f2y
+        force[i, 0] -= f2x
+        force[i, 1] -= f2y
+        moment[j] += rjx * f2y - rjy * f2x + mc
+        moment[i] += -(rix * f2y - riy * f2x) - mc
+    return n_deleted

@@ -1,0 +1,106 @@
+"""Linear frictional contact (no tension, Coulomb slip) for discs that touch
+without a flat joint, and for disc-wall contacts."""
+import math
+
+from dem_core.jit import jit
+
+
+@jit
+def linear_forces(pos, vel, spin, rad, force, moment,
+                  lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs, dt):
+    """Add the forces of the candidate pairs that currently overlap.
+
+    ``lin_kn``/``lin_ks`` are whole-contact stiffnesses [N/m]; ``lin_fs`` is the
+    shear force history on disc j along t = (-n_y, n_x).
+    """
+    for c in range(lin_i.shape[0]):
+        i = lin_i[c]
+        j = lin_j[c]
+        dx = pos[j, 0] - pos[i, 0]
+        dy = pos[j, 1] - pos[i, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        gs = d - rad[i] - rad[j]
+        if gs >= 0.0:
+            lin_fs[c] = 0.0
+            continue
+        nx = dx / d
+        ny = dy / d
+        tx = -ny
+        ty = nx
+        a = rad[i] + 0.5 * gs
+        rix = a * nx
+        riy = a * ny
+        rjx = rix - dx
+        rjy = riy - dy
+        vrx = (vel[j, 0] - spin[j] * rjy) - (vel[i, 0] - spin[i] * riy)
+        vry = (vel[j, 1] + spin[j] * rjx) - (vel[i, 1] + spin[i] * rix)
+        dus = (vrx * tx + vry * ty) * dt
+        fn = -lin_kn[c] * gs          # compression positive
+        fs = lin_fs[c] - lin_ks[c] * dus
+        fmax = lin_mu[c] * fn
+        if fs > fmax:
+            fs = fmax
+        elif fs < -fmax:
+            fs = -fmax
+        lin_fs[c] = fs
+        f2x = fn * nx + fs * tx
+        f2y = fn * ny + fs * ty
+        force[j, 0] += f2x
+        force[j, 1] += f2y
+        force[i, 0] -= f2x
+        force[i, 1] -= f2y
+        moment[j] += rjx * f2y - rjy * f2x
+        moment[i] += -(rix * f2y - riy * f2x)
+
+
+@jit
+def wall_forces(pos, vel, spin, rad, force, moment,
+                wall_p, wall_n, wall_v, wall_kn, wall_ks, wall_mu,
+                wall_fs, wall_force, wall_ncontact, dt):
+    """Rigid infinite-line walls; ``wall_n`` is the unit normal into the specimen.
+
+    Each disc-wall pair keeps its own shear history ``wall_fs[w, i]``.
+    ``wall_force[w]`` receives the total force the discs exert on wall w.
+    """
+    nw = wall_p.shape[0]
+    for w in range(nw):
+        wall_force[w, 0] = 0.0
+        wall_force[w, 1] = 0.0
+        wall_ncontact[w] = 0
+        if wall_kn[w] <= 0.0:
+            continue
+        nx = wall_n[w, 0]
+        ny = wall_n[w, 1]
+        tx = -ny
+        ty = nx
+        px = wall_p[w, 0]
+        py = wall_p[w, 1]
+        kn = wall_kn[w]
+        ks = wall_ks[w]
+        mu = wall_mu[w]
+        for i in range(pos.shape[0]):
+            dist = (pos[i, 0] - px) * nx + (pos[i, 1] - py) * ny
+            gap = dist - rad[i]
+            if gap >= 0.0:
+                wall_fs[w, i] = 0.0
+                continue
+            rx = -dist * nx
+            ry = -dist * ny
+            vrx = vel[i, 0] - spin[i] * ry - wall_v[w, 0]
+            vry = vel[i, 1] + spin[i] * rx - wall_v[w, 1]
+            fs = wall_fs[w, i] - ks * (vrx * tx + vry * ty) * dt
+            fn = -kn * gap
+            fmax = mu * fn
+            if fs > fmax:
+                fs = fmax
+            elif fs < -fmax:
+                fs = -fmax
+            wall_fs[w, i] = fs
+            fx = fn * nx + fs * tx
+            fy = fn * ny + fs * ty
+            force[i, 0] += fx
+            force[i, 1] += fy
+            moment[i] += rx * fy - ry * fx
+            wall_force[w, 0] -= fx
+            wall_force[w, 1] -= fy
+            wall_ncontact[w] += 1

@@ -1,0 +1,81 @@
+"""Linear-contact and wall stiffness, the stable timestep, and the servo wall."""
+import numpy as np
+import pytest
+
+from dem_core import genesis
+from dem_core.simulation import Simulation
+from dem_core.specimen import Layering, build_specimen
+from helpers import GPa, MPa, UNBREAKABLE, bonded_cluster, hexagonal_cluster, material
+
+
+def test_two_disc_linear_contact_stiffness():
+    """k_n = E* 2 min(R) / (R1 + R2) (unit thickness), compression only."""
+    r1, r2, emod, delta = 0.4e-3, 0.6e-3, 20 * GPa, 1e-8
+    sim = Simulation(np.array([[0.0, 0.0], [r1 + r2 - delta, 0.0]]), np.array([r1, r2]),
+                     np.zeros(2, np.int8), material(emod=emod))
+    f, _ = sim.contact_forces(1e-7)
+    assert f[1, 0] == pytest.approx(emod * 2 * r1 / (r1 + r2) * delta, rel=1e-9)
+    sim.pos[1, 0] += 2 * delta                    # separated: nothing
+    f, _ = sim.contact_forces(1e-7)
+    assert np.all(f == 0.0)
+
+
+def test_wall_contact_stiffness_is_2_emod():
+    r, emod, delta = 0.5e-3, 20 * GPa, 1e-8
+    sim = Simulation(np.array([[0.0, r - delta]]), np.array([r]), np.zeros(1, np.int8),
+                     material(emod=emod))
+    sim.add_wall("floor", (0.0, 0.0), (0.0, 1.0))
+    f, _ = sim.contact_forces(1e-7)
+    assert f[0, 1] == pytest.approx(2 * emod * delta, rel=1e-9)
+    assert sim.wall_force("floor")[1] == pytest.approx(-2 * emod * delta, rel=1e-9)
+
+
+def _stiffness_matrix(sim, h=1e-10):
+    """K = -dF/dq by central differences of the contact forces (x, y, theta per disc)."""
+    n = len(sim.rad)
+    k = np.zeros((3 * n, 3 * n))
+    for a in range(3 * n):
+        cols = []
+        for sgn in (1, -1):
+            s = bonded_cluster(sim.pos, sim.rad, sim.material)
+            if a % 3 < 2:
+                s.pos[a // 3, a % 3] += sgn * h
+            else:
+                s.rot[a // 3] += sgn * h / sim.rad[a // 3]
+            f, m = s.contact_forces(1e-7)
+            cols.append(np.column_stack([f, m]).ravel())
+        k[:, a] = -(cols[0] - cols[1]) / (2 * h)
+        if a % 3 == 2:
+            k[:, a] /= 1.0 / sim.rad[a // 3]
+    return k
+
+
+def test_timestep_below_the_leapfrog_limit_of_a_bonded_cluster():
+    pos, rad = hexagonal_cluster(rings=1)
+    sim = bonded_cluster(pos, rad, material(**UNBREAKABLE))
+    k = _stiffness_matrix(sim)
+    m = np.column_stack([sim.mass, sim.mass, sim.inertia]).ravel()
+    omega_max = np.sqrt(np.max(np.linalg.eigvals(k / m[:, None]).real))
+    dt_limit = 2.0 / omega_max                    # leapfrog is stable below 2 / omega_max
+    dt = sim.critical_timestep()
+    assert dt < dt_limit
+    assert dt > 0.25 * dt_limit                   # and not needlessly small
+
+
+def test_servo_walls_hold_the_target_stress():
+    pk = genesis.rectangle(0.02, 0.02, 0.8e-3, 1.2e-3, seed=4)
+    sim = build_specimen(pk, material(bonded_fraction=1.0, **UNBREAKABLE), Layering())
+    lo = (sim.pos - sim.rad[:, None]).min(axis=0)
+    hi = (sim.pos + sim.rad[:, None]).max(axis=0)
+    for name, p, n in (("bottom", lo, (0, 1)), ("top", hi, (0, -1)), ("left", lo, (1, 0)),
+                       ("right", hi, (-1, 0))):
+        sim.add_wall(name, p, n)
+    target = 2 * MPa
+    for name, other in (("left", ("bottom", "top")), ("right", ("bottom", "top")),
+                        ("bottom", ("left", "right")), ("top", ("left", "right"))):
+        sim.set_wall_servo(name, target, between=other, vmax=0.05)
+    sim.run(20000)
+    height = sim.wall_position("top")[1] - sim.wall_position("bottom")[1]
+    width = sim.wall_position("right")[0] - sim.wall_position("left")[0]
+    assert sim.wall_force("left")[0] / height == pytest.approx(-target, rel=0.02)
+    assert sim.wall_force("top")[1] / width == pytest.approx(target, rel=0.02)
