@@ -92,8 +92,14 @@ def pack_box(width, height, rmin, rmax, seed, porosity=PACKING_POROSITY,
     rng = np.random.default_rng(seed)
     rad = rng.uniform(rmin, rmax, n)
     start = 0.6 * rad
-    pos = place_discs(start, rng.random((200 * n, 2)), width, height, 2.0 * start.max())
-    if pos.shape[0] < n:
+    pos = np.empty((n, 2))
+    placed = 0
+    for _ in range(50):           # candidates in chunks keep the memory small
+        placed = place_discs(start, pos, placed, rng.random((4 * n, 2)), width, height,
+                             2.0 * start.max())
+        if placed == n:
+            break
+    else:
         raise RuntimeError(f"genesis: could not place {n} discs at reduced radii")
     sim = Simulation(pos, start, np.zeros(n, np.int8), _packing_material())
     _box(sim, width, height)

@@ -5,19 +5,23 @@ from dem_core.jit import jit
 
 
 @jit
-def place_discs(rad, candidates, width, height, cell):
-    """Place disc k at the first unused candidate point (in order) where it
-    overlaps no placed disc and fits in the box. ``candidates`` is a long
-    (m, 2) array of uniform points in [0, 1)^2; returns positions, or fewer
-    rows if the candidates run out."""
+def place_discs(rad, pos, n_placed, candidates, width, height, cell):
+    """Place discs n_placed, n_placed + 1, ... each at the first unused
+    candidate point (in order) where it overlaps no placed disc and fits in the
+    box. ``candidates`` is an (m, 2) array of uniform points in [0, 1)^2.
+    Fills ``pos`` in place and returns the new number of placed discs, which is
+    short of len(rad) when the candidates run out (call again with more)."""
     n = rad.shape[0]
     ncx = int(width / cell) + 1
     ncy = int(height / cell) + 1
     head = np.full(ncx * ncy, -1, np.int64)
     nxt = np.full(n, -1, np.int64)
-    pos = np.empty((n, 2))
+    for k in range(n_placed):
+        c = int(pos[k, 1] / cell) * ncx + int(pos[k, 0] / cell)
+        nxt[k] = head[c]
+        head[c] = k
     q = 0
-    for k in range(n):
+    for k in range(n_placed, n):
         r = rad[k]
         placed = False
         while q < candidates.shape[0] and not placed:
@@ -45,5 +49,5 @@ def place_discs(rad, candidates, width, height, cell):
                 head[c] = k
                 placed = True
         if not placed:
-            return pos[:k]
-    return pos
+            return k
+    return n
