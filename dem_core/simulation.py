@@ -51,12 +51,14 @@ class Simulation:
         self.skin = 0.25 * float(self.rad.min()) if skin is None else float(skin)
         self.damping = material.damping
         self.delete_gap_ratio = 0.1
-        self.servo_gain = 0.5
+        self.servo_gain = 0.8
+        self.servo_integral_steps = 2000.0
         self.step = 0
         self.time = 0.0
         self._walls = {}
         self._wall = {k: np.zeros((0, 2)) for k in ("p", "n", "v", "force")}
-        self._wall.update({k: np.zeros(0) for k in ("kn", "ks", "mu", "target", "len_fixed", "vmax")})
+        self._wall.update({k: np.zeros(0) for k in ("kn", "ks", "mu", "target", "len_fixed", "vmax",
+                                                   "ierr")})
         self._wall.update({k: np.zeros(0, np.int64) for k in ("ncontact", "mode", "len_a", "len_b")})
         self._wall_fs = np.zeros((0, n))
         cap = max(4096, 2 * self._crack_margin())
@@ -103,7 +105,7 @@ class Simulation:
                          ("force", [[0.0, 0.0]])):
             w[key] = np.concatenate([w[key], np.asarray(val, float)])
         for key, val in (("kn", kn), ("ks", kn / kratio), ("mu", friction), ("target", 0.0),
-                         ("len_fixed", 1.0), ("vmax", 0.0)):
+                         ("len_fixed", 1.0), ("vmax", 0.0), ("ierr", 0.0)):
             w[key] = np.append(w[key], float(val))
         for key, val in (("ncontact", 0), ("mode", ck.VELOCITY), ("len_a", -1), ("len_b", -1)):
             w[key] = np.append(w[key], val).astype(np.int64)
@@ -129,6 +131,7 @@ class Simulation:
         w = self._wall
         w["mode"][k] = ck.SERVO
         w["target"][k] = stress
+        w["ierr"][k] = 0.0
         w["vmax"][k] = vmax
         if between is not None:
             w["len_a"][k], w["len_b"][k] = (self._walls[b] for b in between)
@@ -204,8 +207,8 @@ class Simulation:
                 self.delete_gap_ratio, li, lj, lkn, lks, lmu, lfs,
                 w["p"], w["n"], w["v"], w["kn"], w["ks"], w["mu"], self._wall_fs,
                 w["force"], w["ncontact"], w["mode"], w["target"], w["len_a"],
-                w["len_b"], w["len_fixed"], w["vmax"], self.servo_gain,
-                self._crack_f, self._crack_i, self._n_cracks, self._crack_margin())
+                w["len_b"], w["len_fixed"], w["vmax"], w["ierr"], self.servo_gain,
+                self.servo_integral_steps, self._crack_f, self._crack_i, self._n_cracks, self._crack_margin())
             done += k
             self.step += k
             self.time += k * self.dt

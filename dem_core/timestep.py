@@ -6,13 +6,16 @@ SAFETY_FACTOR = 0.8
 
 def critical_timestep(mass, inertia, rad, pairs_stiff, extra_translational=None,
                       safety=SAFETY_FACTOR):
-    """Per-body bound min(sqrt(m / sum(Kn + Ks)), sqrt(I / sum(Ks R^2 + Ktheta))),
-    minimised over bodies and scaled by ``safety``.
+    """``safety`` x sqrt(2) x the per-body bound
+    min(sqrt(m / sum(Kn + Ks)), sqrt(I / sum(Ks R^2 + Ktheta))), minimised over bodies.
 
     ``pairs_stiff`` is a list of (i, j, Kn, Ks, Ktheta) arrays, one entry per
     contact set; ``extra_translational`` adds stiffness (walls) per body.
-    The per-body sum is itself conservative by about sqrt(2) against the
-    Gershgorin bound, so a few contacts formed later stay stable.
+    The sqrt(2): by Gershgorin the largest eigenfrequency satisfies
+    omega^2 <= 2 sum(K) / m, so leapfrog (stable for dt < 2 / omega) is stable
+    below sqrt(2) x the per-body bound. Reference 5.3 applies 0.8 to the
+    per-body bound alone; measured on bonded packings that is 0.41 of the true
+    limit, while this choice is 0.58 of it (tests/physics).
     """
     n = mass.shape[0]
     kt = np.zeros(n)
@@ -27,7 +30,7 @@ def critical_timestep(mass, inertia, rad, pairs_stiff, extra_translational=None,
     with np.errstate(divide="ignore"):
         dt_t = np.sqrt(np.where(kt > 0, mass / kt, np.inf))
         dt_r = np.sqrt(np.where(kr > 0, inertia / kr, np.inf))
-    dt = safety * float(min(dt_t.min(initial=np.inf), dt_r.min(initial=np.inf)))
+    dt = safety * np.sqrt(2.0) * float(min(dt_t.min(initial=np.inf), dt_r.min(initial=np.inf)))
     if not np.isfinite(dt):
         raise ValueError("no contacts: the timestep is undefined")
     return dt

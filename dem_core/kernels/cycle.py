@@ -22,8 +22,10 @@ SERVO = 1
 @jit
 def _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
            wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
-           wall_vmax, servo_gain, dt):
-    """Wall speed that removes ``servo_gain`` of the stress error per step."""
+           wall_vmax, wall_ierr, servo_gain, servo_integral_steps, dt):
+    """PI wall speed: the proportional part removes ``servo_gain`` of the stress
+    error per step (PFC's servo); the integral part, with a time constant of
+    ``servo_integral_steps``, removes the lag a steadily moving wall needs."""
     for w in range(wall_p.shape[0]):
         if wall_mode[w] != SERVO:
             continue
@@ -36,8 +38,9 @@ def _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
             length = wall_len_fixed[w]
         push = -(wall_force[w, 0] * wall_n[w, 0] + wall_force[w, 1] * wall_n[w, 1])
         err = push / length - wall_target[w]
+        wall_ierr[w] += err / servo_integral_steps
         nc = max(wall_ncontact[w], 1)
-        speed = servo_gain * length * err / (wall_kn[w] * nc * dt)
+        speed = servo_gain * length * (err + wall_ierr[w]) / (wall_kn[w] * nc * dt)
         if speed > wall_vmax[w]:
             speed = wall_vmax[w]
         elif speed < -wall_vmax[w]:
@@ -56,8 +59,8 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
               lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs,
               wall_p, wall_n, wall_v, wall_kn, wall_ks, wall_mu, wall_fs,
               wall_force, wall_ncontact, wall_mode, wall_target, wall_len_a,
-              wall_len_b, wall_len_fixed, wall_vmax, servo_gain,
-              crack_f, crack_i, n_cracks, crack_margin):
+              wall_len_b, wall_len_fixed, wall_vmax, wall_ierr, servo_gain,
+              servo_integral_steps, crack_f, crack_i, n_cracks, crack_margin):
     """Run up to ``nsteps`` steps; return (status, steps done)."""
     n = pos.shape[0]
     for s in range(nsteps):
@@ -79,7 +82,7 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
                     wall_ncontact, dt)
         _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
                wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
-               wall_vmax, servo_gain, dt)
+               wall_vmax, wall_ierr, servo_gain, servo_integral_steps, dt)
         for w in range(wall_p.shape[0]):
             wall_p[w, 0] += wall_v[w, 0] * dt
             wall_p[w, 1] += wall_v[w, 1] * dt

@@ -84,54 +84,75 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
         ks_ae = fj_ks[c] * le
         gc = gs - fj_g0[c]
         thb = (rot[j] - rot[i]) - fj_th0[c]
-        fn = 0.0
-        fsum = 0.0
-        mc = 0.0
-        n_bonded = 0
+        intact = True
         for e in range(nr):
-            se = -rbar + (e + 0.5) * le
-            ge = gc - thb * se
-            fs = fj_fs[c, e] - ks_ae * dus
-            st = fj_state[c, e]
-            if st == BONDED:
-                fe = kn * le * ge
-                me = -kn * le * le * le / 12.0 * thb
-                sig = kn * ge
-                mode = 0
-                if sig > fj_sigb[c]:
-                    mode = BROKEN_TENSION
-                elif abs(fs) / le > fj_cb[c] - sig * fj_tanphi[c]:
-                    mode = BROKEN_SHEAR
-                if mode != 0:
-                    st = mode
-                    fj_state[c, e] = mode
-                    k = n_cracks[0]
-                    if k < cap:
-                        crack_f[k, 0] = time
-                        crack_f[k, 1] = xcx + se * tx
-                        crack_f[k, 2] = xcy + se * ty
-                        crack_f[k, 3] = math.atan2(ty, tx)
-                        crack_i[k, 0] = step
-                        crack_i[k, 1] = c
-                        crack_i[k, 2] = e
-                        crack_i[k, 3] = mode
-                        crack_i[k, 4] = fj_family[c]
-                    n_cracks[0] = k + 1
-                else:
-                    n_bonded += 1
-            if st != BONDED:
-                fe, me = unbonded_element(ge, thb, le, kn)
-                fmax = -fj_mu[c] * fe
-                if fe >= 0.0:
-                    fs = 0.0
-                elif fs > fmax:
-                    fs = fmax
-                elif fs < -fmax:
-                    fs = -fmax
-            fj_fs[c, e] = fs
-            fn += fe
-            fsum += fs
-            mc += fe * se + me
+            if fj_state[c, e] != BONDED:
+                intact = False
+                break
+        if intact:
+            # Fast path for a wholly bonded interface: every element carries the
+            # same shear force, and the element with the largest opening is the
+            # first to fail in tension and in shear, so checking it decides all.
+            fs = fj_fs[c, 0] - ks_ae * dus
+            sig = kn * (gc + abs(thb) * (rbar - 0.5 * le))
+            if sig <= fj_sigb[c] and abs(fs) / le <= fj_cb[c] - sig * fj_tanphi[c]:
+                for e in range(nr):
+                    fj_fs[c, e] = fs
+                fn = kn * 2.0 * rbar * gc
+                fsum = nr * fs
+                mc = -kn * thb * 8.0 * rbar * rbar * rbar / 12.0
+                n_bonded = nr
+            else:
+                intact = False
+        if not intact:
+            fn = 0.0
+            fsum = 0.0
+            mc = 0.0
+            n_bonded = 0
+            for e in range(nr):
+                se = -rbar + (e + 0.5) * le
+                ge = gc - thb * se
+                fs = fj_fs[c, e] - ks_ae * dus
+                st = fj_state[c, e]
+                if st == BONDED:
+                    fe = kn * le * ge
+                    me = -kn * le * le * le / 12.0 * thb
+                    sig = kn * ge
+                    mode = 0
+                    if sig > fj_sigb[c]:
+                        mode = BROKEN_TENSION
+                    elif abs(fs) / le > fj_cb[c] - sig * fj_tanphi[c]:
+                        mode = BROKEN_SHEAR
+                    if mode != 0:
+                        st = mode
+                        fj_state[c, e] = mode
+                        k = n_cracks[0]
+                        if k < cap:
+                            crack_f[k, 0] = time
+                            crack_f[k, 1] = xcx + se * tx
+                            crack_f[k, 2] = xcy + se * ty
+                            crack_f[k, 3] = math.atan2(ty, tx)
+                            crack_i[k, 0] = step
+                            crack_i[k, 1] = c
+                            crack_i[k, 2] = e
+                            crack_i[k, 3] = mode
+                            crack_i[k, 4] = fj_family[c]
+                        n_cracks[0] = k + 1
+                    else:
+                        n_bonded += 1
+                if st != BONDED:
+                    fe, me = unbonded_element(ge, thb, le, kn)
+                    fmax = -fj_mu[c] * fe
+                    if fe >= 0.0:
+                        fs = 0.0
+                    elif fs > fmax:
+                        fs = fmax
+                    elif fs < -fmax:
+                        fs = -fmax
+                fj_fs[c, e] = fs
+                fn += fe
+                fsum += fs
+                mc += fe * se + me
         if n_bonded == 0 and gc - abs(thb) * rbar > delete_gap_ratio * rbar:
             fj_active[c] = 0
             for e in range(nr):

@@ -30,8 +30,10 @@ def test_wall_contact_stiffness_is_2_emod():
     assert sim.wall_force("floor")[1] == pytest.approx(-2 * emod * delta, rel=1e-9)
 
 
-def _stiffness_matrix(sim, h=1e-10):
-    """K = -dF/dq by central differences of the contact forces (x, y, theta per disc)."""
+def _stiffness_matrix(sim, h=1e-10, dt=1e-7):
+    """K = -dF/dq by central differences (x, y, R theta per disc). Each DOF is
+    displaced together with the matching velocity h / dt, so the incremental
+    shear springs contribute too."""
     n = len(sim.rad)
     k = np.zeros((3 * n, 3 * n))
     for a in range(3 * n):
@@ -40,26 +42,30 @@ def _stiffness_matrix(sim, h=1e-10):
             s = bonded_cluster(sim.pos, sim.rad, sim.material)
             if a % 3 < 2:
                 s.pos[a // 3, a % 3] += sgn * h
+                s.vel[a // 3, a % 3] = sgn * h / dt
             else:
                 s.rot[a // 3] += sgn * h / sim.rad[a // 3]
-            f, m = s.contact_forces(1e-7)
+                s.spin[a // 3] = sgn * h / sim.rad[a // 3] / dt
+            f, m = s.contact_forces(dt)
             cols.append(np.column_stack([f, m]).ravel())
         k[:, a] = -(cols[0] - cols[1]) / (2 * h)
         if a % 3 == 2:
-            k[:, a] /= 1.0 / sim.rad[a // 3]
+            k[:, a] *= sim.rad[a // 3]
     return k
 
 
-def test_timestep_below_the_leapfrog_limit_of_a_bonded_cluster():
-    pos, rad = hexagonal_cluster(rings=1)
-    sim = bonded_cluster(pos, rad, material(**UNBREAKABLE))
+@pytest.mark.parametrize("kratio", [1.0, 2.0, 3.0])
+def test_timestep_below_the_leapfrog_limit_of_a_bonded_cluster(kratio):
+    pos, rad = hexagonal_cluster(rings=2)
+    sim = bonded_cluster(pos, rad * np.linspace(1.0, 1.3, len(rad)), material(
+        kratio=kratio, **UNBREAKABLE))
     k = _stiffness_matrix(sim)
     m = np.column_stack([sim.mass, sim.mass, sim.inertia]).ravel()
     omega_max = np.sqrt(np.max(np.linalg.eigvals(k / m[:, None]).real))
     dt_limit = 2.0 / omega_max                    # leapfrog is stable below 2 / omega_max
     dt = sim.critical_timestep()
-    assert dt < dt_limit
-    assert dt > 0.25 * dt_limit                   # and not needlessly small
+    assert dt < 0.8 * dt_limit
+    assert dt > 0.3 * dt_limit                    # and not needlessly small
 
 
 def test_servo_walls_hold_the_target_stress():

@@ -1,0 +1,149 @@
+"""Platen loading shared by all tests: ramped constant speed, history
+recording, and the stop rule after peak."""
+from dataclasses import dataclass, field
+import time
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Loading:
+    """How a test is driven.
+
+    platen_speed : speed of each platen [m/s] (they approach at twice this).
+    ramp_steps : steps over which the speed ramps up from zero (no shock).
+    record_every : steps between history records.
+    stop_fraction : stop once the stress falls below this fraction of peak.
+    strain_limit : stop at this axial strain (platen travel / height) [-].
+    max_steps : hard cap on loading steps.
+    """
+    platen_speed: float = 0.05
+    ramp_steps: int = 2000
+    record_every: int = 100
+    stop_fraction: float = 0.7
+    strain_limit: float = 0.02
+    max_steps: int = 3_000_000
+
+    def validate(self):
+        if not 0 < self.platen_speed <= 10.0:
+            raise ValueError(f"loading.platen_speed = {self.platen_speed!r} m/s is outside "
+                             "the allowed range (0, 10]")
+        if not 0 < self.stop_fraction < 1:
+            raise ValueError(f"loading.stop_fraction = {self.stop_fraction!r} is outside "
+                             "the allowed range (0, 1)")
+        if not 0 < self.strain_limit <= 0.5:
+            raise ValueError(f"loading.strain_limit = {self.strain_limit!r} is outside the "
+                             "allowed range (0, 0.5]")
+        return self
+
+
+@dataclass
+class LabResult:
+    """Outcome of one virtual test (SI units, compression positive).
+
+    ``history`` holds equal-length arrays: step, time [s], axial_strain,
+    axial_stress [Pa], top_stress and bottom_stress [Pa], lateral_strain,
+    lateral_stress [Pa], cracks, kinetic_energy [J/m]. ``cracks`` is the
+    engine's crack log plus ``length`` [m]. ``final`` holds pos, rad, label
+    at the end; ``initial_pos`` the positions before loading.
+    """
+    test: str
+    angle_deg: float
+    confinement: float
+    geometry: dict
+    history: dict
+    cracks: dict
+    final: dict
+    initial_pos: np.ndarray
+    stop_reason: str
+    steps: int
+    dt: float
+    wall_time: float
+    n_particles: int
+    n_contacts: int
+    info: dict = field(default_factory=dict)
+
+    @property
+    def peak_index(self):
+        return int(np.argmax(self.history["axial_stress"]))
+
+    @property
+    def peak_stress(self):
+        return float(self.history["axial_stress"][self.peak_index])
+
+
+def bounds(sim):
+    lo = (sim.pos - sim.rad[:, None]).min(axis=0)
+    hi = (sim.pos + sim.rad[:, None]).max(axis=0)
+    return lo, hi
+
+
+def add_platens(sim, friction=0.0):
+    """Rigid platens touching the top and bottom of the specimen."""
+    lo, hi = bounds(sim)
+    sim.add_wall("bottom", (0.0, lo[1]), (0.0, 1.0), friction=friction)
+    sim.add_wall("top", (0.0, hi[1]), (0.0, -1.0), friction=friction)
+    return hi[1] - lo[1]
+
+
+def platen_gap(sim):
+    return sim.wall_position("top")[1] - sim.wall_position("bottom")[1]
+
+
+def drive(sim, loading, height0, width_fn, lateral_fn):
+    """Drive the platens to failure and record the history.
+
+    ``width_fn(sim)`` gives the length the platen force is spread over;
+    ``lateral_fn(sim)`` gives (lateral_strain, lateral_stress).
+    Returns (history dict, stop reason, loading steps, wall time).
+    """
+    keys = ("step", "time", "axial_strain", "axial_stress", "top_stress", "bottom_stress",
+            "lateral_strain", "lateral_stress", "cracks", "kinetic_energy")
+    hist = {k: [] for k in keys}
+    peak = 0.0
+    steps = 0
+    reason = "max_steps"
+    t0 = time.perf_counter()
+    while steps < loading.max_steps:
+        v = loading.platen_speed * min(1.0, (steps + 0.5 * loading.record_every)
+                                       / loading.ramp_steps)
+        sim.set_wall_velocity("top", (0.0, -v))
+        sim.set_wall_velocity("bottom", (0.0, v))
+        sim.run(loading.record_every)
+        steps += loading.record_every
+        width = width_fn(sim)
+        top = sim.wall_force("top")[1] / width
+        bottom = -sim.wall_force("bottom")[1] / width
+        stress = 0.5 * (top + bottom)
+        strain = (height0 - platen_gap(sim)) / height0
+        lat_strain, lat_stress = lateral_fn(sim)
+        for k, val in zip(keys, (sim.step, sim.time, strain, stress, top, bottom,
+                                 lat_strain, lat_stress, sim.n_cracks, sim.kinetic_energy())):
+            hist[k].append(val)
+        peak = max(peak, stress)
+        if peak > 0 and stress < loading.stop_fraction * peak:
+            reason = "post_peak"
+            break
+        if strain >= loading.strain_limit:
+            reason = "strain_limit"
+            break
+    return ({k: np.asarray(v) for k, v in hist.items()}, reason, steps,
+            time.perf_counter() - t0)
+
+
+def crack_table(sim):
+    """The crack log with each crack's segment length (one element)."""
+    c = sim.cracks()
+    c["length"] = 2.0 * sim.fj.rbar[c["contact"]] / sim.material.n_elements
+    return c
+
+
+def result(sim, test, angle, confinement, geometry, history, reason, steps, wall, pos0,
+           **info):
+    return LabResult(test=test, angle_deg=float(angle), confinement=float(confinement),
+                     geometry=geometry, history=history, cracks=crack_table(sim),
+                     final=dict(pos=sim.pos.copy(), rad=sim.rad.copy(),
+                                label=sim.label.copy()),
+                     initial_pos=pos0, stop_reason=reason, steps=steps, dt=sim.dt,
+                     wall_time=wall, n_particles=len(sim.rad), n_contacts=len(sim.fj),
+                     info=info)

@@ -1,0 +1,40 @@
+"""Uniaxial compression between rigid frictionless platens (reference 7.1)."""
+import numpy as np
+
+from dem_core.lab.loading import Loading, add_platens, bounds, drive, result
+
+
+def central_lateral_strain(pos0, pos, region):
+    """Lateral strain (compression positive) from a least-squares fit of the
+    horizontal displacement field u_x = a + b x + c y over the discs of
+    ``region``: eps_lat = -du_x/dx."""
+    p0 = pos0[region]
+    a = np.column_stack([np.ones(len(p0)), p0[:, 0], p0[:, 1]])
+    coef, *_ = np.linalg.lstsq(a, pos[region, 0] - p0[:, 0], rcond=None)
+    return -coef[1]
+
+
+def central_region(pos, lo, hi, share=0.6):
+    """Discs in the central ``share`` of the specimen in both directions."""
+    c = 0.5 * (lo + hi)
+    half = 0.5 * share * (hi - lo)
+    return np.flatnonzero(np.all(np.abs(pos - c) <= half, axis=1))
+
+
+def ucs(sim, angle_deg, loading=Loading(), platen_friction=0.0):
+    """Uniaxial compressive test of a bonded specimen; returns a LabResult."""
+    loading.validate()
+    lo, hi = bounds(sim)
+    width0 = hi[0] - lo[0]
+    height0 = add_platens(sim, friction=platen_friction)
+    sim.dt = sim.critical_timestep()
+    pos0 = sim.pos.copy()
+    region = central_region(pos0, lo, hi)
+
+    def lateral(s):
+        return central_lateral_strain(pos0, s.pos, region), 0.0
+
+    hist, reason, steps, wall = drive(sim, loading, height0, lambda s: width0, lateral)
+    geometry = dict(shape="rectangle", width=width0, height=height0)
+    return result(sim, "ucs", angle_deg, 0.0, geometry, hist, reason, steps, wall, pos0,
+                  platen_speed=loading.platen_speed)
