@@ -1,28 +1,120 @@
-"""`python -m pipeline <command>` / `dem-study <command>`."""
+"""`python -m pipeline <command>` (also the `dem-study` console script).
+
+Every command takes --json: the last line printed is then one JSON object with
+the command's result. Bad input exits with code 2 and one line naming the field.
+"""
 import argparse
+import json
 import logging
+import math
 import sys
 
 log = logging.getLogger("pipeline")
 
 
+class InputError(Exception):
+    """Bad user input: reported as one line, exit code 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _emit(args, text, payload):
+    if text:
+        sys.stdout.write(text.rstrip("\n") + "\n")
+    if getattr(args, "json", False):
+        sys.stdout.write(json.dumps(payload, default=_jsonable) + "\n")
+
+
+def _jsonable(v):
+    if hasattr(v, "item"):
+        return v.item()
+    raise TypeError(f"not JSON serialisable: {type(v)}")
+
+
+def _clean(rec):
+    return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in rec.items()}
+
+
+def _test_one(args):
+    from pipeline import virtual_test as vt
+    from pipeline.materials import PAPER_TABLE3, to_material
+    spec = vt.TestSpec(test=args.test, angle_deg=args.angle,
+                       confinement_mpa=args.confinement, packing=args.packing,
+                       resolution=args.resolution)
+    try:
+        spec.validate()
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    material = to_material(PAPER_TABLE3)
+    sys.stderr.write(f"running {args.test} at {args.angle:g} deg, packing {args.packing}, "
+                     f"'{args.resolution}' resolution ...\n")
+    try:
+        rec, result = vt.run(spec, material)
+    except vt.SimulationUnstable as err:
+        _emit(args, f"failed: {err}", dict(status="failed", reason=str(err)))
+        return 1
+    if args.figure:
+        from pipeline.figures import test_figure
+        rec["figure"] = str(test_figure(result, args.figure))
+    lines = [f"{spec.test} at {spec.angle_deg:g} deg"
+             + (f", confinement {spec.confinement_mpa:g} MPa" if spec.confinement_mpa else "")
+             + f", packing {spec.packing}, {rec['resolution']} resolution "
+             f"({rec['n_particles']} discs, {rec['n_contacts']} flat joints)"]
+    if spec.test == "brazilian":
+        lines.append(f"  tensile strength   {rec['tensile_strength_mpa']:8.2f} MPa")
+    else:
+        lines += [f"  peak stress        {rec['peak_stress_mpa']:8.2f} MPa",
+                  f"  Young's modulus    {rec['youngs_modulus_gpa']:8.2f} GPa (tangent at 50 %)",
+                  f"  Poisson's ratio    {rec['poisson_ratio']:8.3f}"]
+    if "confinement_error_to_peak" in rec:
+        lines.append(f"  sigma_3 held to    {100 * rec['confinement_error_to_peak']:8.2f} % "
+                     "up to peak")
+    cr = rec["cracks"]
+    lines.append(f"  cracks             {cr['total']:8d} ({cr['tension']} tensile, "
+                 f"{cr['shear']} shear)")
+    lines.append(f"  {rec['steps']} steps of {rec['dt']:.3g} s in {rec['wall_time_s']:.1f} s "
+                 f"(stopped: {rec['stop_reason']})")
+    if args.figure:
+        lines.append(f"  figure: {rec['figure']}")
+    _emit(args, "\n".join(lines), _clean(rec))
+    return 0
+
+
 def _run(args):
     # The study runner lands with the pipeline issue; until then say so plainly.
-    sys.stdout.write(f"study runner not available yet: would run {args.study} at "
-                     f"'{args.resolution}' resolution\n")
+    _emit(args, f"study runner not available yet: would run {args.study} at "
+                f"'{args.resolution}' resolution", dict(status="not_implemented"))
     return 0
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="dem-study", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="dem-study", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run a parameter study")
     run.add_argument("study")
     run.add_argument("--resolution", default="quick", choices=("tiny", "quick", "paper"))
+    run.add_argument("--json", action="store_true")
     run.set_defaults(func=_run)
+    one = sub.add_parser("test-one", help="run one virtual test and print its properties")
+    one.add_argument("--test", required=True, help="ucs, triaxial or brazilian")
+    one.add_argument("--angle", required=True, type=float, help="layering angle [deg], 0-90")
+    one.add_argument("--confinement", type=float, default=0.0, help="sigma_3 [MPa]")
+    one.add_argument("--packing", type=int, default=0, help="packing (arrangement) index")
+    one.add_argument("--resolution", default="quick", help="tiny, quick or paper")
+    one.add_argument("--figure", help="write the failure / stress-strain figure (PNG)")
+    one.add_argument("--json", action="store_true")
+    one.set_defaults(func=_test_one)
     return p
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
-    return args.func(args)
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except InputError as err:
+        sys.stderr.write(f"error: {err}\n")
+        return 2

@@ -13,11 +13,12 @@ class Loading:
     platen_speed : speed of each platen [m/s] (they approach at twice this).
     ramp_steps : steps over which the speed ramps up from zero (no shock).
     record_every : steps between history records.
-    stop_fraction : stop once the stress falls below this fraction of peak.
+    stop_fraction : stop once the stress falls below this fraction of peak
+        (after cracking has begun).
     strain_limit : stop at this axial strain (platen travel / height) [-].
     max_steps : hard cap on loading steps.
     """
-    platen_speed: float = 0.05
+    platen_speed: float = 0.01
     ramp_steps: int = 2000
     record_every: int = 100
     stop_fraction: float = 0.7
@@ -121,7 +122,8 @@ def drive(sim, loading, height0, width_fn, lateral_fn):
                                  lat_strain, lat_stress, sim.n_cracks, sim.kinetic_energy())):
             hist[k].append(val)
         peak = max(peak, stress)
-        if peak > 0 and stress < loading.stop_fraction * peak:
+        # a drop without cracking is a rearrangement (seating, rolling), not failure
+        if peak > 0 and stress < loading.stop_fraction * peak and sim.n_cracks > 0:
             reason = "post_peak"
             break
         if strain >= loading.strain_limit:

@@ -1,0 +1,82 @@
+"""Rock-mechanics properties from virtual-test histories (ISRM conventions).
+
+Inputs and outputs here are SI (Pa) unless a name says otherwise; stresses and
+strains are compression-positive.
+"""
+import math
+
+import numpy as np
+
+E50_WINDOW = (0.4, 0.6)     # share of peak for the tangent modulus at 50 %
+
+
+def peak(history):
+    k = int(np.argmax(history["axial_stress"]))
+    return k, float(history["axial_stress"][k])
+
+
+def _window(history, lo=E50_WINDOW[0], hi=E50_WINDOW[1]):
+    k, top = peak(history)
+    s = history["axial_stress"][:k + 1]
+    sel = np.flatnonzero((s >= lo * top) & (s <= hi * top))
+    return sel
+
+
+def tangent_modulus(history, stress_offset=0.0):
+    """E_t50: slope of a straight-line fit of axial stress on axial strain over
+    40-60 % of the peak (deviator above ``stress_offset``) on the pre-peak
+    branch [Pa]; nan when fewer than 3 records fall in the window."""
+    h = dict(history)
+    h["axial_stress"] = history["axial_stress"] - stress_offset
+    sel = _window(h)
+    if len(sel) < 3:
+        return math.nan
+    return float(np.polyfit(history["axial_strain"][sel], h["axial_stress"][sel], 1)[0])
+
+
+def poisson_ratio(history, stress_offset=0.0):
+    """nu = -d(lateral strain) / d(axial strain) over the same window."""
+    h = dict(history)
+    h["axial_stress"] = history["axial_stress"] - stress_offset
+    sel = _window(h)
+    if len(sel) < 3:
+        return math.nan
+    return float(-np.polyfit(history["axial_strain"][sel], history["lateral_strain"][sel],
+                             1)[0])
+
+
+def brazilian_strength(peak_force_per_m, diameter):
+    """sigma_t = 2 F / (pi D t) with t = 1 m [Pa]."""
+    return 2.0 * peak_force_per_m / (math.pi * diameter)
+
+
+def mohr_coulomb(sigma3, sigma1):
+    """Linear Mohr-Coulomb fit sigma1 = a + b sigma3 (least squares).
+
+    Returns (cohesion, friction angle [deg], slope b, intercept a), with
+    b = (1 + sin phi) / (1 - sin phi) and a = 2 c cos phi / (1 - sin phi);
+    cohesion in the units of the stresses given.
+    """
+    s3 = np.asarray(sigma3, float)
+    s1 = np.asarray(sigma1, float)
+    if len(s3) < 2 or np.ptp(s3) == 0:
+        raise ValueError("a Mohr-Coulomb fit needs at least two distinct confinements")
+    b, a = np.polyfit(s3, s1, 1)
+    if b <= 1.0:
+        return math.nan, math.nan, float(b), float(a)
+    sin_phi = (b - 1.0) / (b + 1.0)
+    phi = math.asin(sin_phi)
+    c = a * (1.0 - sin_phi) / (2.0 * math.cos(phi))
+    return float(c), math.degrees(phi), float(b), float(a)
+
+
+def crack_counts(cracks):
+    """Counts by mode (tension / shear) and contact family."""
+    mode, fam = cracks["mode"], cracks["family"]
+    names = ("mica_mica", "quartz_quartz", "mica_quartz")
+    out = {"total": int(len(mode)), "tension": int(np.sum(mode == 1)),
+           "shear": int(np.sum(mode == 2))}
+    for f, name in enumerate(names):
+        out[f"tension_{name}"] = int(np.sum((mode == 1) & (fam == f)))
+        out[f"shear_{name}"] = int(np.sum((mode == 2) & (fam == f)))
+    return out

@@ -1,0 +1,117 @@
+"""One virtual test, end to end: packing -> bonded layered specimen -> test ->
+properties. Inputs in user units (deg, MPa, mm); the record carries SI curves
+and user-unit properties."""
+from dataclasses import dataclass, field
+import math
+
+from dem_core import genesis
+from dem_core.lab import Loading, biaxial, brazilian, ucs
+from dem_core.simulation import SimulationUnstable
+from dem_core.specimen import Layering, build_specimen
+from pipeline import properties as props
+from pipeline.resolution import resolution as get_resolution
+
+TESTS = ("ucs", "triaxial", "brazilian")
+SPECIMEN_WIDTH = 0.054       # m
+SPECIMEN_HEIGHT = 0.108      # m
+DISC_DIAMETER = 0.054        # m
+
+
+@dataclass(frozen=True)
+class TestSpec:
+    """What one virtual test is: the inputs that fix its result."""
+    test: str
+    angle_deg: float
+    confinement_mpa: float = 0.0
+    packing: int = 0
+    resolution: str = "quick"
+    mica_thickness_mm: float = 6.0
+    quartz_thickness_mm: float = 6.0
+    platen_speed: float = Loading.platen_speed
+    seed_base: int = 0
+    extra: dict = field(default_factory=dict, compare=False, hash=False)
+
+    def validate(self):
+        if self.test not in TESTS:
+            raise ValueError(f"test = {self.test!r} is not one of {', '.join(TESTS)}")
+        a = self.angle_deg
+        if isinstance(a, bool) or not isinstance(a, (int, float)) or not 0 <= a <= 90:
+            raise ValueError(f"angle = {a!r} deg is outside the allowed range [0, 90]")
+        c = self.confinement_mpa
+        if isinstance(c, bool) or not isinstance(c, (int, float)) or math.isnan(c):
+            raise ValueError(f"confinement = {c!r} must be a number in MPa")
+        if c < 0:
+            raise ValueError(f"confinement = {c!r} MPa is outside the allowed range [0, inf)")
+        if self.test == "brazilian" and c != 0:
+            raise ValueError("confinement must be 0 for a brazilian test (it has no "
+                             f"confinement), got {c!r} MPa")
+        if self.test == "ucs" and c != 0:
+            raise ValueError(f"confinement must be 0 for a ucs test, got {c!r} MPa "
+                             "(use --test triaxial)")
+        if self.test == "triaxial" and not c > 0:
+            raise ValueError("confinement must be > 0 MPa for a triaxial test "
+                             f"(allowed range (0, inf)), got {c!r}")
+        if not isinstance(self.packing, int) or self.packing < 0:
+            raise ValueError(f"packing = {self.packing!r} must be a whole number >= 0")
+        get_resolution(self.resolution)
+        for name in ("mica_thickness_mm", "quartz_thickness_mm"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} = {getattr(self, name)!r} must be > 0")
+        return self
+
+    @property
+    def seed(self):
+        return self.seed_base + self.packing
+
+
+def make_packing(spec):
+    res = get_resolution(spec.resolution)
+    if spec.test == "brazilian":
+        return genesis.disc(DISC_DIAMETER, res.rmin, res.rmax, seed=spec.seed)
+    return genesis.rectangle(SPECIMEN_WIDTH, SPECIMEN_HEIGHT, res.rmin, res.rmax, seed=spec.seed)
+
+
+def run(spec, material, packing=None):
+    """Run one virtual test. Returns (record dict, LabResult).
+
+    The record holds user-unit properties, crack counts and run statistics.
+    SimulationUnstable propagates so that callers can record a failed point.
+    """
+    spec.validate()
+    material.validate()
+    packing = make_packing(spec) if packing is None else packing
+    layering = Layering(spec.angle_deg, spec.mica_thickness_mm * 1e-3,
+                        spec.quartz_thickness_mm * 1e-3)
+    sim = build_specimen(packing, material, layering)
+    loading = Loading(platen_speed=spec.platen_speed)
+    if spec.test == "ucs":
+        res = ucs(sim, spec.angle_deg, loading)
+    elif spec.test == "triaxial":
+        res = biaxial(sim, spec.angle_deg, spec.confinement_mpa * 1e6, loading)
+    else:
+        res = brazilian(sim, spec.angle_deg, packing.width,
+                        Loading(platen_speed=spec.platen_speed, strain_limit=0.05))
+    return record(spec, res, packing), res
+
+
+def record(spec, res, packing):
+    h = res.history
+    _, top = props.peak(h)
+    rec = dict(test=spec.test, angle_deg=spec.angle_deg, confinement_mpa=spec.confinement_mpa,
+               packing=spec.packing, resolution=spec.resolution, seed=spec.seed,
+               n_particles=res.n_particles, n_contacts=res.n_contacts, steps=res.steps,
+               dt=res.dt, wall_time_s=res.wall_time, stop_reason=res.stop_reason,
+               porosity=packing.porosity)
+    if spec.test == "brazilian":
+        rec["tensile_strength_mpa"] = top / 1e6
+    else:
+        offset = spec.confinement_mpa * 1e6
+        rec["peak_stress_mpa"] = top / 1e6
+        rec["youngs_modulus_gpa"] = props.tangent_modulus(h, offset) / 1e9
+        rec["poisson_ratio"] = props.poisson_ratio(h, offset)
+    rec["cracks"] = props.crack_counts(res.cracks)
+    rec.update({k: v for k, v in res.info.items() if k != "platen_speed"})
+    return rec
+
+
+__all__ = ["TESTS", "TestSpec", "run", "make_packing", "SimulationUnstable"]

@@ -1,0 +1,103 @@
+"""The virtual laboratory against elasticity bounds, the confinement servo and
+the strength ordering; quasi-staticity of the default loading (slow)."""
+import numpy as np
+import pytest
+
+from dem_core import genesis
+from dem_core.lab import Loading, biaxial, brazilian, ucs
+from dem_core.specimen import Layering, build_specimen
+from helpers import GPa, MPa, UNBREAKABLE, material
+from pipeline.properties import poisson_ratio, tangent_modulus
+
+TINY = (1.6e-3, 2.4e-3)
+
+
+@pytest.fixture(scope="module")
+def rectangle():
+    return genesis.rectangle(0.054, 0.108, *TINY, seed=1)
+
+
+def strong_rock(**kw):
+    base = dict(emod=30 * GPa, kratio=2.0, tensile_strength=10 * MPa, cohesion=50 * MPa,
+                friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9,
+                installation_gap_ratio=0.1)
+    base.update(kw)
+    return material(**base)
+
+
+@pytest.mark.parametrize("kratio", [1.0, 2.0, 3.0])
+def test_elastic_modulus_and_poisson_in_the_packing_range(rectangle, kratio):
+    """Reference section 9: random disc packings give E = (0.6-1.1) E*, below the
+    affine hexagonal bound 2 sqrt(3) E* (k+1)/(3k+1); nu follows the affine
+    (k-1)/(3k+1) and rises with k. Neither depends on the loading speed."""
+    mat = material(kratio=kratio, installation_gap_ratio=0.1, **UNBREAKABLE)
+    moduli = []
+    for speed in (0.01, 0.005):
+        r = ucs(build_specimen(rectangle, mat, Layering(0.0)), 0.0,
+                Loading(platen_speed=speed, strain_limit=5e-4))
+        assert len(r.cracks["mode"]) == 0
+        moduli.append((tangent_modulus(r.history), poisson_ratio(r.history)))
+    (e1, nu1), (e2, nu2) = moduli
+    affine_e = 2 * np.sqrt(3) * (kratio + 1) / (3 * kratio + 1)
+    assert 0.6 < e1 / (30 * GPa) < min(1.1, affine_e)
+    assert nu1 == pytest.approx((kratio - 1) / (3 * kratio + 1), abs=0.06)
+    assert e2 == pytest.approx(e1, rel=0.005) and nu2 == pytest.approx(nu1, abs=0.005)
+
+
+def test_biaxial_holds_the_confinement_within_2_percent(rectangle):
+    r = biaxial(build_specimen(rectangle, strong_rock(), Layering(30.0)), 30.0, 4 * MPa,
+                Loading(platen_speed=0.02))
+    assert r.stop_reason == "post_peak"
+    assert r.info["confinement_error_to_peak"] < 0.02
+    assert r.info["confinement_held"]
+
+
+def test_brazilian_strength_is_2f_over_pi_d(rectangle):
+    pk = genesis.disc(0.054, *TINY, seed=1)
+    r = brazilian(build_specimen(pk, strong_rock(), Layering(0.0)), 0.0, pk.width)
+    assert r.stop_reason == "post_peak"
+    force = 0.5 * (r.history["top_stress"] + r.history["bottom_stress"]) * 0.5 * np.pi * pk.width
+    k = r.peak_index
+    assert r.peak_stress == pytest.approx(2 * force[k] / (np.pi * pk.width), rel=1e-12)
+    # flat platens on a disc: tensile cracking dominates
+    assert np.mean(r.cracks["mode"] == 1) > 0.5
+
+
+def _peak(pk, angle, confinement, speed=0.02):
+    sim = build_specimen(pk, strong_rock(), Layering(angle))
+    if confinement == 0:
+        return ucs(sim, angle, Loading(platen_speed=speed)).peak_stress
+    return biaxial(sim, angle, confinement * MPa, Loading(platen_speed=speed)).peak_stress
+
+
+@pytest.mark.parametrize("angle", [0.0, 90.0])
+def test_peak_rises_with_confinement(rectangle, angle):
+    peaks = [_peak(rectangle, angle, c) for c in (0.0, 6.0)]
+    assert peaks[1] > peaks[0] + 6 * MPa          # at least sigma_3 more
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("angle", [0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0])
+def test_peak_rises_with_confinement_at_every_angle(rectangle, angle):
+    peaks = [_peak(rectangle, angle, c) for c in (0.0, 2.0, 4.0, 6.0)]
+    assert all(b > a for a, b in zip(peaks, peaks[1:])), peaks
+
+
+@pytest.mark.slow
+def test_default_loading_is_quasi_static():
+    """Halving the default platen speed changes the peak by < 3 % and E by < 2 %
+    (mean over three quick-resolution packings)."""
+    default = Loading().platen_speed
+    out = {}
+    for speed in (default, 0.5 * default):
+        peaks, moduli = [], []
+        for seed in (1, 2, 3):
+            pk = genesis.rectangle(0.054, 0.108, 0.8e-3, 1.2e-3, seed=seed)
+            r = ucs(build_specimen(pk, strong_rock(), Layering(0.0)), 0.0,
+                    Loading(platen_speed=speed))
+            peaks.append(r.peak_stress)
+            moduli.append(tangent_modulus(r.history))
+        out[speed] = (np.mean(peaks), np.mean(moduli))
+    (p1, e1), (p2, e2) = out[default], out[0.5 * default]
+    assert abs(p1 - p2) / p2 < 0.03, (p1, p2)
+    assert abs(e1 - e2) / e2 < 0.02, (e1, e2)
