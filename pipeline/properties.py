@@ -34,15 +34,15 @@ def tangent_modulus(history, stress_offset=0.0):
     return float(np.polyfit(history["axial_strain"][sel], h["axial_stress"][sel], 1)[0])
 
 
-def poisson_ratio(history, stress_offset=0.0):
-    """nu = -d(lateral strain) / d(axial strain) over the same window."""
+def poisson_ratio(history, stress_offset=0.0, key="lateral_strain"):
+    """nu = -d(lateral strain) / d(axial strain) over the same window, with the
+    lateral strain history named ``key``."""
     h = dict(history)
     h["axial_stress"] = history["axial_stress"] - stress_offset
     sel = _window(h)
     if len(sel) < 3:
         return math.nan
-    return float(-np.polyfit(history["axial_strain"][sel], history["lateral_strain"][sel],
-                             1)[0])
+    return float(-np.polyfit(history["axial_strain"][sel], history[key][sel], 1)[0])
 
 
 def brazilian_strength(peak_force_per_m, diameter):

@@ -109,6 +109,9 @@ def record(spec, res, packing):
         rec["peak_stress_mpa"] = top / 1e6
         rec["youngs_modulus_gpa"] = props.tangent_modulus(h, offset) / 1e9
         rec["poisson_ratio"] = props.poisson_ratio(h, offset)
+        if "lateral_strain_central" in h:
+            rec["poisson_ratio_central"] = props.poisson_ratio(h, offset,
+                                                               "lateral_strain_central")
     rec["cracks"] = props.crack_counts(res.cracks)
     rec.update({k: v for k, v in res.info.items() if k != "platen_speed"})
     return rec

@@ -14,6 +14,23 @@ def central_lateral_strain(pos0, pos, region):
     return -coef[1]
 
 
+def side_lateral_strain(pos0, pos, left, right, width0):
+    """Lateral strain (compression positive) from the mean horizontal
+    displacement of the discs along the left and right sides."""
+    grow = (pos[right, 0] - pos0[right, 0]).mean() - (pos[left, 0] - pos0[left, 0]).mean()
+    return -grow / width0
+
+
+def side_discs(pos, rad, lo, hi, share=0.6):
+    """Discs within one largest diameter of each side, in the middle ``share`` of
+    the height (away from the platens)."""
+    band = 2.0 * rad.max()
+    mid = np.abs(pos[:, 1] - 0.5 * (lo[1] + hi[1])) <= 0.5 * share * (hi[1] - lo[1])
+    left = np.flatnonzero(mid & (pos[:, 0] - rad - lo[0] < band))
+    right = np.flatnonzero(mid & (hi[0] - pos[:, 0] - rad < band))
+    return left, right
+
+
 def central_region(pos, lo, hi, share=0.6):
     """Discs in the central ``share`` of the specimen in both directions."""
     c = 0.5 * (lo + hi)
@@ -22,7 +39,11 @@ def central_region(pos, lo, hi, share=0.6):
 
 
 def ucs(sim, angle_deg, loading=Loading(), platen_friction=0.0):
-    """Uniaxial compressive test of a bonded specimen; returns a LabResult."""
+    """Uniaxial compressive test of a bonded specimen; returns a LabResult.
+
+    ``lateral_strain`` is measured on the specimen's sides;
+    ``lateral_strain_central`` is the least-squares strain of the central 60 %.
+    """
     loading.validate()
     lo, hi = bounds(sim)
     width0 = hi[0] - lo[0]
@@ -30,11 +51,15 @@ def ucs(sim, angle_deg, loading=Loading(), platen_friction=0.0):
     sim.dt = sim.critical_timestep()
     pos0 = sim.pos.copy()
     region = central_region(pos0, lo, hi)
+    left, right = side_discs(pos0, sim.rad, lo, hi)
+    central = []
 
     def lateral(s):
-        return central_lateral_strain(pos0, s.pos, region), 0.0
+        central.append(central_lateral_strain(pos0, s.pos, region))
+        return side_lateral_strain(pos0, s.pos, left, right, width0), 0.0
 
     hist, reason, steps, wall = drive(sim, loading, height0, lambda s: width0, lateral)
+    hist["lateral_strain_central"] = np.asarray(central)
     geometry = dict(shape="rectangle", width=width0, height=height0)
     return result(sim, "ucs", angle_deg, 0.0, geometry, hist, reason, steps, wall, pos0,
                   platen_speed=loading.platen_speed)
