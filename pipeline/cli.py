@@ -84,9 +84,28 @@ def _test_one(args):
 
 
 def _run(args):
-    # The study runner lands with the pipeline issue; until then say so plainly.
-    _emit(args, f"study runner not available yet: would run {args.study} at "
-                f"'{args.resolution}' resolution", dict(status="not_implemented"))
+    from pipeline.runner import output_dir, run_study, study_tasks
+    from pipeline.study import load_study
+    try:
+        study = load_study(args.study, args.resolution)
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers = {args.workers} must be >= 1")
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    n = len(study_tasks(study))
+    sys.stderr.write(f"study {study.name}: {n} virtual tests at '{study.resolution}' "
+                     f"resolution -> {output_dir(study, args.out)}\n")
+    try:
+        summary = run_study(study, args.out, args.workers or 2, args.scheduler,
+                            progress=not args.no_progress)
+    except KeyboardInterrupt:
+        sys.stderr.write("\ninterrupted: finished tests are cached; run the same command "
+                         "again to resume\n")
+        return 130
+    text = (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
+            f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
+            f"results: {summary['output']}")
+    _emit(args, text, summary)
     return 0
 
 
@@ -95,7 +114,12 @@ def build_parser():
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="run a parameter study")
     run.add_argument("study")
-    run.add_argument("--resolution", default="quick", choices=("tiny", "quick", "paper"))
+    run.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
+    run.add_argument("--workers", type=int, help="local worker processes (default 2)")
+    run.add_argument("--scheduler", help="address of an existing dask scheduler "
+                     "(or set DEM_SCHEDULER)")
+    run.add_argument("--out", help="results folder (default results/)")
+    run.add_argument("--no-progress", action="store_true", help="no progress line")
     run.add_argument("--json", action="store_true")
     run.set_defaults(func=_run)
     one = sub.add_parser("test-one", help="run one virtual test and print its properties")
@@ -112,6 +136,9 @@ def build_parser():
 
 def main(argv=None):
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    # dask reports every scheduler and worker start and stop at INFO
+    for name in ("distributed", "dask"):
+        logging.getLogger(name).setLevel(logging.ERROR)
     try:
         args = build_parser().parse_args(argv)
         return args.func(args)

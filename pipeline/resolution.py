@@ -2,20 +2,20 @@
 from dataclasses import dataclass
 
 
+PAPER_RADII_MM = (0.4, 0.6)
+
+
 @dataclass(frozen=True)
 class Resolution:
-    """``radius_scale`` multiplies the paper's radii U(0.4, 0.6) mm."""
+    """``radius_scale`` multiplies the study's radii (the paper's U(0.4, 0.6) mm
+    by default)."""
     name: str
     radius_scale: float
     description: str
 
-    @property
-    def rmin(self):
-        return 0.4e-3 * self.radius_scale
-
-    @property
-    def rmax(self):
-        return 0.6e-3 * self.radius_scale
+    def radii(self, radii_mm=PAPER_RADII_MM):
+        """(rmin, rmax) [m] at this resolution."""
+        return tuple(1e-3 * r * self.radius_scale for r in radii_mm)
 
 
 RESOLUTIONS = {

@@ -1,7 +1,7 @@
 """One virtual test, end to end: packing -> bonded layered specimen -> test ->
 properties. Inputs in user units (deg, MPa, mm); the record carries SI curves
 and user-unit properties."""
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
 
 from dem_core import genesis
@@ -9,7 +9,7 @@ from dem_core.lab import Loading, biaxial, brazilian, ucs
 from dem_core.simulation import SimulationUnstable
 from dem_core.specimen import Layering, build_specimen
 from pipeline import properties as props
-from pipeline.resolution import resolution as get_resolution
+from pipeline.resolution import PAPER_RADII_MM, resolution as get_resolution
 
 TESTS = ("ucs", "triaxial", "brazilian")
 SPECIMEN_WIDTH = 0.054       # m
@@ -29,7 +29,8 @@ class TestSpec:
     quartz_thickness_mm: float = 6.0
     platen_speed: float = Loading.platen_speed
     seed_base: int = 0
-    extra: dict = field(default_factory=dict, compare=False, hash=False)
+    radii_mm: tuple = PAPER_RADII_MM
+    timestep_scale: float = 1.0
 
     def validate(self):
         if self.test not in TESTS:
@@ -64,11 +65,21 @@ class TestSpec:
         return self.seed_base + self.packing
 
 
+def packing_key(spec):
+    """What fixes a packing: shape, radii at this resolution, seed."""
+    rmin, rmax = get_resolution(spec.resolution).radii(spec.radii_mm)
+    return ("disc" if spec.test == "brazilian" else "rectangle", rmin, rmax, spec.seed)
+
+
 def make_packing(spec):
-    res = get_resolution(spec.resolution)
-    if spec.test == "brazilian":
-        return genesis.disc(DISC_DIAMETER, res.rmin, res.rmax, seed=spec.seed)
-    return genesis.rectangle(SPECIMEN_WIDTH, SPECIMEN_HEIGHT, res.rmin, res.rmax, seed=spec.seed)
+    return make_packing_from_key(packing_key(spec))
+
+
+def make_packing_from_key(key):
+    shape, rmin, rmax, seed = key
+    if shape == "disc":
+        return genesis.disc(DISC_DIAMETER, rmin, rmax, seed=seed)
+    return genesis.rectangle(SPECIMEN_WIDTH, SPECIMEN_HEIGHT, rmin, rmax, seed=seed)
 
 
 def run(spec, material, packing=None):
@@ -83,14 +94,15 @@ def run(spec, material, packing=None):
     layering = Layering(spec.angle_deg, spec.mica_thickness_mm * 1e-3,
                         spec.quartz_thickness_mm * 1e-3)
     sim = build_specimen(packing, material, layering)
-    loading = Loading(platen_speed=spec.platen_speed)
+    loading = Loading(platen_speed=spec.platen_speed, timestep_scale=spec.timestep_scale)
     if spec.test == "ucs":
         res = ucs(sim, spec.angle_deg, loading)
     elif spec.test == "triaxial":
         res = biaxial(sim, spec.angle_deg, spec.confinement_mpa * 1e6, loading)
     else:
         res = brazilian(sim, spec.angle_deg, packing.width,
-                        Loading(platen_speed=spec.platen_speed, strain_limit=0.05))
+                        Loading(platen_speed=spec.platen_speed, strain_limit=0.05,
+                                timestep_scale=spec.timestep_scale))
     return record(spec, res, packing), res
 
 
@@ -117,4 +129,4 @@ def record(spec, res, packing):
     return rec
 
 
-__all__ = ["TESTS", "TestSpec", "run", "make_packing", "SimulationUnstable"]
+__all__ = ["TESTS", "TestSpec", "run", "make_packing", "make_packing_from_key", "packing_key", "SimulationUnstable"]

@@ -20,7 +20,7 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
     """
     loading.validate()
     height0 = add_platens(sim, friction=platen_friction)
-    sim.dt = sim.critical_timestep()
+    sim.dt = sim.critical_timestep() * loading.timestep_scale
     pos0 = sim.pos.copy()
     spread = 0.5 * math.pi * diameter
     hist, reason, steps, wall = drive(sim, loading, height0, lambda s: spread,

@@ -17,6 +17,8 @@ class Loading:
         (after cracking has begun).
     strain_limit : stop at this axial strain (platen travel / height) [-].
     max_steps : hard cap on loading steps.
+    timestep_scale : multiplies the stable timestep; above about 1.7 the
+        integration is unstable (kept for robustness checks).
     """
     platen_speed: float = 0.01
     ramp_steps: int = 2000
@@ -24,6 +26,7 @@ class Loading:
     stop_fraction: float = 0.7
     strain_limit: float = 0.02
     max_steps: int = 3_000_000
+    timestep_scale: float = 1.0
 
     def validate(self):
         if not 0 < self.platen_speed <= 10.0:
@@ -35,6 +38,9 @@ class Loading:
         if not 0 < self.strain_limit <= 0.5:
             raise ValueError(f"loading.strain_limit = {self.strain_limit!r} is outside the "
                              "allowed range (0, 0.5]")
+        if not 0 < self.timestep_scale <= 100:
+            raise ValueError(f"loading.timestep_scale = {self.timestep_scale!r} is outside "
+                             "the allowed range (0, 100]")
         return self
 
 

@@ -48,7 +48,7 @@ def ucs(sim, angle_deg, loading=Loading(), platen_friction=0.0):
     lo, hi = bounds(sim)
     width0 = hi[0] - lo[0]
     height0 = add_platens(sim, friction=platen_friction)
-    sim.dt = sim.critical_timestep()
+    sim.dt = sim.critical_timestep() * loading.timestep_scale
     pos0 = sim.pos.copy()
     region = central_region(pos0, lo, hi)
     left, right = side_discs(pos0, sim.rad, lo, hi)

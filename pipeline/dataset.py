@@ -1,0 +1,196 @@
+"""The study Dataset: one xarray Dataset per study, CF-style attributes, netCDF4.
+
+Dims: angle [deg], confinement [MPa] (0 = UCS), packing, plus crack_kind and
+record (stress-strain samples). Every data variable has ``units`` and
+``long_name``.
+"""
+from datetime import datetime, timezone
+import json
+import os
+from pathlib import Path
+import subprocess
+
+import numpy as np
+import xarray as xr
+
+from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
+from pipeline import __version__ as PIPELINE_VERSION
+from pipeline.properties import mohr_coulomb
+from pipeline.resolution import resolution as get_resolution
+
+CRACK_KINDS = tuple(f"{m}_{f}" for m in ("tension", "shear")
+                    for f in ("mica_mica", "quartz_quartz", "mica_quartz"))
+CURVE_POINTS = 400
+STATUS = {"ok": 0, "failed": 1, "missing": 2}
+
+COMPRESSION = dict(
+    peak_stress=("MPa", "peak axial stress sigma_1 (compression positive)"),
+    youngs_modulus=("GPa", "Young's modulus, tangent at 50 % of peak (ISRM)"),
+    poisson_ratio=("1", "Poisson's ratio at 40-60 % of peak"),
+    confinement_error=("1", "largest relative deviation of sigma_3 from target up to peak"),
+    steps=("1", "loading steps"),
+    wall_time=("s", "wall time of the virtual test"),
+    n_particles=("1", "discs in the specimen"),
+    status=("1", "0 ok, 1 failed, 2 missing"),
+)
+BRAZILIAN = dict(
+    tensile_strength=("MPa", "Brazilian tensile strength 2F/(pi D t)"),
+    brazilian_steps=("1", "loading steps of the Brazilian test"),
+    brazilian_status=("1", "0 ok, 1 failed, 2 missing"),
+)
+
+
+def _git_commit():
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              cwd=Path(__file__).parent, timeout=10).stdout.strip() or "unknown"
+    except Exception:
+        return "unknown"
+
+
+def _resample(values, n=CURVE_POINTS):
+    """At most n samples of a curve, always keeping its peak."""
+    values = np.asarray(values, float)
+    if len(values) <= n:
+        return np.arange(len(values))
+    idx = np.linspace(0, len(values) - 1, n - 1).astype(int)
+    return np.unique(np.append(idx, int(np.argmax(values))))
+
+
+def build_dataset(study, entries):
+    """``entries``: list of (spec dict, payload) for every task of the study."""
+    angles = np.array(study.angles_deg, float)
+    conf = np.array(study.confinements_mpa, float)
+    packs = np.arange(study.packings)
+    shape3 = (len(angles), len(conf), len(packs))
+    shape2 = (len(angles), len(packs))
+    v3 = {k: np.full(shape3, np.nan) for k in COMPRESSION}
+    v3["status"] = np.full(shape3, STATUS["missing"], np.int8)
+    v2 = {k: np.full(shape2, np.nan) for k in BRAZILIAN}
+    v2["brazilian_status"] = np.full(shape2, STATUS["missing"], np.int8)
+    cracks3 = np.zeros(shape3 + (len(CRACK_KINDS),), np.int32)
+    cracks2 = np.zeros(shape2 + (len(CRACK_KINDS),), np.int32)
+    curves3 = {k: np.full(shape3 + (CURVE_POINTS,), np.nan)
+               for k in ("axial_strain", "axial_stress", "lateral_strain")}
+    curves2 = {k: np.full(shape2 + (CURVE_POINTS,), np.nan)
+               for k in ("axial_strain", "axial_stress")}
+    failures = []
+    for spec, payload in entries:
+        a = int(np.flatnonzero(angles == spec["angle_deg"])[0])
+        p = spec["packing"]
+        ok = payload is not None and payload["status"] == "ok"
+        if payload is not None and not ok:
+            failures.append(dict(test=spec["test"], angle_deg=spec["angle_deg"],
+                                 confinement_mpa=spec["confinement_mpa"], packing=p,
+                                 reason=payload["reason"]))
+        status = STATUS["missing"] if payload is None else STATUS["ok" if ok else "failed"]
+        rec = payload["record"] if ok else None
+        arr = payload["arrays"] if ok else None
+        if spec["test"] == "brazilian":
+            v2["brazilian_status"][a, p] = status
+            if ok:
+                v2["tensile_strength"][a, p] = rec["tensile_strength_mpa"]
+                v2["brazilian_steps"][a, p] = rec["steps"]
+                cracks2[a, p] = [rec["cracks"][k] for k in CRACK_KINDS]
+                idx = _resample(arr["curve_axial_stress"])
+                curves2["axial_strain"][a, p, :len(idx)] = arr["curve_axial_strain"][idx]
+                curves2["axial_stress"][a, p, :len(idx)] = arr["curve_axial_stress"][idx] / 1e6
+            continue
+        c = int(np.flatnonzero(conf == spec["confinement_mpa"])[0])
+        v3["status"][a, c, p] = status
+        if not ok:
+            continue
+        v3["peak_stress"][a, c, p] = rec["peak_stress_mpa"]
+        v3["youngs_modulus"][a, c, p] = rec["youngs_modulus_gpa"]
+        v3["poisson_ratio"][a, c, p] = rec["poisson_ratio"]
+        v3["confinement_error"][a, c, p] = rec.get("confinement_error_to_peak", 0.0)
+        v3["steps"][a, c, p] = rec["steps"]
+        v3["wall_time"][a, c, p] = rec["wall_time_s"]
+        v3["n_particles"][a, c, p] = rec["n_particles"]
+        cracks3[a, c, p] = [rec["cracks"][k] for k in CRACK_KINDS]
+        idx = _resample(arr["curve_axial_stress"])
+        for k in curves3:
+            scale = 1e-6 if k == "axial_stress" else 1.0
+            curves3[k][a, c, p, :len(idx)] = arr[f"curve_{k}"][idx] * scale
+    coh, phi = mohr_coulomb_grid(v3["peak_stress"], conf)
+    dims3, dims2 = ("angle", "confinement", "packing"), ("angle", "packing")
+    data = {}
+    for k, (units, name) in COMPRESSION.items():
+        data[k] = (dims3, v3[k], dict(units=units, long_name=name))
+    for k, (units, name) in BRAZILIAN.items():
+        data[k] = (dims2, v2[k], dict(units=units, long_name=name))
+    for k in ("status", "brazilian_status"):
+        data[k][2].update(flag_values=np.array([0, 1, 2], np.int8),
+                          flag_meanings="ok failed missing")
+    data["cohesion"] = (dims2, coh, dict(units="MPa", long_name="cohesion from a linear "
+                                         "Mohr-Coulomb fit of peak sigma_1 vs sigma_3"))
+    data["friction_angle"] = (dims2, phi, dict(units="deg", long_name="friction angle from "
+                                               "the same Mohr-Coulomb fit"))
+    data["crack_count"] = (dims3 + ("crack_kind",), cracks3,
+                           dict(units="1", long_name="micro-cracks by mode and contact family"))
+    data["brazilian_crack_count"] = (dims2 + ("crack_kind",), cracks2,
+                                     dict(units="1", long_name="Brazilian micro-cracks by "
+                                          "mode and contact family"))
+    labels = dict(axial_strain=("1", "axial strain (compression positive)"),
+                  axial_stress=("MPa", "axial stress (compression positive)"),
+                  lateral_strain=("1", "lateral strain on the specimen sides "
+                                  "(compression positive)"))
+    for k, arrk in curves3.items():
+        data[f"curve_{k}"] = (dims3 + ("record",), arrk,
+                              dict(units=labels[k][0], long_name=labels[k][1]))
+    for k, arrk in curves2.items():
+        data[f"brazilian_curve_{k}"] = (dims2 + ("record",), arrk,
+                                        dict(units=labels[k][0], long_name="Brazilian "
+                                             + (labels[k][1] if k != "axial_stress" else
+                                                "stress 2F/(pi D t)")))
+    ds = xr.Dataset(data, coords=dict(
+        angle=("angle", angles, dict(units="deg", long_name="layering angle: dip of the "
+                                     "layers from the horizontal, load vertical")),
+        confinement=("confinement", conf, dict(units="MPa", long_name="confining stress "
+                                               "sigma_3 (0 = UCS)")),
+        packing=("packing", packs, dict(units="1", long_name="particle arrangement index")),
+        crack_kind=("crack_kind", np.array(CRACK_KINDS), dict(long_name="mode_family")),
+        record=("record", np.arange(CURVE_POINTS), dict(units="1",
+                                                        long_name="curve sample index"))))
+    res = get_resolution(study.resolution)
+    ds.attrs.update(
+        title=f"layered-rock DEM study {study.name}",
+        Conventions="CF-1.8",
+        package_version=PIPELINE_VERSION, engine_version=ENGINE_VERSION,
+        model_version=MODEL_VERSION, git_commit=_git_commit(),
+        study=study.to_json(), resolution=study.resolution,
+        radius_scale=res.radius_scale,
+        created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        angle_convention="dip of the layering from the horizontal; load vertical; "
+                         "0 deg = layers perpendicular to the load",
+        sign_convention="stresses and strains compression positive",
+        bonded_fraction_mode=json.loads(study.to_json())["material"].get(
+            "bonded_fraction_mode", "contact"),
+        failures=json.dumps(failures), n_failed=len(failures))
+    return ds
+
+
+def mohr_coulomb_grid(peak, conf):
+    """Cohesion and friction angle per (angle, packing) from the finite peaks."""
+    na, _, npk = peak.shape
+    coh = np.full((na, npk), np.nan)
+    phi = np.full((na, npk), np.nan)
+    for a in range(na):
+        for p in range(npk):
+            ok = np.isfinite(peak[a, :, p])
+            if len(np.unique(conf[ok])) >= 2:
+                coh[a, p], phi[a, p], _, _ = mohr_coulomb(conf[ok], peak[a, ok, p])
+    return coh, phi
+
+
+def write_netcdf(ds, path):
+    """Write atomically (a reader never sees a half-written file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    ds.to_netcdf(tmp, engine="netcdf4")
+    os.replace(tmp, path)
+    return path
+
+
+__all__ = ["build_dataset", "write_netcdf", "CRACK_KINDS", "STATUS"]

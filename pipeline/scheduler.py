@@ -1,0 +1,74 @@
+"""Dask scheduling of task units, with a progress line.
+
+Default: a LocalCluster of single-threaded worker processes. An address (the
+``--scheduler`` option or the DEM_SCHEDULER environment variable) uses an
+existing cluster instead: `dask scheduler` + `dask worker`, dask-jobqueue or
+dask-gateway. A lost worker's tasks are re-run by dask; results are keyed by
+task id, so no point is lost or duplicated.
+"""
+import logging
+import os
+import sys
+import time
+
+from pipeline.tasks import run_task
+
+log = logging.getLogger(__name__)
+SCHEDULER_ENV = "DEM_SCHEDULER"
+
+
+def open_client(workers=2, scheduler=None):
+    """(client, cluster-or-None). Imports dask lazily: it is slow to import."""
+    from dask.distributed import Client, LocalCluster
+    address = scheduler or os.environ.get(SCHEDULER_ENV)
+    if address:
+        return Client(address, timeout="30s"), None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+class Progress:
+    """done / failed / remaining on stderr: redrawn in place on a terminal,
+    one line per tenth of the work otherwise (CI logs)."""
+
+    def __init__(self, total, stream=sys.stderr, enabled=True):
+        self.total, self.done, self.failed = total, 0, 0
+        self.stream, self.enabled = stream, enabled and total > 0
+        self.t0 = time.perf_counter()
+        self.tty = hasattr(stream, "isatty") and stream.isatty()
+        self._last_decile = -1
+
+    def update(self, failed):
+        self.done += 1
+        self.failed += int(failed)
+        if not self.enabled:
+            return
+        frac = self.done / self.total
+        bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        line = (f"[{bar}] {self.done}/{self.total} done, {self.failed} failed, "
+                f"{self.total - self.done} remaining, {time.perf_counter() - self.t0:.0f} s")
+        if self.tty:
+            self.stream.write("\r" + line + ("\n" if self.done == self.total else ""))
+        elif int(10 * frac) != self._last_decile:
+            self._last_decile = int(10 * frac)
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+
+def compute(client, tasks, on_result, progress=None):
+    """Submit every task; call ``on_result(task_id, payload)`` as each finishes."""
+    from dask.distributed import as_completed
+    futures = {client.submit(run_task, task, key=f"dem-task-{tid}", pure=False): tid
+               for tid, task in tasks.items()}
+    for fut in as_completed(futures):
+        tid = futures[fut]
+        try:
+            payload = fut.result()
+        except Exception as err:      # the cluster gave up on it (e.g. killed repeatedly)
+            payload = {"status": "failed", "reason": f"{type(err).__name__}: {err}",
+                       "spec": tasks[tid]["spec"]}
+        on_result(tid, payload)
+        if progress is not None:
+            progress.update(payload["status"] != "ok")
+        fut.release()

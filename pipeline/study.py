@@ -1,0 +1,146 @@
+"""Study definitions: a Python script in studies/ that defines ``STUDY``, a
+mapping in user units. ``load_study`` validates it completely before anything
+runs, and every error names the field and the allowed range.
+
+Fields (defaults in brackets): name, material (see pipeline.materials),
+angles_deg, confinements_mpa [0, 2, 4, 6], packings [3], tests
+[ucs, triaxial, brazilian], resolution [quick], radii_mm [(0.4, 0.6) at paper
+resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
+[6], platen_speed [0.01 m/s], seed [0].
+"""
+from dataclasses import dataclass
+import json
+import math
+from pathlib import Path
+import re
+import runpy
+
+from dem_core.lab import Loading
+from pipeline.materials import to_material
+from pipeline.resolution import RESOLUTIONS
+from pipeline.virtual_test import TESTS
+
+FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
+          "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
+          "platen_speed", "seed", "description")
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study (user units)."""
+    name: str
+    material: dict
+    angles_deg: tuple
+    confinements_mpa: tuple
+    packings: int
+    tests: tuple
+    resolution: str
+    radii_mm: tuple
+    mica_thickness_mm: float
+    quartz_thickness_mm: float
+    platen_speed: float
+    seed: int
+    description: str = ""
+
+    def to_json(self):
+        return json.dumps(self.__dict__, sort_keys=True)
+
+    def with_resolution(self, resolution):
+        check_resolution(resolution)
+        return Study(**{**self.__dict__, "resolution": resolution})
+
+
+def check_resolution(name):
+    if name not in RESOLUTIONS:
+        raise ValueError(f"resolution = {name!r} is not one of {', '.join(RESOLUTIONS)}")
+
+
+def _num(field, value, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
+        raise ValueError(f"{field} must be a number, got {value!r}")
+    if integer and int(value) != value:
+        raise ValueError(f"{field} must be a whole number, got {value!r}")
+    if (value <= lo if lo_open else value < lo) or value > hi:
+        left = "(" if lo_open else "["
+        raise ValueError(f"{field} = {value!r} is outside the allowed range "
+                         f"{left}{lo:g}, {hi:g}]")
+    return int(value) if integer else float(value)
+
+
+def _list(field, value):
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+        raise ValueError(f"{field} must be a list, got {value!r}")
+    value = list(value)
+    if not value:
+        raise ValueError(f"{field} is empty: the study grid needs at least one value")
+    return value
+
+
+def validate_study(d):
+    """A Study from a user mapping, or ValueError naming the field."""
+    if not isinstance(d, dict):
+        raise ValueError("STUDY must be a dict")
+    unknown = sorted(set(d) - set(FIELDS))
+    if unknown:
+        raise ValueError(f"study: unknown field {unknown[0]!r}; allowed: {', '.join(FIELDS)}")
+    name = d.get("name")
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9_\-]+", name):
+        raise ValueError(f"study.name = {name!r} must be letters, digits, _ or -")
+    if "material" not in d:
+        raise ValueError("study.material is missing")
+    to_material(d["material"])
+    angles = [_num("angles_deg", a, 0.0, 90.0) for a in _list("angles_deg", d.get("angles_deg"))]
+    dup = sorted({a for a in angles if angles.count(a) > 1})
+    if dup:
+        raise ValueError(f"angles_deg: duplicate angle {dup[0]:g} deg")
+    conf = [_num("confinements_mpa", c, 0.0, 1e3)
+            for c in _list("confinements_mpa", d.get("confinements_mpa", [0, 2, 4, 6]))]
+    dup = sorted({c for c in conf if conf.count(c) > 1})
+    if dup:
+        raise ValueError(f"confinements_mpa: duplicate confinement {dup[0]:g} MPa")
+    packings = _num("packings", d.get("packings", 3), 1, 1000, integer=True)
+    tests = _list("tests", d.get("tests", list(TESTS)))
+    for t in tests:
+        if t not in TESTS:
+            raise ValueError(f"tests: unknown test {t!r}; allowed: {', '.join(TESTS)}")
+    if len(set(tests)) != len(tests):
+        raise ValueError("tests: a test is listed twice")
+    if "triaxial" in tests and not any(c > 0 for c in conf):
+        raise ValueError("tests: triaxial needs a confinement > 0 in confinements_mpa")
+    if "ucs" in tests and 0.0 not in conf:
+        raise ValueError("tests: ucs needs confinement 0 in confinements_mpa")
+    resolution = d.get("resolution", "quick")
+    check_resolution(resolution)
+    radii = d.get("radii_mm", (0.4, 0.6))
+    if isinstance(radii, (str, bytes)) or not hasattr(radii, "__len__") or len(radii) != 2:
+        raise ValueError(f"radii_mm must be (min, max) in mm, got {radii!r}")
+    rmin = _num("radii_mm[0] (min radius)", radii[0], 0.0, 100.0, lo_open=True)
+    rmax = _num("radii_mm[1] (max radius)", radii[1], 0.0, 100.0, lo_open=True)
+    if rmin > rmax:
+        raise ValueError(f"radii_mm: min radius {rmin:g} mm > max radius {rmax:g} mm")
+    hm = _num("mica_thickness_mm", d.get("mica_thickness_mm", 6.0), 0.0, 1e3, lo_open=True)
+    hq = _num("quartz_thickness_mm", d.get("quartz_thickness_mm", 6.0), 0.0, 1e3, lo_open=True)
+    speed = _num("platen_speed", d.get("platen_speed", Loading.platen_speed), 0.0, 10.0,
+                 lo_open=True)
+    seed = _num("seed", d.get("seed", 0), 0, 2 ** 31, integer=True)
+    desc = d.get("description", "")
+    if not isinstance(desc, str):
+        raise ValueError("study.description must be text")
+    return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
+                 tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,
+                 speed, seed, desc)
+
+
+def load_study(path, resolution=None):
+    """Run a study script and validate its ``STUDY``."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"study file {str(path)!r} does not exist")
+    try:
+        ns = runpy.run_path(str(path))
+    except Exception as err:   # a broken script is the user's input error
+        raise ValueError(f"study file {path.name}: {type(err).__name__}: {err}") from None
+    if "STUDY" not in ns:
+        raise ValueError(f"study file {path.name} defines no STUDY")
+    study = validate_study(ns["STUDY"])
+    return study.with_resolution(resolution) if resolution else study

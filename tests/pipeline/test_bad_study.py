@@ -1,0 +1,46 @@
+"""Every bad study: exit 2, one clear line naming the field, nothing written."""
+import subprocess
+import sys
+
+import pytest
+
+from conftest import copy_study
+
+ROCK = dict(emod_gpa=30.0, kratio=2.0, tensile_strength_mpa=10.0, cohesion_mpa=50.0,
+            friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9)
+
+
+def material(**fam_changes):
+    fam = dict(ROCK, **fam_changes)
+    return dict(mica_mica=fam, quartz_quartz=ROCK, mica_quartz=ROCK)
+
+
+CASES = [
+    (dict(angles_deg=[0, 95]), "angles_deg"),
+    (dict(angles_deg=[0, 30, 30]), "duplicate angle"),
+    (dict(confinements_mpa=[0, -2]), "confinements_mpa"),
+    (dict(tests=["ucs", "direct_shear"]), "direct_shear"),
+    (dict(material=material(bonded_fraction=1.2)), "bonded_fraction"),
+    (dict(radii_mm=(0.6, 0.4)), "min radius"),
+    (dict(material=material(emod_gpa=0.0)), "emod_gpa"),
+    (dict(material=dict(material(), density=-1.0)), "density"),
+    (dict(material=material(tensile_strength_mpa=-3.0)), "tensile_strength_mpa"),
+    (dict(material={"mica_mica": ROCK, "quartz_quartz": ROCK}), "mica_quartz"),
+    (dict(material=material(cohesoin_mpa=3.0)), "cohesoin_mpa"),
+    (dict(anglse_deg=[0]), "anglse_deg"),
+    (dict(material=material(emod_gpa="30")), "emod_gpa"),
+    (dict(packings="three"), "packings"),
+    (dict(angles_deg=[]), "angles_deg"),
+]
+
+
+@pytest.mark.parametrize("changes, needle", CASES)
+def test_bad_study_exits_2_with_one_line_and_writes_nothing(tmp_path, changes, needle):
+    path = copy_study(tmp_path, **changes)
+    out = tmp_path / "results"
+    p = subprocess.run([sys.executable, "-m", "pipeline", "run", str(path), "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr, p.stderr
+    assert not out.exists()
