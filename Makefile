@@ -2,7 +2,8 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-RESOLUTION ?= quick
+# tiny until the calibrated quartz-schist study lands (a quick run takes ~20 min)
+RESOLUTION ?= tiny
 STAMP := $(VENV)/.installed
 
 .PHONY: study test test-slow bench clean

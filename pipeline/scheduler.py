@@ -56,10 +56,16 @@ class Progress:
         self.stream.flush()
 
 
+# relative cost of the tests: the longest go first, so no worker is left
+# running a long test alone at the end
+COST = {"triaxial": 3, "ucs": 2, "brazilian": 1}
+
+
 def compute(client, tasks, on_result, progress=None):
     """Submit every task; call ``on_result(task_id, payload)`` as each finishes."""
     from dask.distributed import as_completed
-    futures = {client.submit(run_task, task, key=f"dem-task-{tid}", pure=False): tid
+    futures = {client.submit(run_task, task, key=f"dem-task-{tid}", pure=False,
+                             priority=COST.get(task["spec"]["test"], 0)): tid
                for tid, task in tasks.items()}
     for fut in as_completed(futures):
         tid = futures[fut]

@@ -12,6 +12,7 @@ import io
 import json
 import os
 from pathlib import Path
+import time
 import traceback
 
 import numpy as np
@@ -48,6 +49,7 @@ def _packing(key):
 def run_task(task):
     """Run one task; returns a payload dict (record, curves, failure picture)."""
     spec = spec_of(task)
+    t0 = time.perf_counter()
     try:
         material = to_material(task["material"])
         rec, res = vt.run(spec, material, _packing(vt.packing_key(spec)))
@@ -60,6 +62,7 @@ def run_task(task):
     arrays.update(final_pos=res.final["pos"], final_rad=res.final["rad"],
                   final_label=res.final["label"])
     arrays.update({f"crack_{k}": v for k, v in res.cracks.items()})
+    rec["task_time_s"] = time.perf_counter() - t0      # genesis and set-up included
     return {"status": "ok", "record": rec, "arrays": arrays, "spec": task["spec"]}
 
 

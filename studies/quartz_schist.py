@@ -1,0 +1,20 @@
+"""Quartz schist of the Kouh Nimeh copper mine (the seed paper, Tables 1-3).
+
+Mica and quartz bands at layering angles 0-90 deg; UCS, biaxial at 2 / 4 / 6 MPa
+and Brazilian tests; three particle packings. The microparameters are the
+paper's Table 3 as published: the starting point for calibration.
+"""
+from pipeline.materials import PAPER_TABLE3
+
+STUDY = dict(
+    name="quartz_schist",
+    description="Aftabi et al. (2023) quartz schist, Table 3 microparameters",
+    material=PAPER_TABLE3,
+    angles_deg=[0, 15, 30, 45, 60, 75, 90],
+    confinements_mpa=[0, 2, 4, 6],
+    packings=3,
+    tests=["ucs", "triaxial", "brazilian"],
+    resolution="quick",
+    mica_thickness_mm=6.0,
+    quartz_thickness_mm=6.0,
+)
