@@ -136,9 +136,6 @@ def build_parser():
 
 def main(argv=None):
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
-    # dask reports every scheduler and worker start and stop at INFO
-    for name in ("distributed", "dask"):
-        logging.getLogger(name).setLevel(logging.ERROR)
     try:
         args = build_parser().parse_args(argv)
         return args.func(args)

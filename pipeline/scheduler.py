@@ -20,6 +20,9 @@ SCHEDULER_ENV = "DEM_SCHEDULER"
 def open_client(workers=2, scheduler=None):
     """(client, cluster-or-None). Imports dask lazily: it is slow to import."""
     from dask.distributed import Client, LocalCluster
+    # distributed installs its own INFO-level logging on import; keep the
+    # user's terminal for the progress line and real problems
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     address = scheduler or os.environ.get(SCHEDULER_ENV)
     if address:
         return Client(address, timeout="30s"), None

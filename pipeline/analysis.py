@@ -1,0 +1,111 @@
+"""Sensitivity analysis and anisotropy curves on any study Dataset.
+
+The properties are taken at the angle x packing level: UCS (peak stress at
+confinement 0), Young's modulus (at confinement 0), cohesion and friction angle
+(Mohr-Coulomb per angle and packing), and the Brazilian tensile strength.
+"""
+import numpy as np
+from scipy import stats
+
+PROPERTIES = {
+    "ucs": ("peak_stress", "UCS", "MPa"),
+    "youngs_modulus": ("youngs_modulus", "Young's modulus", "GPa"),
+    "cohesion": ("cohesion", "cohesion", "MPa"),
+    "friction_angle": ("friction_angle", "friction angle", "deg"),
+    "tensile_strength": ("tensile_strength", "tensile strength", "MPa"),
+}
+
+
+def property_grid(ds, name):
+    """(angle, packing) DataArray of one property, or None if the study lacks it."""
+    var = PROPERTIES[name][0]
+    if var not in ds:
+        return None
+    da = ds[var]
+    if "confinement" in da.dims:
+        if 0.0 not in ds.confinement.values:
+            return None
+        da = da.sel(confinement=0.0)
+    return da if np.isfinite(da.values).any() else None
+
+
+def variance_decomposition(values):
+    """Two-way decomposition of an (angle, packing) table without replication:
+    shares of the total sum of squares due to angle, packing and residual, and
+    the F-test p-values of the angle and packing effects against the residual."""
+    y = np.asarray(values, float)
+    na, npk = y.shape
+    grand = y.mean()
+    ss_a = npk * np.sum((y.mean(axis=1) - grand) ** 2)
+    ss_p = na * np.sum((y.mean(axis=0) - grand) ** 2)
+    ss_t = np.sum((y - grand) ** 2)
+    ss_r = max(ss_t - ss_a - ss_p, 0.0)
+    df_a, df_p, df_r = na - 1, npk - 1, (na - 1) * (npk - 1)
+    out = dict(angle_share=ss_a / ss_t if ss_t > 0 else 0.0,
+               packing_share=ss_p / ss_t if ss_t > 0 else 0.0,
+               residual_share=ss_r / ss_t if ss_t > 0 else 0.0,
+               p_angle=np.nan, p_packing=np.nan)
+    if df_r > 0 and ss_r > 0:
+        ms_r = ss_r / df_r
+        out["p_angle"] = float(stats.f.sf(ss_a / df_a / ms_r, df_a, df_r)) if df_a else np.nan
+        out["p_packing"] = float(stats.f.sf(ss_p / df_p / ms_r, df_p, df_r)) if df_p else np.nan
+    return out
+
+
+def anisotropy_table(ds):
+    """One row per property: extremes of the packing mean over angle, the
+    anisotropy ratio max/min, the relative range, and the variance shares.
+    Rows are ranked by the share of variance due to angle (most sensitive first)."""
+    rows = []
+    for name, (_, label, units) in PROPERTIES.items():
+        da = property_grid(ds, name)
+        if da is None:
+            continue
+        table = da.transpose("angle", "packing").values
+        complete = np.isfinite(table).all(axis=1)
+        mean = np.nanmean(table, axis=1)
+        angles = ds.angle.values
+        k_min, k_max = int(np.nanargmin(mean)), int(np.nanargmax(mean))
+        row = dict(property=name, label=label, units=units,
+                   min=float(mean[k_min]), angle_of_min=float(angles[k_min]),
+                   max=float(mean[k_max]), angle_of_max=float(angles[k_max]),
+                   anisotropy_ratio=float(mean[k_max] / mean[k_min]),
+                   relative_range=float((mean[k_max] - mean[k_min]) / np.nanmean(mean)),
+                   packing_spread=float(np.nanmean(np.nanmax(table, 1) - np.nanmin(table, 1))))
+        if complete.sum() >= 2 and table.shape[1] >= 2:
+            row.update(variance_decomposition(table[complete]))
+        rows.append(row)
+    rows.sort(key=lambda r: -r.get("angle_share", r["relative_range"]))
+    for k, r in enumerate(rows, 1):
+        r["rank"] = k
+    return rows
+
+
+def anisotropy_figure(ds, path):
+    """Each property versus angle: packing mean, range band and each packing
+    (the paper's Figure 7 a-e)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names = [n for n in PROPERTIES if property_grid(ds, n) is not None]
+    fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 3.2), squeeze=False)
+    for ax, name in zip(axes[0], names):
+        _, label, units = PROPERTIES[name]
+        da = property_grid(ds, name).transpose("angle", "packing")
+        a = ds.angle.values
+        v = da.values
+        ax.fill_between(a, np.nanmin(v, 1), np.nanmax(v, 1), color="#9ecae1", alpha=0.6,
+                        label="packing range")
+        for p in range(v.shape[1]):
+            ax.plot(a, v[:, p], ".", color="#3182bd", ms=4)
+        ax.plot(a, np.nanmean(v, 1), "-o", color="#08519c", ms=3, label="mean")
+        ax.set_xlabel("layering angle [deg]")
+        ax.set_ylabel(f"{label} [{units}]")
+        ax.set_xticks(a)
+        ax.tick_params(labelsize=7)
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle(ds.attrs.get("title", ""), fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
