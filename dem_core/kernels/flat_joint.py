@@ -7,7 +7,7 @@ strength is checked at the element centroids.
 """
 import math
 
-from dem_core.jit import jit
+from dem_core.jit import jit, jit_inline
 
 UNBONDED = 0        # slit at genesis
 BROKEN_TENSION = 1
@@ -15,7 +15,7 @@ BROKEN_SHEAR = 2
 BONDED = 3
 
 
-@jit
+@jit_inline
 def unbonded_element(g_e, theta_b, le, kn):
     """Compression-only resultant (F tension-positive, M about the centroid).
 

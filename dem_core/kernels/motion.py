@@ -1,10 +1,10 @@
 """Leapfrog (velocity-Verlet with half-step velocities) and local damping."""
 import math
 
-from dem_core.jit import jit
+from dem_core.jit import jit, jit_inline
 
 
-@jit
+@jit_inline
 def _damped(f, v, a, damping, dt):
     # Cundall's non-viscous damping, sign taken on the mid-step velocity (Yade form)
     vm = v + 0.5 * dt * a
