@@ -19,6 +19,12 @@ class Loading:
     max_steps : hard cap on loading steps.
     timestep_scale : multiplies the stable timestep; above about 1.7 the
         integration is unstable (kept for robustness checks).
+    elastic_speedup : the platens run this many times faster until cracking
+        starts (``onset_share`` of the flat joints have a broken element), then
+        slow to ``platen_speed`` over ``ramp_steps``. Before cracking the
+        specimen is linear elastic and its response does not depend on the
+        speed (tests/physics); the rate-sensitive part runs at the slow speed.
+    onset_share : see ``elastic_speedup``.
     """
     platen_speed: float = 0.01
     ramp_steps: int = 2000
@@ -27,6 +33,8 @@ class Loading:
     strain_limit: float = 0.02
     max_steps: int = 3_000_000
     timestep_scale: float = 1.0
+    elastic_speedup: float = 4.0
+    onset_share: float = 5e-4
 
     def validate(self):
         if not 0 < self.platen_speed <= 10.0:
@@ -38,6 +46,12 @@ class Loading:
         if not 0 < self.strain_limit <= 0.5:
             raise ValueError(f"loading.strain_limit = {self.strain_limit!r} is outside the "
                              "allowed range (0, 0.5]")
+        if not 1 <= self.elastic_speedup <= 100:
+            raise ValueError(f"loading.elastic_speedup = {self.elastic_speedup!r} is outside "
+                             "the allowed range [1, 100]")
+        if not 0 <= self.onset_share < 1:
+            raise ValueError(f"loading.onset_share = {self.onset_share!r} is outside the "
+                             "allowed range [0, 1)")
         if not 0 < self.timestep_scale <= 100:
             raise ValueError(f"loading.timestep_scale = {self.timestep_scale!r} is outside "
                              "the allowed range (0, 100]")
@@ -109,11 +123,22 @@ def drive(sim, loading, height0, width_fn, lateral_fn):
     hist = {k: [] for k in keys}
     peak = 0.0
     steps = 0
+    onset = None                          # step at which cracking started
+    onset_cracks = max(1, loading.onset_share * len(sim.fj))
+    fast = loading.platen_speed * loading.elastic_speedup
     reason = "max_steps"
     t0 = time.perf_counter()
     while steps < loading.max_steps:
-        v = loading.platen_speed * min(1.0, (steps + 0.5 * loading.record_every)
-                                       / loading.ramp_steps)
+        mid = steps + 0.5 * loading.record_every
+        if onset is None and sim.n_cracks >= onset_cracks:
+            onset = steps
+        if onset is None:                 # ramp up to the elastic-stage speed
+            v = fast * min(1.0, mid / loading.ramp_steps)
+        else:                             # and down to the loading speed
+            v = max(loading.platen_speed,
+                    min(fast * min(1.0, onset / loading.ramp_steps),
+                        fast - (fast - loading.platen_speed) * (mid - onset)
+                        / loading.ramp_steps))
         sim.set_wall_velocity("top", (0.0, -v))
         sim.set_wall_velocity("bottom", (0.0, v))
         sim.run(loading.record_every)

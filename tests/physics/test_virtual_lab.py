@@ -34,7 +34,7 @@ def test_elastic_modulus_and_poisson_in_the_packing_range(rectangle, kratio):
     moduli = []
     for speed in (0.01, 0.005):
         r = ucs(build_specimen(rectangle, mat, Layering(0.0)), 0.0,
-                Loading(platen_speed=speed, strain_limit=5e-4))
+                Loading(platen_speed=speed, strain_limit=5e-4, elastic_speedup=1.0))
         assert len(r.cracks["mode"]) == 0
         moduli.append((tangent_modulus(r.history), poisson_ratio(r.history)))
         # the sides and the central least-squares fit see the same lateral strain
