@@ -30,12 +30,10 @@ def _material():
 
 
 def _loaded_specimen(packing, material):
+    from dem_core.lab.loading import add_platens
     from dem_core.specimen import Layering, build_specimen
     sim = build_specimen(packing, material, Layering(30.0))
-    lo = (sim.pos - sim.rad[:, None]).min(axis=0)
-    hi = (sim.pos + sim.rad[:, None]).max(axis=0)
-    sim.add_wall("bottom", lo, (0.0, 1.0))
-    sim.add_wall("top", hi, (0.0, -1.0))
+    add_platens(sim)
     sim.set_wall_velocity("top", (0.0, -0.05))
     sim.set_wall_velocity("bottom", (0.0, 0.05))
     return sim

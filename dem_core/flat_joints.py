@@ -45,9 +45,6 @@ class FlatJoints:
     def __len__(self):
         return self.i.shape[0]
 
-    def copy(self):
-        return FlatJoints(**{k: v.copy() for k, v in self.__dict__.items()})
-
 
 def installation_pairs(pos, rad, gap):
     """Pairs with surface gap <= ``gap`` and their gaps (the flush reference)."""

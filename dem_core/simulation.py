@@ -146,12 +146,6 @@ class Simulation:
         """Force the discs exert on the wall at the last step [N per m thickness]."""
         return self._wall["force"][self._walls[name]].copy()
 
-    def wall_contacts(self, name):
-        return int(self._wall["ncontact"][self._walls[name]])
-
-    def move_wall(self, name, point):
-        self._wall["p"][self._walls[name]] = point
-
     # --------------------------------------------------------------- running
     def critical_timestep(self):
         sets = []

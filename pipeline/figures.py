@@ -1,7 +1,5 @@
 """Pictures of virtual tests: failure mode (the paper's Figure 6) and
 stress-strain curves."""
-import math
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -88,26 +86,6 @@ def test_figure(result, path):
     draw_failure(a, result)
     _legend(a)
     draw_stress_strain(b, result)
-    fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
-
-
-def failure_panel(results, path, columns=None):
-    """One failure picture per result (e.g. one per layering angle)."""
-    n = len(results)
-    cols = columns or n
-    rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(2.2 * cols, 4.2 * rows), squeeze=False)
-    for ax, r in zip(axes.ravel(), results):
-        draw_failure(ax, r, title=f"{r.angle_deg:g}\u00b0")
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.set_xlabel("")
-        ax.set_ylabel("")
-    for ax in axes.ravel()[n:]:
-        ax.axis("off")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)

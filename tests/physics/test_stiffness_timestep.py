@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from dem_core import genesis
+from dem_core.lab.loading import bounds
 from dem_core.simulation import Simulation
 from dem_core.specimen import Layering, build_specimen
 from helpers import GPa, MPa, UNBREAKABLE, bonded_cluster, hexagonal_cluster, material
@@ -71,8 +72,7 @@ def test_timestep_below_the_leapfrog_limit_of_a_bonded_cluster(kratio):
 def test_servo_walls_hold_the_target_stress():
     pk = genesis.rectangle(0.02, 0.02, 0.8e-3, 1.2e-3, seed=4)
     sim = build_specimen(pk, material(bonded_fraction=1.0, **UNBREAKABLE), Layering())
-    lo = (sim.pos - sim.rad[:, None]).min(axis=0)
-    hi = (sim.pos + sim.rad[:, None]).max(axis=0)
+    lo, hi = bounds(sim)
     for name, p, n in (("bottom", lo, (0, 1)), ("top", hi, (0, -1)), ("left", lo, (1, 0)),
                        ("right", hi, (-1, 0))):
         sim.add_wall(name, p, n)

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from dem_core import genesis
+from dem_core.lab.loading import add_platens
 from dem_core.specimen import Layering, build_specimen
 from helpers import material
 
@@ -50,10 +51,7 @@ def test_same_seed_same_loading_history(packing):
     runs = []
     for _ in range(2):
         sim = build_specimen(packing, mat, Layering(30.0))
-        lo = (sim.pos - sim.rad[:, None]).min(axis=0)
-        hi = (sim.pos + sim.rad[:, None]).max(axis=0)
-        sim.add_wall("bottom", lo, (0, 1))
-        sim.add_wall("top", hi, (0, -1))
+        add_platens(sim)
         sim.set_wall_velocity("top", (0.0, -0.5))
         sim.run(3000)
         runs.append((sim.pos.copy(), sim.rot.copy(), sim.fj.state.copy(), sim.cracks()))
