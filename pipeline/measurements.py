@@ -1,0 +1,149 @@
+"""Lab measurements (DESIGN section 6): a CSV with one measured value per row,
+
+    test,angle_deg,confinement_mpa,quantity,value,std
+
+``#`` starts a comment line. Units: peak_stress, tensile_strength, cohesion
+[MPa]; youngs_modulus [GPa]; poisson_ratio [-]; friction_angle [deg]; ``std``
+(optional) in the same unit. Every malformed line is an error naming the file
+and line.
+"""
+import csv
+from dataclasses import dataclass
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+COLUMNS = ("test", "angle_deg", "confinement_mpa", "quantity", "value", "std")
+QUANTITIES = {
+    "ucs": ("peak_stress", "youngs_modulus", "poisson_ratio"),
+    "triaxial": ("peak_stress", "youngs_modulus", "poisson_ratio"),
+    "brazilian": ("tensile_strength",),
+    "envelope": ("cohesion", "friction_angle"),
+}
+UNITS = dict(peak_stress="MPa", youngs_modulus="GPa", poisson_ratio="1",
+             tensile_strength="MPa", cohesion="MPa", friction_angle="deg")
+LIMITS = dict(peak_stress=(0, 1e4), youngs_modulus=(0, 1e4), poisson_ratio=(0, 0.5),
+              tensile_strength=(0, 1e3), cohesion=(0, 1e4), friction_angle=(0, 90))
+
+
+@dataclass(frozen=True)
+class Measurement:
+    test: str
+    angle_deg: float
+    confinement_mpa: float      # nan for brazilian and envelope rows
+    quantity: str
+    value: float
+    std: float                  # nan when not given
+    line: int
+
+
+def _number(where, name, text, required=True):
+    text = (text or "").strip()
+    if not text:
+        if required:
+            raise ValueError(f"{where}: {name} is empty")
+        return math.nan
+    try:
+        v = float(text)
+    except ValueError:
+        raise ValueError(f"{where}: {name} = {text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{where}: {name} = {text!r} is not a finite number")
+    return v
+
+
+def load_measurements(path):
+    """Parse and check a measurements CSV; returns a list of Measurement."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"measurements file {str(path)!r} does not exist")
+    lines = [(k, ln) for k, ln in enumerate(path.read_text().splitlines(), 1)
+             if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise ValueError(f"{path.name}: no header and no measurements (empty file)")
+    header_line, header = lines[0]
+    names = [h.strip() for h in next(csv.reader([header]))]
+    missing = [c for c in COLUMNS if c not in names and c != "std"]
+    if missing:
+        raise ValueError(f"{path.name} line {header_line}: missing column {missing[0]!r} "
+                         f"(expected {','.join(COLUMNS)})")
+    unknown = [c for c in names if c not in COLUMNS]
+    if unknown:
+        raise ValueError(f"{path.name} line {header_line}: unknown column {unknown[0]!r}")
+    out, seen = [], {}
+    for k, text in lines[1:]:
+        where = f"{path.name} line {k}"
+        cells = next(csv.reader([text]))
+        if len(cells) != len(names):
+            raise ValueError(f"{where}: {len(cells)} fields, the header has {len(names)}")
+        row = dict(zip(names, (c.strip() for c in cells)))
+        test = row["test"]
+        if test not in QUANTITIES:
+            raise ValueError(f"{where}: unknown test {test!r}; allowed: "
+                             f"{', '.join(QUANTITIES)}")
+        q = row["quantity"]
+        if q not in QUANTITIES[test]:
+            raise ValueError(f"{where}: unknown quantity {q!r} for a {test} row; allowed: "
+                             f"{', '.join(QUANTITIES[test])}")
+        angle = _number(where, "angle_deg", row["angle_deg"])
+        if not 0 <= angle <= 90:
+            raise ValueError(f"{where}: angle_deg = {angle:g} is outside the allowed range "
+                             "[0, 90]")
+        conf = _number(where, "confinement_mpa", row["confinement_mpa"], required=False)
+        if test in ("brazilian", "envelope") and not math.isnan(conf):
+            raise ValueError(f"{where}: a {test} row has no confinement; leave "
+                             "confinement_mpa empty")
+        if test == "ucs":
+            if math.isnan(conf):
+                conf = 0.0
+            if conf != 0:
+                raise ValueError(f"{where}: a ucs row has confinement 0, got {conf:g} MPa "
+                                 "(use test triaxial)")
+        if test == "triaxial" and not conf > 0:
+            raise ValueError(f"{where}: a triaxial row needs confinement_mpa > 0")
+        value = _number(where, "value", row["value"])
+        lo, hi = LIMITS[q]
+        if not lo <= value <= hi or (value == 0 and q != "poisson_ratio"):
+            sign = "negative " if value < 0 else ""
+            raise ValueError(f"{where}: {sign}{q} = {value:g} {UNITS[q]} is outside the "
+                             f"allowed range ({lo:g}, {hi:g}]")
+        std = _number(where, "std", row.get("std", ""), required=False)
+        if std < 0:
+            raise ValueError(f"{where}: std = {std:g} must be >= 0")
+        key = (test, angle, None if math.isnan(conf) else conf, q)
+        if key in seen:
+            raise ValueError(f"{where}: duplicate of line {seen[key]} ({test}, "
+                             f"{angle:g} deg, {q})")
+        seen[key] = k
+        out.append(Measurement(test, angle, conf, q, value, std, k))
+    if not out:
+        raise ValueError(f"{path.name}: no measurements after the header")
+    return out
+
+
+def to_dataset(measurements):
+    """The measurements on the model's coordinates: ``<quantity>`` and
+    ``<quantity>_std`` over (angle, confinement) for ucs/triaxial rows and over
+    angle for brazilian and envelope rows; unmeasured cells are nan."""
+    angles = sorted({m.angle_deg for m in measurements})
+    confs = sorted({m.confinement_mpa for m in measurements
+                    if m.test in ("ucs", "triaxial")})
+    data = {}
+    for m in measurements:
+        two_d = m.test in ("ucs", "triaxial")
+        for suffix, val in (("", m.value), ("_std", m.std)):
+            name = ("brazilian_" if m.test == "brazilian" else "") + m.quantity + suffix
+            if name not in data:
+                shape = (len(angles), len(confs)) if two_d else (len(angles),)
+                dims = ("angle", "confinement") if two_d else ("angle",)
+                data[name] = (dims, np.full(shape, np.nan),
+                              dict(units=UNITS[m.quantity], long_name=f"measured {m.quantity}"
+                                   + (" (standard deviation)" if suffix else "")))
+            idx = (angles.index(m.angle_deg),) + ((confs.index(m.confinement_mpa),)
+                                                  if two_d else ())
+            data[name][1][idx] = val
+    return xr.Dataset(data, coords=dict(
+        angle=("angle", np.array(angles, float), dict(units="deg")),
+        confinement=("confinement", np.array(confs, float), dict(units="MPa"))))

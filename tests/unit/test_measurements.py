@@ -1,0 +1,54 @@
+"""The measurements CSV: the paper's data loads; every malformed line is an
+error naming the line."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipeline.measurements import load_measurements, to_dataset
+from pipeline.properties import mohr_coulomb
+
+LAB = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
+HEADER = "test,angle_deg,confinement_mpa,quantity,value,std\n"
+
+
+def test_paper_lab_data_loads_on_model_coordinates():
+    ds = to_dataset(load_measurements(LAB))
+    assert list(ds.confinement.values) == [0, 2, 4, 6]
+    assert ds.peak_stress.sel(angle=0).values.tolist() == [59.84, 95.23, 102.66, 117.51]
+    assert ds.brazilian_tensile_strength.sel(angle=0) == 6.65
+    assert ds.peak_stress.attrs["units"] == "MPa" and ds.youngs_modulus.attrs["units"] == "GPa"
+    # the envelope rows are the Mohr-Coulomb fit of the triaxial rows (Table 2 from Table 1)
+    c, phi, _, _ = mohr_coulomb(ds.confinement.values, ds.peak_stress.sel(angle=0).values)
+    assert round(c, 2) == float(ds.cohesion.sel(angle=0))
+    assert round(phi, 2) == pytest.approx(float(ds.friction_angle.sel(angle=0)), abs=0.01)
+    assert np.isnan(ds.peak_stress_std).all()
+
+
+@pytest.mark.parametrize("rows, needle", [
+    ("shear,0,0,peak_stress,50,\n", "unknown test"),
+    ("ucs,0,0,strength,50,\n", "unknown quantity"),
+    ("brazilian,0,2,tensile_strength,6,\n", "no confinement"),
+    ("ucs,0,0,peak_stress,-5,\n", "negative peak_stress"),
+    ("ucs,0,0,peak_stress,50,\nucs,0,0,peak_stress,51,\n", "duplicate of line 3"),
+    ("ucs,0,0,peak_stress,fifty,\n", "not a number"),
+    ("ucs,95,0,peak_stress,50,\n", "angle_deg"),
+    ("triaxial,0,,peak_stress,50,\n", "confinement_mpa > 0"),
+    ("ucs,0,0,peak_stress,50,-1\n", "std"),
+])
+def test_malformed_row_names_its_line(tmp_path, rows, needle):
+    f = tmp_path / "m.csv"
+    f.write_text("# comment\n" + HEADER + rows)
+    with pytest.raises(ValueError, match="line [0-9]+") as err:
+        load_measurements(f)
+    assert needle in str(err.value)
+
+
+def test_missing_column_and_empty_file(tmp_path):
+    f = tmp_path / "m.csv"
+    f.write_text("test,angle_deg,quantity,value\nucs,0,peak_stress,50\n")
+    with pytest.raises(ValueError, match="missing column 'confinement_mpa'"):
+        load_measurements(f)
+    f.write_text("# nothing here\n\n")
+    with pytest.raises(ValueError, match="empty file"):
+        load_measurements(f)
