@@ -17,6 +17,7 @@ from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
 from pipeline import __version__ as PIPELINE_VERSION
 from pipeline.properties import mohr_coulomb
 from pipeline.resolution import resolution as get_resolution
+from pipeline.tasks import code_digest
 
 CRACK_KINDS = tuple(f"{m}_{f}" for m in ("tension", "shear")
                     for f in ("mica_mica", "quartz_quartz", "mica_quartz"))
@@ -157,7 +158,7 @@ def build_dataset(study, entries):
         title=f"layered-rock DEM study {study.name}",
         Conventions="CF-1.8",
         package_version=PIPELINE_VERSION, engine_version=ENGINE_VERSION,
-        model_version=MODEL_VERSION, git_commit=_git_commit(),
+        model_version=MODEL_VERSION, code_digest=code_digest(), git_commit=_git_commit(),
         study=study.to_json(), resolution=study.resolution,
         radius_scale=res.radius_scale,
         created=datetime.now(timezone.utc).isoformat(timespec="seconds"),

@@ -29,8 +29,26 @@ def make_task(spec, material):
     return {"spec": asdict(spec), "material": material}
 
 
+@lru_cache(maxsize=1)
+def code_digest():
+    """Hash of every source that shapes a task's numbers: the engine and the
+    pipeline modules a task runs. A cached result is reused only by the code
+    that made it, whether or not someone remembered to bump MODEL_VERSION."""
+    import dem_core
+    here = Path(__file__).parent
+    files = sorted(Path(dem_core.__file__).parent.rglob("*.py"))
+    files += [here / f for f in ("virtual_test.py", "properties.py", "materials.py",
+                                 "resolution.py", "tasks.py")]
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.name.encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def task_id(task):
-    blob = json.dumps({"task": task, "model": MODEL_VERSION}, sort_keys=True, default=list)
+    blob = json.dumps({"task": task, "model": MODEL_VERSION, "code": code_digest()},
+                      sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
