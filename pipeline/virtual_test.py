@@ -20,6 +20,7 @@ DISC_DIAMETER = 0.054        # m
 @dataclass(frozen=True)
 class TestSpec:
     """What one virtual test is: the inputs that fix its result."""
+    __test__ = False          # not a pytest test class, despite the name
     test: str
     angle_deg: float
     confinement_mpa: float = 0.0
