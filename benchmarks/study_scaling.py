@@ -2,7 +2,8 @@
 
 Reports wall times, the speed-up, and the scheduling overhead as a share of
 task time: (wall x workers - sum of task times) / sum of task times, where a
-task's time includes its genesis and set-up.
+task's time includes its genesis and set-up; once with and once without the
+one-off start of the local cluster (timed separately).
 
 Usage: python benchmarks/study_scaling.py [--workers 1 2] [--json]
 """
@@ -10,8 +11,10 @@ import argparse
 import json
 from pathlib import Path
 import tempfile
+import time
 
 from pipeline.runner import run_study
+from pipeline.scheduler import open_client
 from pipeline.study import validate_study
 from pipeline.tasks import read_cached
 
@@ -32,16 +35,25 @@ def main():
     study = validate_study(GRID)
     out = {}
     for n in args.workers:
+        t0 = time.perf_counter()
+        client, cluster = open_client(n)
+        client.wait_for_workers(n)
+        startup = time.perf_counter() - t0
+        client.close()
+        cluster.close()
         with tempfile.TemporaryDirectory() as d:
             s = run_study(study, d, workers=n, progress=False)
             cache = Path(s["output"]).parent / "tasks"
             task_time = sum(read_cached(cache, f.stem)["record"]["task_time_s"]
                             for f in cache.glob("*.npz"))
         overhead = (s["wall_time_s"] * n - task_time) / task_time
+        running = ((s["wall_time_s"] - startup) * n - task_time) / task_time
         out[n] = dict(wall_time_s=s["wall_time_s"], task_time_s=task_time,
-                      overhead_share=overhead, tasks=s["tasks"])
+                      cluster_start_s=startup, overhead_share=overhead,
+                      overhead_share_after_start=running, tasks=s["tasks"])
         print(f"{n} worker(s): {s['tasks']} tests in {s['wall_time_s']:.1f} s "
-              f"(sum of task times {task_time:.1f} s, overhead {100 * overhead:.1f} %)",
+              f"(sum of task times {task_time:.1f} s, overhead {100 * overhead:.1f} %; "
+              f"cluster start {startup:.1f} s, overhead after it {100 * running:.1f} %)",
               flush=True)
     if 1 in out and 2 in out:
         out["speedup"] = out[1]["wall_time_s"] / out[2]["wall_time_s"]
