@@ -17,6 +17,7 @@ import traceback
 
 import numpy as np
 
+import dem_core
 from dem_core import MODEL_VERSION
 from pipeline import virtual_test as vt
 from pipeline.materials import to_material
@@ -34,7 +35,6 @@ def code_digest():
     """Hash of every source that shapes a task's numbers: the engine and the
     pipeline modules a task runs. A cached result is reused only by the code
     that made it, whether or not someone remembered to bump MODEL_VERSION."""
-    import dem_core
     here = Path(__file__).parent
     files = sorted(Path(dem_core.__file__).parent.rglob("*.py"))
     files += [here / f for f in ("virtual_test.py", "properties.py", "materials.py",
