@@ -2,7 +2,8 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-# tiny until the calibrated quartz-schist study lands (a quick run takes ~20 min)
+# tiny until the calibrated quartz-schist study lands: with Table 3 as published a
+# quick run takes about 30 min on 2 cores
 RESOLUTION ?= tiny
 STAMP := $(VENV)/.installed
 
