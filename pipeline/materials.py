@@ -58,13 +58,15 @@ PAPER_TABLE3 = {
 
 def check_value(where, f, value):
     """The value in user units, or ValueError naming ``where`` and the range."""
+    units = f" {f.units}" if f.units else ""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
-        raise ValueError(f"{where} must be a number ({f.units}), got {value!r}")
+        raise ValueError(f"{where} must be a number{f' in{units}' if units else ''}, "
+                         f"got {value!r}")
     if f.kind is int and int(value) != value:
         raise ValueError(f"{where} must be a whole number, got {value!r}")
     if (value <= f.lo if f.lo_open else value < f.lo) or value > f.hi:
         left = "(" if f.lo_open else "["
-        raise ValueError(f"{where} = {value!r} {f.units} is outside the allowed range "
+        raise ValueError(f"{where} = {value!r}{units} is outside the allowed range "
                          f"{left}{f.lo:g}, {f.hi:g}]")
     return f.kind(value)
 

@@ -10,13 +10,12 @@ resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
 """
 from dataclasses import dataclass
 import json
-import math
 from pathlib import Path
 import re
 import runpy
 
 from dem_core.lab import Loading
-from pipeline.materials import to_material
+from pipeline.materials import Field, check_value, to_material
 from pipeline.resolution import RESOLUTIONS
 from pipeline.virtual_test import TESTS
 
@@ -55,16 +54,9 @@ def check_resolution(name):
         raise ValueError(f"resolution = {name!r} is not one of {', '.join(RESOLUTIONS)}")
 
 
-def _num(field, value, lo=-math.inf, hi=math.inf, lo_open=False, integer=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
-        raise ValueError(f"{field} must be a number, got {value!r}")
-    if integer and int(value) != value:
-        raise ValueError(f"{field} must be a whole number, got {value!r}")
-    if (value <= lo if lo_open else value < lo) or value > hi:
-        left = "(" if lo_open else "["
-        raise ValueError(f"{field} = {value!r} is outside the allowed range "
-                         f"{left}{lo:g}, {hi:g}]")
-    return int(value) if integer else float(value)
+def _num(field, value, lo, hi, lo_open=False, integer=False, units=""):
+    return check_value(field, Field(field, 1.0, lo, hi, lo_open, int if integer else float,
+                                    units), value)
 
 
 def _list(field, value):
@@ -89,11 +81,12 @@ def validate_study(d):
     if "material" not in d:
         raise ValueError("study.material is missing")
     to_material(d["material"])
-    angles = [_num("angles_deg", a, 0.0, 90.0) for a in _list("angles_deg", d.get("angles_deg"))]
+    angles = [_num("angles_deg", a, 0.0, 90.0, units="deg")
+              for a in _list("angles_deg", d.get("angles_deg"))]
     dup = sorted({a for a in angles if angles.count(a) > 1})
     if dup:
         raise ValueError(f"angles_deg: duplicate angle {dup[0]:g} deg")
-    conf = [_num("confinements_mpa", c, 0.0, 1e3)
+    conf = [_num("confinements_mpa", c, 0.0, 1e3, units="MPa")
             for c in _list("confinements_mpa", d.get("confinements_mpa", [0, 2, 4, 6]))]
     dup = sorted({c for c in conf if conf.count(c) > 1})
     if dup:
@@ -114,14 +107,14 @@ def validate_study(d):
     radii = d.get("radii_mm", (0.4, 0.6))
     if isinstance(radii, (str, bytes)) or not hasattr(radii, "__len__") or len(radii) != 2:
         raise ValueError(f"radii_mm must be (min, max) in mm, got {radii!r}")
-    rmin = _num("radii_mm[0] (min radius)", radii[0], 0.0, 100.0, lo_open=True)
-    rmax = _num("radii_mm[1] (max radius)", radii[1], 0.0, 100.0, lo_open=True)
+    rmin = _num("radii_mm[0] (min radius)", radii[0], 0.0, 100.0, lo_open=True, units="mm")
+    rmax = _num("radii_mm[1] (max radius)", radii[1], 0.0, 100.0, lo_open=True, units="mm")
     if rmin > rmax:
         raise ValueError(f"radii_mm: min radius {rmin:g} mm > max radius {rmax:g} mm")
-    hm = _num("mica_thickness_mm", d.get("mica_thickness_mm", 6.0), 0.0, 1e3, lo_open=True)
-    hq = _num("quartz_thickness_mm", d.get("quartz_thickness_mm", 6.0), 0.0, 1e3, lo_open=True)
+    hm = _num("mica_thickness_mm", d.get("mica_thickness_mm", 6.0), 0.0, 1e3, lo_open=True, units="mm")
+    hq = _num("quartz_thickness_mm", d.get("quartz_thickness_mm", 6.0), 0.0, 1e3, lo_open=True, units="mm")
     speed = _num("platen_speed", d.get("platen_speed", Loading.platen_speed), 0.0, 10.0,
-                 lo_open=True)
+                 lo_open=True, units="m/s")
     seed = _num("seed", d.get("seed", 0), 0, 2 ** 31, integer=True)
     desc = d.get("description", "")
     if not isinstance(desc, str):
