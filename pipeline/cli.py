@@ -109,6 +109,22 @@ def _run(args):
     return 0
 
 
+def _plot(args):
+    from pathlib import Path
+    import xarray as xr
+    from pipeline.report import write_report
+    path = Path(args.results)
+    if not path.is_file():
+        raise InputError(f"results file {str(path)!r} does not exist")
+    try:
+        with xr.open_dataset(path) as ds:
+            figures = write_report(ds.load(), args.out or path.parent)
+    except (OSError, ValueError) as err:
+        raise InputError(f"{path.name} is not a study dataset: {err}") from None
+    _emit(args, "\n".join(f"{k}: {v}" for k, v in figures.items()), figures)
+    return 0
+
+
 def build_parser():
     p = _Parser(prog="dem-study", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -122,6 +138,12 @@ def build_parser():
     run.add_argument("--no-progress", action="store_true", help="no progress line")
     run.add_argument("--json", action="store_true")
     run.set_defaults(func=_run)
+    plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
+                          "of a study's netCDF")
+    plot.add_argument("results")
+    plot.add_argument("--out", help="folder for the figures (default: beside the file)")
+    plot.add_argument("--json", action="store_true")
+    plot.set_defaults(func=_plot)
     one = sub.add_parser("test-one", help="run one virtual test and print its properties")
     one.add_argument("--test", required=True, help="ucs, triaxial or brazilian")
     one.add_argument("--angle", required=True, type=float, help="layering angle [deg], 0-90")

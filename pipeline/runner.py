@@ -4,6 +4,7 @@ import signal
 import time
 
 from pipeline.dataset import build_dataset, write_netcdf
+from pipeline.report import write_report
 from pipeline.scheduler import Progress, compute, open_client
 from pipeline.tasks import make_task, read_cached, task_id, write_cached
 from pipeline.virtual_test import TestSpec
@@ -72,10 +73,14 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True):
             signal.signal(signal.SIGTERM, old)
     ds = build_dataset(study, [(t["spec"], payloads[tid]) for tid, t in tasks.items()])
     path = write_netcdf(ds, folder / f"{study.name}.nc")
+    ucs = [(t["spec"]["angle_deg"], payloads[tid]) for tid, t in tasks.items()
+           if t["spec"]["test"] == "ucs" and t["spec"]["packing"] == 0
+           and payloads[tid] is not None and payloads[tid]["status"] == "ok"]
+    figures = write_report(ds, folder, sorted(ucs, key=lambda x: x[0]))
     failed = sum(1 for p in payloads.values() if p is not None and p["status"] != "ok")
     return dict(study=study.name, resolution=study.resolution, tasks=len(tasks),
                 computed=computed, cached=n_cached, failed=failed, output=str(path),
-                wall_time_s=time.perf_counter() - t0)
+                figures=figures, wall_time_s=time.perf_counter() - t0)
 
 
 def _raise_interrupt(signum, frame):

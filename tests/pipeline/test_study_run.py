@@ -38,6 +38,8 @@ def test_end_to_end_then_nothing_recomputed(tiny_study, local_run):
         assert np.isfinite(ds.peak_stress).all() and np.isfinite(ds.tensile_strength).all()
         # physics sanity: confinement raises strength at both angles
         assert (ds.peak_stress.sel(confinement=4.0) > ds.peak_stress.sel(confinement=0.0)).all()
+    for name in ("anisotropy_figure", "stress_strain_figure", "failure_modes_figure"):
+        assert Path(first["figures"][name]).read_bytes()[:4] == b"\x89PNG"
     again = run_study(tiny_study, out, workers=2, progress=False)
     assert again["computed"] == 0 and again["cached"] == 6
     assert _same(_values(first["output"]), _values(again["output"]))
@@ -120,6 +122,21 @@ def test_unstable_task_is_a_failed_point_and_the_rest_finish(tiny_study):
         cluster.close()
     assert got[bad]["status"] == "failed" and "unstable" in got[bad]["reason"]
     assert all(p["status"] == "ok" for tid, p in got.items() if tid != bad)
+
+
+def test_plot_command_redraws_the_figures(local_run, tmp_path):
+    out = subprocess.run([sys.executable, "-m", "pipeline", "plot", local_run[1]["output"],
+                          "--out", str(tmp_path), "--json"], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    figures = json.loads(out.stdout.strip().splitlines()[-1])
+    with open(figures["anisotropy_table"]) as f:
+        header = f.readline()
+    assert header.startswith("rank,property,units,min,angle_of_min")
+    assert Path(figures["anisotropy_figure"]).stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, "-m", "pipeline", "plot", str(tmp_path / "no.nc")],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
 
 
 def test_netcdf_round_trip_and_units(local_run):

@@ -1,0 +1,87 @@
+"""Figures and tables a study writes beside its netCDF: anisotropy curves and
+table, stress-strain curves per angle, and UCS failure modes per angle."""
+import csv
+from pathlib import Path
+from types import SimpleNamespace
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from pipeline.analysis import anisotropy_figure, anisotropy_table  # noqa: E402
+from pipeline.figures import draw_failure  # noqa: E402
+
+TABLE_COLUMNS = ("rank", "property", "units", "min", "angle_of_min", "max", "angle_of_max",
+                 "anisotropy_ratio", "relative_range", "packing_spread", "angle_share",
+                 "packing_share", "residual_share", "p_angle", "p_packing")
+
+
+def write_table(rows, path):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=TABLE_COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    return path
+
+
+def stress_strain_figure(ds, path, packing=0):
+    """Axial stress-strain curves per angle, one panel per confinement."""
+    confs = ds.confinement.values
+    fig, axes = plt.subplots(1, len(confs), figsize=(3.3 * len(confs), 3.2), squeeze=False,
+                             sharey=True)
+    colours = plt.cm.viridis(np.linspace(0, 0.9, len(ds.angle)))
+    for ax, c in zip(axes[0], confs):
+        for colour, a in zip(colours, ds.angle.values):
+            e = ds.curve_axial_strain.sel(angle=a, confinement=c, packing=packing).values
+            s = ds.curve_axial_stress.sel(angle=a, confinement=c, packing=packing).values
+            ax.plot(1e3 * e, s, color=colour, lw=1, label=f"{a:g}\u00b0")
+        ax.set_title("UCS" if c == 0 else f"\u03c3\u2083 = {c:g} MPa", fontsize=9)
+        ax.set_xlabel("axial strain [10$^{-3}$]")
+    axes[0][0].set_ylabel("axial stress [MPa]")
+    axes[0][-1].legend(fontsize=6, title="layering", title_fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def failure_modes_figure(items, path):
+    """One failure picture per (angle, payload) of UCS tests (the paper's Figure 6)."""
+    fig, axes = plt.subplots(1, len(items), figsize=(2.1 * len(items), 4.0), squeeze=False)
+    for ax, (angle, payload) in zip(axes[0], items):
+        a = payload["arrays"]
+        res = SimpleNamespace(
+            test="ucs", angle_deg=angle,
+            final=dict(pos=a["final_pos"], rad=a["final_rad"], label=a["final_label"]),
+            cracks={k[len("crack_"):]: a[k] for k in a if k.startswith("crack_")})
+        draw_failure(ax, res, title=f"{angle:g}\u00b0")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_xlabel("")
+        ax.set_ylabel("")
+    fig.suptitle("UCS failure modes: red tensile, blue shear cracks; tan mica, pale quartz",
+                 fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def write_report(ds, folder, ucs_payloads=None):
+    """All figures and the anisotropy table; returns their paths."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    out = {}
+    rows = anisotropy_table(ds)
+    if rows:
+        out["anisotropy_table"] = str(write_table(rows, folder / "anisotropy.csv"))
+        out["anisotropy_figure"] = str(anisotropy_figure(ds, folder / "anisotropy.png"))
+    if "curve_axial_stress" in ds and np.isfinite(ds.curve_axial_stress.values).any():
+        out["stress_strain_figure"] = str(stress_strain_figure(ds, folder / "stress_strain.png"))
+    if ucs_payloads:
+        out["failure_modes_figure"] = str(failure_modes_figure(ucs_payloads,
+                                                               folder / "failure_modes.png"))
+    return out
