@@ -4,6 +4,8 @@ The properties are taken at the angle x packing level: UCS (peak stress at
 confinement 0), Young's modulus (at confinement 0), cohesion and friction angle
 (Mohr-Coulomb per angle and packing), and the Brazilian tensile strength.
 """
+import warnings
+
 import numpy as np
 from scipy import stats
 
@@ -61,10 +63,12 @@ def anisotropy_table(ds):
         da = property_grid(ds, name)
         if da is None:
             continue
-        table = da.transpose("angle", "packing").values
+        full = da.transpose("angle", "packing").values
+        measured = np.isfinite(full).any(axis=1)     # angles with a finished test
+        table = full[measured]
+        angles = ds.angle.values[measured]
         complete = np.isfinite(table).all(axis=1)
         mean = np.nanmean(table, axis=1)
-        angles = ds.angle.values
         k_min, k_max = int(np.nanargmin(mean)), int(np.nanargmax(mean))
         row = dict(property=name, label=label, units=units,
                    min=float(mean[k_min]), angle_of_min=float(angles[k_min]),
@@ -94,11 +98,13 @@ def anisotropy_figure(ds, path):
         da = property_grid(ds, name).transpose("angle", "packing")
         a = ds.angle.values
         v = da.values
-        ax.fill_between(a, np.nanmin(v, 1), np.nanmax(v, 1), color="#9ecae1", alpha=0.6,
-                        label="packing range")
+        with warnings.catch_warnings():      # an angle whose tests all failed is a gap
+            warnings.simplefilter("ignore", RuntimeWarning)
+            lo, hi, mean = np.nanmin(v, 1), np.nanmax(v, 1), np.nanmean(v, 1)
+        ax.fill_between(a, lo, hi, color="#9ecae1", alpha=0.6, label="packing range")
         for p in range(v.shape[1]):
             ax.plot(a, v[:, p], ".", color="#3182bd", ms=4)
-        ax.plot(a, np.nanmean(v, 1), "-o", color="#08519c", ms=3, label="mean")
+        ax.plot(a, mean, "-o", color="#08519c", ms=3, label="mean")
         ax.set_xlabel("layering angle [deg]")
         ax.set_ylabel(f"{label} [{units}]")
         ax.set_xticks(a)

@@ -105,6 +105,11 @@ def _run(args):
     text = (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
             f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
             f"results: {summary['output']}")
+    for f in summary["failures"][:5]:
+        text += (f"\n  failed: {f['test']} at {f['angle_deg']:g} deg, "
+                 f"{f['confinement_mpa']:g} MPa, packing {f['packing']}: {f['reason']}")
+    if len(summary["failures"]) > 5:
+        text += f"\n  ... and {len(summary['failures']) - 5} more (see the netCDF attrs)"
     _emit(args, text, summary)
     return 0
 

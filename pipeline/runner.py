@@ -77,10 +77,14 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True):
            if t["spec"]["test"] == "ucs" and t["spec"]["packing"] == 0
            and payloads[tid] is not None and payloads[tid]["status"] == "ok"]
     figures = write_report(ds, folder, sorted(ucs, key=lambda x: x[0]))
-    failed = sum(1 for p in payloads.values() if p is not None and p["status"] != "ok")
+    failures = [dict(test=t["spec"]["test"], angle_deg=t["spec"]["angle_deg"],
+                     confinement_mpa=t["spec"]["confinement_mpa"],
+                     packing=t["spec"]["packing"], reason=payloads[tid]["reason"])
+                for tid, t in tasks.items()
+                if payloads[tid] is not None and payloads[tid]["status"] != "ok"]
     return dict(study=study.name, resolution=study.resolution, tasks=len(tasks),
-                computed=computed, cached=n_cached, failed=failed, output=str(path),
-                figures=figures, wall_time_s=time.perf_counter() - t0)
+                computed=computed, cached=n_cached, failed=len(failures), failures=failures,
+                output=str(path), figures=figures, wall_time_s=time.perf_counter() - t0)
 
 
 def _raise_interrupt(signum, frame):

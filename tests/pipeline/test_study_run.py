@@ -153,3 +153,24 @@ def test_netcdf_round_trip_and_units(local_run):
     study = json.loads(loaded.attrs["study"])
     assert study["name"] == "tiny_study" and loaded.attrs["resolution"] == "tiny"
     assert len(loaded.attrs["git_commit"]) >= 7 and loaded.attrs["model_version"]
+
+
+def test_study_with_an_unstable_task_finishes_and_reports_it(tiny_study, tmp_path,
+                                                             monkeypatch):
+    import pipeline.runner as runner
+    honest = runner.study_tasks
+
+    def with_one_unstable(study):
+        tasks = honest(study)
+        bad = sorted(tasks)[0]
+        tasks[bad] = dict(tasks[bad], spec=dict(tasks[bad]["spec"], timestep_scale=8.0))
+        return tasks
+
+    monkeypatch.setattr(runner, "study_tasks", with_one_unstable)
+    summary = runner.run_study(tiny_study, tmp_path, workers=2, progress=False)
+    assert summary["tasks"] == 6 and summary["failed"] == 1
+    assert summary["failures"][0]["reason"].startswith("unstable")
+    with xr.open_dataset(summary["output"]) as ds:
+        status = np.concatenate([ds.status.values.ravel(), ds.brazilian_status.values.ravel()])
+        assert sorted(status.tolist()) == [0, 0, 0, 0, 0, 1]
+        assert json.loads(ds.attrs["failures"])[0]["reason"].startswith("unstable")
