@@ -52,7 +52,7 @@ class Simulation:
         self.damping = material.damping
         self.delete_gap_ratio = 0.1
         self.servo_gain = 0.8
-        self.servo_integral_steps = 2000.0
+        self.servo_integral_steps = 500.0
         self.step = 0
         self.time = 0.0
         self._walls = {}

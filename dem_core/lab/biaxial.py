@@ -31,7 +31,7 @@ def biaxial(sim, angle_deg, confinement, loading=Loading(), platen_friction=0.0,
     sim.add_wall("left", (lo[0], 0.0), (1.0, 0.0))
     sim.add_wall("right", (hi[0], 0.0), (-1.0, 0.0))
     sim.dt = sim.critical_timestep() * loading.timestep_scale
-    vmax = 10.0 * loading.platen_speed
+    vmax = 100.0 * loading.platen_speed     # crack bursts need fast walls
     for name, other in (("left", ("bottom", "top")), ("right", ("bottom", "top")),
                         ("bottom", ("left", "right")), ("top", ("left", "right"))):
         sim.set_wall_servo(name, confinement, between=other, vmax=vmax)
