@@ -111,6 +111,18 @@ def platen_gap(sim):
     return sim.wall_position("top")[1] - sim.wall_position("bottom")[1]
 
 
+def platen_speed(loading, step, onset):
+    """Speed of each platen at loading ``step``: a ramp up to the elastic-stage
+    speed, then, once cracking started at step ``onset``, a ramp down from the
+    speed reached to ``loading.platen_speed``."""
+    fast = loading.platen_speed * loading.elastic_speedup
+    if onset is None:
+        return fast * min(1.0, step / loading.ramp_steps)
+    reached = fast * min(1.0, onset / loading.ramp_steps)
+    down = fast - (fast - loading.platen_speed) * (step - onset) / loading.ramp_steps
+    return max(loading.platen_speed, min(reached, down))
+
+
 def drive(sim, loading, height0, width_fn, lateral_fn):
     """Drive the platens to failure and record the history.
 
@@ -125,20 +137,12 @@ def drive(sim, loading, height0, width_fn, lateral_fn):
     steps = 0
     onset = None                          # step at which cracking started
     onset_cracks = max(1, loading.onset_share * len(sim.fj))
-    fast = loading.platen_speed * loading.elastic_speedup
     reason = "max_steps"
     t0 = time.perf_counter()
     while steps < loading.max_steps:
-        mid = steps + 0.5 * loading.record_every
         if onset is None and sim.n_cracks >= onset_cracks:
             onset = steps
-        if onset is None:                 # ramp up to the elastic-stage speed
-            v = fast * min(1.0, mid / loading.ramp_steps)
-        else:                             # and down to the loading speed
-            v = max(loading.platen_speed,
-                    min(fast * min(1.0, onset / loading.ramp_steps),
-                        fast - (fast - loading.platen_speed) * (mid - onset)
-                        / loading.ramp_steps))
+        v = platen_speed(loading, steps + 0.5 * loading.record_every, onset)
         sim.set_wall_velocity("top", (0.0, -v))
         sim.set_wall_velocity("bottom", (0.0, v))
         sim.run(loading.record_every)

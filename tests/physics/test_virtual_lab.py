@@ -104,3 +104,13 @@ def test_default_loading_is_quasi_static():
     (p1, e1), (p2, e2) = out[default], out[0.5 * default]
     assert abs(p1 - p2) / p2 < 0.03, (p1, p2)
     assert abs(e1 - e2) / e2 < 0.02, (e1, e2)
+
+
+def test_platen_speed_schedule():
+    from dem_core.lab.loading import platen_speed
+    load = Loading(platen_speed=0.01, elastic_speedup=4.0, ramp_steps=1000)
+    assert platen_speed(load, 500, None) == pytest.approx(0.02)      # ramping up
+    assert platen_speed(load, 5000, None) == pytest.approx(0.04)     # elastic stage
+    assert platen_speed(load, 5500, 5000) == pytest.approx(0.025)    # slowing down
+    assert platen_speed(load, 9000, 5000) == pytest.approx(0.01)     # loading speed
+    assert platen_speed(load, 300, 200) == pytest.approx(0.01)       # cracks during the ramp
