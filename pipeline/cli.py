@@ -95,9 +95,12 @@ def _run(args):
     n = len(study_tasks(study))
     sys.stderr.write(f"study {study.name}: {n} virtual tests at '{study.resolution}' "
                      f"resolution -> {output_dir(study, args.out)}\n")
+    from pipeline.scheduler import SchedulerUnreachable
     try:
         summary = run_study(study, args.out, args.workers or 2, args.scheduler,
                             progress=not args.no_progress)
+    except SchedulerUnreachable as err:
+        raise InputError(str(err)) from None
     except KeyboardInterrupt:
         sys.stderr.write("\ninterrupted: finished tests are cached; run the same command "
                          "again to resume\n")

@@ -17,6 +17,10 @@ log = logging.getLogger(__name__)
 SCHEDULER_ENV = "DEM_SCHEDULER"
 
 
+class SchedulerUnreachable(ValueError):
+    """The scheduler address given by the user does not answer."""
+
+
 def open_client(workers=2, scheduler=None):
     """(client, cluster-or-None). Imports dask lazily: it is slow to import."""
     from dask.distributed import Client, LocalCluster
@@ -25,7 +29,11 @@ def open_client(workers=2, scheduler=None):
     logging.getLogger("distributed").setLevel(logging.ERROR)
     address = scheduler or os.environ.get(SCHEDULER_ENV)
     if address:
-        return Client(address, timeout="30s"), None
+        try:
+            return Client(address, timeout="20s"), None
+        except (OSError, TimeoutError) as err:
+            raise SchedulerUnreachable(f"cannot reach the dask scheduler at {address!r}: "
+                                       f"{err}") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster), cluster

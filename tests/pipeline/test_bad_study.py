@@ -44,3 +44,14 @@ def test_bad_study_exits_2_with_one_line_and_writes_nothing(tmp_path, changes, n
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr, p.stderr
     assert not out.exists()
+
+
+def test_unreachable_scheduler_is_a_clear_error(tmp_path):
+    from conftest import STUDY
+    out = tmp_path / "results"
+    p = subprocess.run([sys.executable, "-m", "pipeline", "run", str(STUDY), "--out", str(out),
+                        "--scheduler", "tcp://127.0.0.1:1"], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip().splitlines()[-1].startswith("error: cannot reach the dask scheduler")
+    assert not out.exists()
