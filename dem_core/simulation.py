@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 
+from dem_core.energy import kinetic_energy
 from dem_core.flat_joints import FlatJoints, interface_stiffness
 from dem_core.kernels import cycle as ck
 from dem_core.kernels.flat_joint import flat_joint_forces
@@ -110,13 +111,6 @@ class Simulation:
         for key, val in (("ncontact", 0), ("mode", ck.VELOCITY), ("len_a", -1), ("len_b", -1)):
             w[key] = np.append(w[key], val).astype(np.int64)
         self._wall_fs = np.vstack([self._wall_fs, np.zeros((1, self.pos.shape[0]))])
-
-    def remove_wall(self, name):
-        """Switch a wall off (it keeps its slot so indices stay valid)."""
-        k = self._walls[name]
-        self._wall["kn"][k] = 0.0
-        self._wall["v"][k] = 0.0
-        self._wall["mode"][k] = ck.VELOCITY
 
     def set_wall_velocity(self, name, velocity):
         k = self._walls[name]
@@ -241,5 +235,4 @@ class Simulation:
         return out
 
     def kinetic_energy(self):
-        return 0.5 * float(np.sum(self.mass[:, None] * self.vel ** 2)
-                           + np.sum(self.inertia * self.spin ** 2))
+        return kinetic_energy(self.mass, self.inertia, self.vel, self.spin)
