@@ -15,34 +15,35 @@ def peak(history):
     return k, float(history["axial_stress"][k])
 
 
-def _window(history, lo=E50_WINDOW[0], hi=E50_WINDOW[1]):
-    k, top = peak(history)
-    s = history["axial_stress"][:k + 1]
-    sel = np.flatnonzero((s >= lo * top) & (s <= hi * top))
-    return sel
+def _window(history, stress_offset, lo=E50_WINDOW[0], hi=E50_WINDOW[1]):
+    """Pre-peak records whose deviator (stress above ``stress_offset``) lies in
+    [lo, hi] x its peak."""
+    s = np.asarray(history["axial_stress"]) - stress_offset
+    k = int(np.argmax(s))
+    return np.flatnonzero((s[:k + 1] >= lo * s[k]) & (s[:k + 1] <= hi * s[k]))
+
+
+def _slope(history, stress_offset, key):
+    """d(key)/d(axial strain) over the window; nan with fewer than 3 records."""
+    sel = _window(history, stress_offset)
+    if len(sel) < 3:
+        return math.nan
+    # a constant offset does not change a slope, so the total stress serves for E
+    return float(np.polyfit(np.asarray(history["axial_strain"])[sel],
+                            np.asarray(history[key])[sel], 1)[0])
 
 
 def tangent_modulus(history, stress_offset=0.0):
     """E_t50: slope of a straight-line fit of axial stress on axial strain over
     40-60 % of the peak (deviator above ``stress_offset``) on the pre-peak
     branch [Pa]; nan when fewer than 3 records fall in the window."""
-    h = dict(history)
-    h["axial_stress"] = history["axial_stress"] - stress_offset
-    sel = _window(h)
-    if len(sel) < 3:
-        return math.nan
-    return float(np.polyfit(history["axial_strain"][sel], h["axial_stress"][sel], 1)[0])
+    return _slope(history, stress_offset, "axial_stress")
 
 
 def poisson_ratio(history, stress_offset=0.0, key="lateral_strain"):
     """nu = -d(lateral strain) / d(axial strain) over the same window, with the
     lateral strain history named ``key``."""
-    h = dict(history)
-    h["axial_stress"] = history["axial_stress"] - stress_offset
-    sel = _window(h)
-    if len(sel) < 3:
-        return math.nan
-    return float(-np.polyfit(history["axial_strain"][sel], history[key][sel], 1)[0])
+    return -_slope(history, stress_offset, key)
 
 
 def brazilian_strength(peak_force_per_m, diameter):
