@@ -16,6 +16,9 @@ class FlatJoints:
     so installation is stress-free) and ``th0`` the relative rotation then.
     ``kn``/``ks`` are per unit area [Pa/m]; strengths [Pa]; ``state`` holds one
     code per element (3 bonded, 0 slit, 1 broken in tension, 2 broken in shear).
+    ``kind`` is 0 for a flat joint, 1 for a smooth joint whose unit plane
+    normal ``jn`` points from disc i to disc j (then ``g0`` is the centres'
+    separation along ``jn`` at installation).
     """
     i: np.ndarray
     j: np.ndarray
@@ -32,6 +35,8 @@ class FlatJoints:
     state: np.ndarray
     fs: np.ndarray
     active: np.ndarray
+    kind: np.ndarray
+    jn: np.ndarray
 
     @classmethod
     def empty(cls, n_elements=4):
@@ -40,7 +45,7 @@ class FlatJoints:
         return cls(zi, zi.copy(), z, z.copy(), z.copy(), z.copy(), z.copy(), z.copy(),
                    z.copy(), z.copy(), z.copy(), np.zeros(0, np.int8),
                    np.zeros((0, n_elements), np.int8), np.zeros((0, n_elements)),
-                   np.zeros(0, np.uint8))
+                   np.zeros(0, np.uint8), np.zeros(0, np.int8), np.zeros((0, 2)))
 
     def __len__(self):
         return self.i.shape[0]
@@ -80,7 +85,8 @@ def build_flat_joints(pos, rad, rot, label, pairs, gaps, draws, material):
         kn=kn, ks=kn / arr["kratio"][fam], sigb=arr["tensile_strength"][fam],
         cb=arr["cohesion"][fam], tanphi=tanphi, mu=arr["friction"][fam],
         family=fam, state=state, fs=np.zeros((len(pi), nr)),
-        active=np.ones(len(pi), np.uint8))
+        active=np.ones(len(pi), np.uint8), kind=np.zeros(len(pi), np.int8),
+        jn=np.zeros((len(pi), 2)))
 
 
 def interface_stiffness(fj):

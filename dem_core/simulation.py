@@ -168,7 +168,8 @@ class Simulation:
         flat_joint_forces(self.pos, self.vel, self.rot, self.spin, self.rad, self.force,
                           self.moment, fj.i, fj.j, fj.g0, fj.th0, fj.rbar, fj.kn, fj.ks,
                           fj.sigb, fj.cb, fj.tanphi, fj.mu, fj.family, fj.state, fj.fs,
-                          fj.active, self.delete_gap_ratio, dt, self.step, self.time,
+                          fj.active, fj.kind, fj.jn, self.delete_gap_ratio, dt, self.step,
+                          self.time,
                           self._crack_f, self._crack_i, self._n_cracks)
         linear_forces(self.pos, self.vel, self.spin, self.rad, self.force, self.moment,
                       li, lj, lkn, lks, lmu, lfs, dt)
@@ -191,7 +192,7 @@ class Simulation:
                 max_step2, self.pos, self.vel, self.rot, self.spin, self.rad, self.mass,
                 self.inertia, self.force, self.moment, self._ref_pos,
                 fj.i, fj.j, fj.g0, fj.th0, fj.rbar, fj.kn, fj.ks, fj.sigb, fj.cb,
-                fj.tanphi, fj.mu, fj.family, fj.state, fj.fs, fj.active,
+                fj.tanphi, fj.mu, fj.family, fj.state, fj.fs, fj.active, fj.kind, fj.jn,
                 self.delete_gap_ratio, li, lj, lkn, lks, lmu, lfs,
                 w["p"], w["n"], w["v"], w["kn"], w["ks"], w["mu"], self._wall_fs,
                 w["force"], w["ncontact"], w["mode"], w["target"], w["len_a"],

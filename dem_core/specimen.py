@@ -3,6 +3,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dem_core.effects import SpecimenContext
 from dem_core.flat_joints import bond_draws, build_flat_joints, installation_pairs
 from dem_core.layering import assign_labels
 from dem_core.simulation import Simulation
@@ -37,12 +38,13 @@ def installation_gap(packing, material):
     return material.installation_gap_ratio * float(packing.rad.mean())
 
 
-def build_specimen(packing, material, layering):
+def build_specimen(packing, material, layering, model=None):
     """A Simulation of the bonded layered specimen, stress-free, no walls.
 
     Flat joints are installed flush (g0 = current gap) at every pair with gap
     <= g_i. The bonded draws come from the packing seed, so the bonded set does
-    not change with the layering angle.
+    not change with the layering angle. ``model`` (a dem_core.model.Model of
+    this material) adds its effects to the contact table.
     """
     material.validate()
     layering.validate()
@@ -55,4 +57,9 @@ def build_specimen(packing, material, layering):
     rot = np.zeros(packing.n)
     fj = build_flat_joints(packing.pos, packing.rad, rot, labels, (pi, pj), gaps, draws,
                            material)
+    if model is not None and model.effects:
+        a = np.radians(layering.angle_deg)
+        ctx = SpecimenContext(packing.pos, packing.rad, np.array([np.cos(a), np.sin(a)]),
+                              packing.seed)
+        fj = model.apply_joints(fj, ctx)
     return Simulation(packing.pos, packing.rad, labels, material, fj, rot=rot)

@@ -1,7 +1,7 @@
 """Task units: one virtual test of one specimen, keyed by a hash of its spec.
 
 A task is a plain dict ``{"spec": TestSpec fields, "material": user-unit
-material}``, so it pickles cheaply to any dask worker. ``run_task`` is pure:
+material, "effects": {effect: {parameter: value}}}``, so it pickles cheaply to any dask worker. ``run_task`` is pure:
 same task, same payload. Failures are data: an unstable or crashed run returns
 status "failed" with its reason.
 """
@@ -19,15 +19,19 @@ import numpy as np
 
 import dem_core
 from dem_core import MODEL_VERSION
+from dem_core.effects import check_effects
 from pipeline import virtual_test as vt
 from pipeline.materials import to_material
 
 CURVE_KEYS = ("axial_strain", "axial_stress", "lateral_strain", "lateral_stress", "cracks")
 
 
-def make_task(spec, material):
+def make_task(spec, material, effects=None):
+    """The task dict; ``effects`` ({name: {parameter: value}}) are validated and
+    stored with every parameter explicit, so equal models hash equal."""
     spec.validate()
-    return {"spec": asdict(spec), "material": material}
+    return {"spec": asdict(spec), "material": material,
+            "effects": check_effects(effects or {})}
 
 
 @lru_cache(maxsize=1)
@@ -70,7 +74,8 @@ def run_task(task):
     t0 = time.perf_counter()
     try:
         material = to_material(task["material"])
-        rec, res = vt.run(spec, material, _packing(vt.packing_key(spec)))
+        rec, res = vt.run(spec, material, _packing(vt.packing_key(spec)),
+                          task.get("effects"))
     except Exception as err:     # failures are data; the study goes on
         kind = "unstable" if isinstance(err, vt.SimulationUnstable) else type(err).__name__
         return {"status": "failed", "reason": f"{kind}: {err}",

@@ -6,6 +6,7 @@ import math
 
 from dem_core import genesis
 from dem_core.lab import Loading, biaxial, brazilian, ucs
+from dem_core.model import Model
 from dem_core.simulation import SimulationUnstable
 from dem_core.specimen import Layering, build_specimen
 from pipeline import properties as props
@@ -15,6 +16,11 @@ TESTS = ("ucs", "triaxial", "brazilian")
 SPECIMEN_WIDTH = 0.054       # m
 SPECIMEN_HEIGHT = 0.108      # m
 DISC_DIAMETER = 0.054        # m
+# A confined specimen keeps much of its strength after peak (friction), so the
+# UCS rule (stop below 70 % of peak) would run it towards the strain limit; a
+# 15 % drop already proves the peak passed and cuts a biaxial test by about a
+# third. Peak, E_t50 and nu are measured before either stop.
+TRIAXIAL_STOP_FRACTION = 0.85
 
 
 @dataclass(frozen=True)
@@ -83,23 +89,29 @@ def make_packing_from_key(key):
     return genesis.rectangle(SPECIMEN_WIDTH, SPECIMEN_HEIGHT, rmin, rmax, seed=seed)
 
 
-def run(spec, material, packing=None):
+def run(spec, material, packing=None, effects=None):
     """Run one virtual test. Returns (record dict, LabResult).
 
-    The record holds user-unit properties, crack counts and run statistics.
-    SimulationUnstable propagates so that callers can record a failed point.
+    ``effects`` ({name: {parameter: value}}, see dem_core.effects) are switched
+    on in the specimen and the test. The record holds user-unit properties,
+    crack counts and run statistics. SimulationUnstable propagates so that
+    callers can record a failed point.
     """
     spec.validate()
     material.validate()
+    model = Model.of(material, effects)
     packing = make_packing(spec) if packing is None else packing
     layering = Layering(spec.angle_deg, spec.mica_thickness_mm * 1e-3,
                         spec.quartz_thickness_mm * 1e-3)
-    sim = build_specimen(packing, material, layering)
+    sim = build_specimen(packing, material, layering, model)
+    settings = model.test_settings()
     loading = Loading(platen_speed=spec.platen_speed, timestep_scale=spec.timestep_scale)
     if spec.test == "ucs":
-        res = ucs(sim, spec.angle_deg, loading)
+        res = ucs(sim, spec.angle_deg, loading, **settings)
     elif spec.test == "triaxial":
-        res = biaxial(sim, spec.angle_deg, spec.confinement_mpa * 1e6, loading)
+        res = biaxial(sim, spec.angle_deg, spec.confinement_mpa * 1e6,
+                      Loading(platen_speed=spec.platen_speed, timestep_scale=spec.timestep_scale,
+                              stop_fraction=TRIAXIAL_STOP_FRACTION), **settings)
     else:
         res = brazilian(sim, spec.angle_deg, packing.width,
                         Loading(platen_speed=spec.platen_speed, strain_limit=0.05,

@@ -4,6 +4,11 @@ Bond stresses are tension-positive. The interface of half-width ``rbar`` is spli
 into ``nr`` equal elements; the normal force and bending moment of each element are
 integrated in closed form from the linear gap field g(s) = g_c - theta_b * s, and
 strength is checked at the element centroids.
+
+A contact of kind SMOOTH is a smooth joint (Mas Ivars et al. 2011): the same
+elements and strengths, but its normal is the fixed joint-plane normal instead
+of the line of centres, its opening is the centres' separation along that
+normal, and it has no bending: the discs slide past each other along the plane.
 """
 import math
 
@@ -13,6 +18,9 @@ UNBONDED = 0        # slit at genesis
 BROKEN_TENSION = 1
 BROKEN_SHEAR = 2
 BONDED = 3
+
+FLAT = 0            # contact kinds
+SMOOTH = 1
 
 
 @jit_inline
@@ -41,7 +49,7 @@ def unbonded_element(g_e, theta_b, le, kn):
 def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
                       fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks,
                       fj_sigb, fj_cb, fj_tanphi, fj_mu, fj_family,
-                      fj_state, fj_fs, fj_active, delete_gap_ratio,
+                      fj_state, fj_fs, fj_active, fj_kind, fj_jn, delete_gap_ratio,
                       dt, step, time, crack_f, crack_i, n_cracks):
     """Add every active flat joint's force and moment to both discs.
 
@@ -61,12 +69,18 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
         dx = pos[j, 0] - pos[i, 0]
         dy = pos[j, 1] - pos[i, 1]
         d = math.sqrt(dx * dx + dy * dy)
-        nx = dx / d
-        ny = dy / d
+        gs = d - rad[i] - rad[j]
+        smooth = fj_kind[c] == SMOOTH
+        if smooth:
+            nx = fj_jn[c, 0]
+            ny = fj_jn[c, 1]
+            a = 0.5 * d
+        else:
+            nx = dx / d
+            ny = dy / d
+            a = rad[i] + 0.5 * gs
         tx = -ny
         ty = nx
-        gs = d - rad[i] - rad[j]
-        a = rad[i] + 0.5 * gs
         xcx = pos[i, 0] + a * nx
         xcy = pos[i, 1] + a * ny
         # contact-point velocity of each disc: v + omega z x (xc - x)
@@ -74,6 +88,14 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
         rjy = xcy - pos[j, 1]
         rix = xcx - pos[i, 0]
         riy = xcy - pos[i, 1]
+        if smooth:
+            # a smooth joint moves with the centres and exerts no moment: with a
+            # lever arm its normal force would turn the discs without the turn
+            # feeding back (a non-symmetric stiffness, which flutters)
+            rjx = 0.0
+            rjy = 0.0
+            rix = 0.0
+            riy = 0.0
         vrx = (vel[j, 0] - spin[j] * rjy) - (vel[i, 0] - spin[i] * riy)
         vry = (vel[j, 1] + spin[j] * rjx) - (vel[i, 1] + spin[i] * rix)
         dus = (vrx * tx + vry * ty) * dt
@@ -82,8 +104,13 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
         le = 2.0 * rbar / nr
         kn = fj_kn[c]
         ks_ae = fj_ks[c] * le
-        gc = gs - fj_g0[c]
-        thb = (rot[j] - rot[i]) - fj_th0[c]
+        if smooth:
+            # g0 holds the centres' separation along the joint normal at installation
+            gc = dx * nx + dy * ny - fj_g0[c]
+            thb = 0.0
+        else:
+            gc = gs - fj_g0[c]
+            thb = (rot[j] - rot[i]) - fj_th0[c]
         intact = True
         for e in range(nr):
             if fj_state[c, e] != BONDED:
@@ -153,7 +180,10 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
                 fn += fe
                 fsum += fs
                 mc += fe * se + me
-        if n_bonded == 0 and gc - abs(thb) * rbar > delete_gap_ratio * rbar:
+        # a broken smooth joint ends once the discs no longer touch (they may
+        # have slid apart along the plane without opening it)
+        opening = gs if smooth else gc - abs(thb) * rbar
+        if n_bonded == 0 and opening > delete_gap_ratio * rbar:
             fj_active[c] = 0
             for e in range(nr):
                 fj_fs[c, e] = 0.0
@@ -166,6 +196,8 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
         force[j, 1] += f2y
         force[i, 0] -= f2x
         force[i, 1] -= f2y
+        if smooth:
+            continue
         moment[j] += rjx * f2y - rjy * f2x + mc
         moment[i] += -(rix * f2y - riy * f2x) - mc
     return n_deleted

@@ -1,0 +1,83 @@
+"""Each effect of the library shows its physical signature, in the direction
+physics predicts, on tiny specimens (12 mm bands, about 400 discs). Tests pair
+runs on the same packing, so the packing scatter cancels in the differences."""
+from functools import lru_cache
+
+import numpy as np
+
+from pipeline import virtual_test as vt
+from pipeline.materials import to_material
+from effects_material import MATERIAL
+
+
+@lru_cache(maxsize=None)
+def ucs(angle, effects=(), packing=0):
+    spec = vt.TestSpec(test="ucs", angle_deg=angle, resolution="tiny", packing=packing,
+                       platen_speed=0.05, mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
+    rec, res = vt.run(spec, to_material(MATERIAL), None,
+                      {name: dict(values) for name, values in effects})
+    return rec, res
+
+
+def effect(name, **values):
+    return ((name, tuple(sorted(values.items()))),)
+
+
+def change(quantity, angle, eff, packing=0):
+    base = ucs(angle, (), packing)[0][quantity]
+    return (ucs(angle, eff, packing)[0][quantity] - base) / base
+
+
+def test_weak_bedding_lowers_strength_most_at_intermediate_angles():
+    """Jaeger's single plane of weakness: sliding on the bedding governs between
+    about 30 and 70 deg; across (0 deg) the bedding is clamped shut."""
+    eff = effect("weak_bedding", strength_ratio=0.2, joint_friction=0.3)
+    drop = {a: -change("peak_stress_mpa", a, eff) for a in (0, 45, 90)}
+    assert drop[45] > 0.5, drop
+    assert drop[0] < 0.25, drop
+    assert drop[45] > drop[0] + 0.3 and drop[45] > drop[90] + 0.15, drop
+
+
+def test_foliation_stiffness_raises_E_along_the_layers_not_across():
+    """Stiff contacts along the foliation carry the load at 90 deg; at 0 deg the
+    load runs across the layers, through the unchanged contacts."""
+    eff = effect("foliation_stiffness", anisotropy_ratio=3.0)
+    gain = {a: change("youngs_modulus_gpa", a, eff) for a in (0, 90)}
+    assert gain[90] > 0.6, gain
+    assert 0.0 <= gain[0] < 0.4 * gain[90], gain
+
+
+def test_foliation_microcracks_soften_most_across_the_layers():
+    """Open cracks parallel to the foliation are closed by load across it
+    (0 deg) and barely loaded along it (90 deg) (Walsh 1965)."""
+    eff = effect("foliation_microcracks", fraction=0.6)
+    drop = {a: -change("youngs_modulus_gpa", a, eff) for a in (0, 90)}
+    assert drop[0] > 0.25, drop
+    assert drop[0] > drop[90] + 0.1, drop
+
+
+def _end_share(res, height=0.108, zone=0.15):
+    y = res.cracks["y"] - res.final["pos"][:, 1].min()
+    return float(np.mean((y < zone * height) | (y > (1 - zone) * height)))
+
+
+def test_platen_friction_raises_ucs_and_keeps_cracks_out_of_the_ends():
+    """End friction confines the specimen ends (Hawkes and Mellor 1970): the
+    peak rises and cracking moves away from the platens."""
+    eff = effect("platen_friction", friction=0.5)
+    gains, ends = [], []
+    for k in range(3):
+        gains.append(change("peak_stress_mpa", 0, eff, k))
+        ends.append(_end_share(ucs(0, eff, k)[1]) - _end_share(ucs(0, (), k)[1]))
+    assert np.mean(gains) > 0.08 and min(gains) > 0.0, gains
+    assert max(ends) < 0.0, ends
+
+
+def test_strength_scatter_lowers_strength_weakest_link():
+    """Weak bonds fail first and load their neighbours: the mean strength falls
+    with the coefficient of variation (Weibull weakest link), per packing."""
+    drops = {cov: [-change("peak_stress_mpa", 0, effect("strength_scatter", cov=cov), k)
+                   for k in range(3)] for cov in (0.2, 0.5)}
+    assert np.mean(drops[0.5]) > 0.1, drops
+    assert np.mean(drops[0.5]) > np.mean(drops[0.2]), drops
+    assert sum(d > 0 for d in drops[0.5]) >= 2, drops

@@ -1,0 +1,88 @@
+"""The effects contract, over every effect of the library (Landlab-style: one
+test checks all components)."""
+import numpy as np
+import pytest
+
+from dem_core.effects import EFFECTS, Effect, check_effects, get
+from dem_core.model import Model
+from pipeline import virtual_test as vt
+from pipeline.materials import to_material
+from pipeline.tasks import make_task, task_id
+
+from effects_material import MATERIAL
+
+
+def test_the_library_has_the_five_effects_of_the_issue():
+    assert {"weak_bedding", "foliation_stiffness", "strength_scatter",
+            "foliation_microcracks", "platen_friction"} <= set(EFFECTS)
+
+
+@pytest.mark.parametrize("name", sorted(EFFECTS))
+def test_metadata_is_complete(name):
+    e = EFFECTS[name]
+    assert isinstance(e, Effect) and e.name == name
+    assert len(e.summary) > 150, "one paragraph of physics"
+    assert len(e.reference) > 30 and any(ch.isdigit() for ch in e.reference), "a citation"
+    assert e.parameters
+    for p in e.parameters:
+        assert p.lo < p.hi, p
+        assert p.lo <= p.off <= p.hi, p
+        assert p.units and len(p.doc) > 10, p
+    for other in e.conflicts:
+        assert name in get(other).conflicts, "conflicts are declared both ways"
+
+
+@pytest.mark.parametrize("name", sorted(EFFECTS))
+def test_off_values_reproduce_the_baseline_bit_for_bit(name):
+    off = {p.name: p.off for p in EFFECTS[name].parameters}
+    spec = vt.TestSpec(test="ucs", angle_deg=30.0, resolution="tiny", platen_speed=0.05,
+                       mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
+    mat = to_material(MATERIAL)
+    packing = vt.make_packing(spec)
+    base, rb = vt.run(spec, mat, packing)
+    with_off, ro = vt.run(spec, mat, packing, {name: off})
+    for k in ("axial_stress", "axial_strain", "lateral_strain"):
+        assert np.array_equal(rb.history[k], ro.history[k]), k
+    assert base["peak_stress_mpa"] == with_off["peak_stress_mpa"]
+    assert base["cracks"] == with_off["cracks"]
+
+
+@pytest.mark.parametrize("effects, words", [
+    ({"weak_bedding": {"strength_ratio": 1.5}},
+     r"weak_bedding: strength_ratio = 1.5 is outside the allowed range \[0.05, 1\]"),
+    ({"platen_friction": {"friction": -0.1}}, r"friction = -0.1 is outside"),
+    ({"gravity": {}}, "unknown effect 'gravity'; the library has: weak_bedding"),
+    ({"strength_scatter": {"sigma": 0.2}}, "unknown parameter 'sigma'; allowed: cov"),
+    ({"strength_scatter": {"cov": "20 %"}}, "cov must be a number, got '20 %'"),
+    ({"foliation_stiffness": {"anisotropy_ratio": True}}, "must be a number"),
+    ({"weak_bedding": {"strength_ratio": 0.5}, "foliation_microcracks": {"fraction": 0.1}},
+     "effects weak_bedding and foliation_microcracks conflict"),
+])
+def test_bad_effect_parameters_are_named(effects, words):
+    with pytest.raises(ValueError, match=words):
+        check_effects(effects)
+
+
+def test_a_model_with_effects_is_a_new_value():
+    base = Model.of(to_material(MATERIAL))
+    m = base.with_effects(strength_scatter={"cov": 0.2})
+    assert base.effects == () and m is not base
+    assert m.effect_values() == {"strength_scatter": {"cov": 0.2}}
+    both = m.with_effects(platen_friction={"friction": 0.3})
+    assert set(both.effect_values()) == {"strength_scatter", "platen_friction"}
+    assert m.with_effects(strength_scatter={"cov": 0.2}) == m       # equal values, equal models
+    with pytest.raises(ValueError, match="conflict"):
+        both.with_effects(weak_bedding={"strength_ratio": 0.5},
+                          foliation_microcracks={"fraction": 0.2})
+
+
+def test_effects_are_part_of_the_task_hash():
+    spec = vt.TestSpec(test="ucs", angle_deg=0.0, resolution="tiny")
+    plain = task_id(make_task(spec, MATERIAL))
+    scatter = task_id(make_task(spec, MATERIAL, {"strength_scatter": {"cov": 0.2}}))
+    other = task_id(make_task(spec, MATERIAL, {"strength_scatter": {"cov": 0.3}}))
+    assert len({plain, scatter, other}) == 3
+    # the stored values are explicit, so a default written out hashes the same
+    assert task_id(make_task(spec, MATERIAL, {"weak_bedding": {"strength_ratio": 0.5}})) == \
+        task_id(make_task(spec, MATERIAL, {"weak_bedding": {"strength_ratio": 0.5,
+                                                            "joint_friction": 0.5}}))
