@@ -98,14 +98,15 @@ def _run(args):
     from pipeline.scheduler import SchedulerUnreachable
     try:
         summary = run_study(study, args.out, args.workers or 2, args.scheduler,
-                            progress=not args.no_progress)
+                            progress=not args.no_progress, calibrate=not args.no_calibration)
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None
     except KeyboardInterrupt:
         sys.stderr.write("\ninterrupted: finished tests are cached; run the same command "
                          "again to resume\n")
         return 130
-    text = (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
+    text = _calibration_text(summary["calibration"]) if summary["calibration"] else ""
+    text += (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
             f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
             f"results: {summary['output']}")
     for f in summary["failures"][:5]:
@@ -114,6 +115,78 @@ def _run(args):
     if len(summary["failures"]) > 5:
         text += f"\n  ... and {len(summary['failures']) - 5} more (see the netCDF attrs)"
     _emit(args, text, summary)
+    return 0
+
+
+def _calibration_text(cal):
+    lines = ["calibration (model versus lab at the calibration angle):",
+             f"  {'quantity':<22}{'lab':>9}{'paper PFC2D':>13}{'model':>9}{'error':>9}"]
+    for r in cal["table"]:
+        lines.append(f"  {r['quantity'] + ' [' + r['units'] + ']':<22}{r['lab']:>9.2f}"
+                     f"{r['paper_pfc2d']:>13.2f}{r['model']:>9.2f}{r['error_pct']:>8.1f}%")
+    lines.append("  knobs: " + ", ".join(f"{k} {v:.4g}" for k, v in cal["knobs"].items()))
+    return "\n".join(lines) + "\n"
+
+
+def _calibrate(args):
+    from pipeline.calibration import calibration_table, ensure_calibrated
+    from pipeline.runner import output_dir
+    from pipeline.scheduler import SchedulerUnreachable, open_client
+    from pipeline.study import load_study
+    try:
+        study = load_study(args.study, args.resolution)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    if not study.calibration:
+        raise InputError(f"study {study.name} names no calibration data (the study's "
+                         "calibration field)")
+    opened = []
+
+    def client():
+        if not opened:
+            opened.append(open_client(args.workers or 2, args.scheduler))
+        return opened[0][0]
+
+    try:
+        result = ensure_calibrated(study, output_dir(study, args.out), client,
+                                   log=lambda m: sys.stderr.write(m + "\n"), force=args.force)
+    except SchedulerUnreachable as err:
+        raise InputError(str(err)) from None
+    finally:
+        for c, cluster in opened:
+            c.close()
+            if cluster is not None:
+                cluster.close()
+    summary = dict(knobs=result["knobs"], table=calibration_table(result),
+                   runs_computed=result["runs_computed"], runs_cached=result["runs_cached"],
+                   evaluations=result["evaluations"], wall_time_s=result["wall_time_s"],
+                   material=result["material"])
+    text = _calibration_text(summary) + (
+        f"{result['evaluations']} evaluations, {result['runs_computed']} virtual tests run, "
+        f"{result['runs_cached']} from cache")
+    _emit(args, text, summary)
+    return 0
+
+
+def _effects(args):
+    from dem_core.effects import EFFECTS
+    listing = [dict(name=e.name, summary=e.summary, reference=e.reference,
+                    conflicts=list(e.conflicts),
+                    parameters=[dict(name=p.name, off=p.off, lo=p.lo, hi=p.hi, units=p.units,
+                                     doc=p.doc) for p in e.parameters])
+               for e in EFFECTS.values()]
+    lines = []
+    for e in listing:
+        lines.append(f"{e['name']}")
+        lines.append("  " + e["summary"])
+        for p in e["parameters"]:
+            lines.append(f"  - {p['name']} [{p['units']}] in [{p['lo']:g}, {p['hi']:g}], "
+                         f"off at {p['off']:g}: {p['doc']}")
+        if e["conflicts"]:
+            lines.append(f"  conflicts with: {', '.join(e['conflicts'])}")
+        lines.append(f"  reference: {e['reference']}")
+        lines.append("")
+    _emit(args, "\n".join(lines), listing)
     return 0
 
 
@@ -144,14 +217,32 @@ def build_parser():
                      "(or set DEM_SCHEDULER)")
     run.add_argument("--out", help="results folder (default results/)")
     run.add_argument("--no-progress", action="store_true", help="no progress line")
+    run.add_argument("--no-calibration", action="store_true",
+                     help="sweep the material as written, even if the study names "
+                     "calibration data")
     run.add_argument("--json", action="store_true")
     run.set_defaults(func=_run)
+    cal = sub.add_parser("calibrate", help="calibrate a study's material on its lab data "
+                         "(saved, then used by run)")
+    cal.add_argument("study")
+    cal.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
+    cal.add_argument("--workers", type=int, help="local worker processes (default 2)")
+    cal.add_argument("--scheduler", help="address of an existing dask scheduler")
+    cal.add_argument("--out", help="results folder (default results/)")
+    cal.add_argument("--force", action="store_true", help="recalibrate even if a saved "
+                     "calibration from the same inputs exists")
+    cal.add_argument("--json", action="store_true")
+    cal.set_defaults(func=_calibrate)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
     plot.add_argument("results")
     plot.add_argument("--out", help="folder for the figures (default: beside the file)")
     plot.add_argument("--json", action="store_true")
     plot.set_defaults(func=_plot)
+    eff = sub.add_parser("effects", help="list the effects library: physics, parameters "
+                         "(units, bounds, off-values) and references")
+    eff.add_argument("--json", action="store_true")
+    eff.set_defaults(func=_effects)
     one = sub.add_parser("test-one", help="run one virtual test and print its properties")
     one.add_argument("--test", required=True, help="ucs, triaxial or brazilian")
     one.add_argument("--angle", required=True, type=float, help="layering angle [deg], 0-90")

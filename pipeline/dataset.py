@@ -76,6 +76,7 @@ def build_dataset(study, entries):
     curves2 = {k: np.full(shape2 + (CURVE_POINTS,), np.nan)
                for k in ("axial_strain", "axial_stress")}
     failures = []
+    pictures = {}
     for spec, payload in entries:
         a = int(np.flatnonzero(angles == spec["angle_deg"])[0])
         p = spec["packing"]
@@ -98,6 +99,8 @@ def build_dataset(study, entries):
                 curves2["axial_stress"][a, p, :len(idx)] = arr["curve_axial_stress"][idx] / 1e6
             continue
         c = int(np.flatnonzero(conf == spec["confinement_mpa"])[0])
+        if ok and spec["test"] == "ucs" and p == 0:
+            pictures[a] = arr
         v3["status"][a, c, p] = status
         if not ok:
             continue
@@ -144,6 +147,7 @@ def build_dataset(study, entries):
                                         dict(units=labels[k][0], long_name="Brazilian "
                                              + (labels[k][1] if k != "axial_stress" else
                                                 "stress 2F/(pi D t)")))
+    data.update(_failure_pictures(pictures, len(angles)))
     ds = xr.Dataset(data, coords=dict(
         angle=("angle", angles, dict(units="deg", long_name="layering angle: dip of the "
                                      "layers from the horizontal, load vertical")),
@@ -160,6 +164,7 @@ def build_dataset(study, entries):
         package_version=PIPELINE_VERSION, engine_version=ENGINE_VERSION,
         model_version=MODEL_VERSION, code_digest=code_digest(), git_commit=_git_commit(),
         study=study.to_json(), resolution=study.resolution,
+        effects=json.dumps(study.effects or {}, sort_keys=True),
         radius_scale=res.radius_scale,
         created=datetime.now(timezone.utc).isoformat(timespec="seconds"),
         angle_convention="dip of the layering from the horizontal; load vertical; "
@@ -169,6 +174,39 @@ def build_dataset(study, entries):
             "bonded_fraction_mode", "contact"),
         failures=json.dumps(failures), n_failed=len(failures))
     return ds
+
+
+def _failure_pictures(pictures, n_angles):
+    """The final state of each angle's UCS test on packing 0 (discs and cracks,
+    padded with nan along ``disc`` and ``crack``), so that the failure modes
+    can be drawn from the netCDF alone."""
+    if not pictures:
+        return {}
+    n_disc = max(len(a["final_rad"]) for a in pictures.values())
+    n_crack = max(max(len(a["crack_mode"]) for a in pictures.values()), 1)
+    disc = {k: np.full((n_angles, n_disc), np.nan) for k in ("x", "y", "r", "mineral")}
+    crack = {k: np.full((n_angles, n_crack), np.nan)
+             for k in ("x", "y", "length", "orientation", "mode")}
+    for a, arr in pictures.items():
+        n = len(arr["final_rad"])
+        disc["x"][a, :n], disc["y"][a, :n] = arr["final_pos"][:, 0], arr["final_pos"][:, 1]
+        disc["r"][a, :n], disc["mineral"][a, :n] = arr["final_rad"], arr["final_label"]
+        m = len(arr["crack_mode"])
+        for k in crack:
+            crack[k][a, :m] = arr[f"crack_{k}"]
+    units = dict(x="m", y="m", r="m", mineral="1", length="m", orientation="rad", mode="1")
+    names = dict(x="x position", y="y position", r="radius",
+                 mineral="mineral (0 mica, 1 quartz)", length="crack length (interface width)",
+                 orientation="crack orientation from the x axis",
+                 mode="crack mode (1 tension, 2 shear)")
+    out = {}
+    for k, v in disc.items():
+        out[f"failure_disc_{k}"] = (("angle", "disc"), v, dict(
+            units=units[k], long_name=f"UCS packing 0 final disc {names[k]}"))
+    for k, v in crack.items():
+        out[f"failure_crack_{k}"] = (("angle", "crack"), v, dict(
+            units=units[k], long_name=f"UCS packing 0 {names[k]}"))
+    return out
 
 
 def mohr_coulomb_grid(peak, conf):

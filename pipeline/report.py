@@ -48,15 +48,35 @@ def stress_strain_figure(ds, path, packing=0):
     return path
 
 
-def failure_modes_figure(items, path):
-    """One failure picture per (angle, payload) of UCS tests (the paper's Figure 6)."""
+def failure_picture(ds, angle):
+    """The UCS failure state at ``angle`` from a study Dataset (packing 0), in
+    the form ``draw_failure`` takes, or None if that test did not finish."""
+    if "failure_disc_r" not in ds:
+        return None
+    sel = {k: ds[f"failure_disc_{k}"].sel(angle=angle).values for k in ("x", "y", "r",
+                                                                          "mineral")}
+    keep = np.isfinite(sel["r"])
+    if not keep.any():
+        return None
+    cr = {k: ds[f"failure_crack_{k}"].sel(angle=angle).values
+          for k in ("x", "y", "length", "orientation", "mode")}
+    real = np.isfinite(cr["mode"])
+    cracks = {k: v[real] for k, v in cr.items()}
+    cracks["mode"] = cracks["mode"].astype(int)
+    return SimpleNamespace(
+        test="ucs", angle_deg=float(angle), cracks=cracks,
+        final=dict(pos=np.column_stack([sel["x"][keep], sel["y"][keep]]),
+                   rad=sel["r"][keep], label=sel["mineral"][keep].astype(int)))
+
+
+def failure_modes_figure(ds, path):
+    """UCS failure picture at each angle (the paper's Figure 6), or None."""
+    items = [(a, failure_picture(ds, a)) for a in ds.angle.values]
+    items = [(a, r) for a, r in items if r is not None]
+    if not items:
+        return None
     fig, axes = plt.subplots(1, len(items), figsize=(2.1 * len(items), 4.0), squeeze=False)
-    for ax, (angle, payload) in zip(axes[0], items):
-        a = payload["arrays"]
-        res = SimpleNamespace(
-            test="ucs", angle_deg=angle,
-            final=dict(pos=a["final_pos"], rad=a["final_rad"], label=a["final_label"]),
-            cracks={k[len("crack_"):]: a[k] for k in a if k.startswith("crack_")})
+    for ax, (angle, res) in zip(axes[0], items):
         draw_failure(ax, res, title=f"{angle:g}\u00b0")
         ax.set_xticks([])
         ax.set_yticks([])
@@ -70,7 +90,7 @@ def failure_modes_figure(items, path):
     return path
 
 
-def write_report(ds, folder, ucs_payloads=None):
+def write_report(ds, folder):
     """All figures and the anisotropy table; returns their paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -81,7 +101,7 @@ def write_report(ds, folder, ucs_payloads=None):
         out["anisotropy_figure"] = str(anisotropy_figure(ds, folder / "anisotropy.png"))
     if "curve_axial_stress" in ds and np.isfinite(ds.curve_axial_stress.values).any():
         out["stress_strain_figure"] = str(stress_strain_figure(ds, folder / "stress_strain.png"))
-    if ucs_payloads:
-        out["failure_modes_figure"] = str(failure_modes_figure(ucs_payloads,
-                                                               folder / "failure_modes.png"))
+    picture = failure_modes_figure(ds, folder / "failure_modes.png")
+    if picture is not None:
+        out["failure_modes_figure"] = str(picture)
     return out

@@ -1,8 +1,11 @@
 """Run a whole study: tasks from the grid, cache/resume, dask, the Dataset."""
+import json
 from pathlib import Path
 import signal
+import sys
 import time
 
+from pipeline.calibration import calibration_table, ensure_calibrated
 from pipeline.dataset import build_dataset, write_netcdf
 from pipeline.report import write_report
 from pipeline.scheduler import Progress, compute, open_client
@@ -30,7 +33,7 @@ def study_tasks(study):
                                 quartz_thickness_mm=study.quartz_thickness_mm,
                                 platen_speed=study.platen_speed, seed_base=study.seed,
                                 radii_mm=study.radii_mm)
-                task = make_task(spec, study.material)
+                task = make_task(spec, study.material, study.effects)
                 out[task_id(task)] = task
     return out
 
@@ -39,16 +42,44 @@ def output_dir(study, out=None):
     return Path(out or "results") / study.name
 
 
-def run_study(study, out=None, workers=2, scheduler=None, progress=True):
+def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibrate=True,
+              log=None):
     """Run (or resume) a study; returns a summary dict.
 
-    Finished tasks are cached as they arrive, so an interrupted study resumes
-    with only the missing tasks. Raises KeyboardInterrupt after saving what
-    finished when interrupted (SIGINT or SIGTERM).
+    A study that names calibration data is first calibrated (or its saved
+    calibration reused) and swept with the calibrated material; ``calibrate=False``
+    sweeps the material as written. Finished tasks are cached as they arrive,
+    so an interrupted study resumes with only the missing tasks. Raises
+    KeyboardInterrupt after saving what finished when interrupted (SIGINT or
+    SIGTERM).
     """
     t0 = time.perf_counter()
     folder = output_dir(study, out)
     cache = folder / "tasks"
+    log = log or (lambda msg: sys.stderr.write(msg + "\n"))
+    opened = []
+
+    def client():
+        if not opened:
+            opened.append(open_client(workers, scheduler))
+        return opened[0][0]
+
+    old = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        return _run(study, folder, cache, client, progress, calibrate, log, t0)
+    finally:
+        if opened:
+            opened[0][0].close()
+            if opened[0][1] is not None:
+                opened[0][1].close()
+        signal.signal(signal.SIGTERM, old)
+
+
+def _run(study, folder, cache, client, progress, calibrate, log, t0):
+    calibration = None
+    if study.calibration and calibrate:
+        calibration = ensure_calibrated(study, folder, client, log)
+        study = study.with_material(calibration["material"])
     tasks = study_tasks(study)
     payloads = {tid: read_cached(cache, tid) for tid in tasks}
     missing = {tid: t for tid, t in tasks.items() if payloads[tid] is None}
@@ -62,21 +93,15 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True):
         computed += 1
 
     if missing:
-        old = signal.signal(signal.SIGTERM, _raise_interrupt)
-        client, cluster = open_client(workers, scheduler)
-        try:
-            compute(client, missing, keep, Progress(len(missing), enabled=progress))
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-            signal.signal(signal.SIGTERM, old)
+        compute(client(), missing, keep, Progress(len(missing), enabled=progress))
     ds = build_dataset(study, [(t["spec"], payloads[tid]) for tid, t in tasks.items()])
+    if calibration is not None:
+        ds.attrs.update(calibration_knobs=json.dumps(calibration["knobs"], sort_keys=True),
+                        calibration_errors_pct=json.dumps(
+                            {r["quantity"]: round(r["error_pct"], 2)
+                             for r in calibration_table(calibration)}))
     path = write_netcdf(ds, folder / f"{study.name}.nc")
-    ucs = [(t["spec"]["angle_deg"], payloads[tid]) for tid, t in tasks.items()
-           if t["spec"]["test"] == "ucs" and t["spec"]["packing"] == 0
-           and payloads[tid] is not None and payloads[tid]["status"] == "ok"]
-    figures = write_report(ds, folder, sorted(ucs, key=lambda x: x[0]))
+    figures = write_report(ds, folder)
     failures = [dict(test=t["spec"]["test"], angle_deg=t["spec"]["angle_deg"],
                      confinement_mpa=t["spec"]["confinement_mpa"],
                      packing=t["spec"]["packing"], reason=payloads[tid]["reason"])
@@ -84,7 +109,10 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True):
                 if payloads[tid] is not None and payloads[tid]["status"] != "ok"]
     return dict(study=study.name, resolution=study.resolution, tasks=len(tasks),
                 computed=computed, cached=n_cached, failed=len(failures), failures=failures,
-                output=str(path), figures=figures, wall_time_s=time.perf_counter() - t0)
+                output=str(path), figures=figures, wall_time_s=time.perf_counter() - t0,
+                calibration=None if calibration is None else dict(
+                    knobs=calibration["knobs"], runs_computed=calibration["runs_computed"],
+                    table=calibration_table(calibration)))
 
 
 def _raise_interrupt(signum, frame):

@@ -6,7 +6,12 @@ Fields (defaults in brackets): name, material (see pipeline.materials),
 angles_deg, confinements_mpa [0, 2, 4, 6], packings [3], tests
 [ucs, triaxial, brazilian], resolution [quick], radii_mm [(0.4, 0.6) at paper
 resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
-[6], platen_speed [0.01 m/s], seed [0].
+[6], platen_speed [0.01 m/s], seed [0], calibration [none]: a mapping
+``measurements`` (CSV path, relative to the study file), ``angle_deg`` [0] and
+``packings`` [1] naming the lab data the material is calibrated on before the
+sweep, and ``start`` [all 1]: a first guess of the calibration knobs (see
+pipeline.calibration); effects [none]: {effect: {parameter: value}} switched on
+(see dem_core.effects and ``python -m pipeline effects``).
 """
 from dataclasses import dataclass
 import json
@@ -14,6 +19,7 @@ from pathlib import Path
 import re
 import runpy
 
+from dem_core.effects import check_effects
 from dem_core.lab import Loading
 from pipeline.materials import Field, check_value, to_material
 from pipeline.resolution import RESOLUTIONS
@@ -21,7 +27,8 @@ from pipeline.virtual_test import TESTS
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
-          "platen_speed", "seed", "description")
+          "platen_speed", "seed", "description", "calibration", "effects")
+CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "start")
 
 
 @dataclass(frozen=True)
@@ -40,6 +47,8 @@ class Study:
     platen_speed: float
     seed: int
     description: str = ""
+    calibration: dict = None
+    effects: dict = None
 
     def to_json(self):
         return json.dumps(self.__dict__, sort_keys=True)
@@ -47,6 +56,13 @@ class Study:
     def with_resolution(self, resolution):
         check_resolution(resolution)
         return Study(**{**self.__dict__, "resolution": resolution})
+
+    def with_effects(self, effects):
+        return Study(**{**self.__dict__, "effects": check_effects(effects)})
+
+    def with_material(self, material):
+        to_material(material)
+        return Study(**{**self.__dict__, "material": material})
 
 
 def check_resolution(name):
@@ -68,8 +84,39 @@ def _list(field, value):
     return value
 
 
-def validate_study(d):
-    """A Study from a user mapping, or ValueError naming the field."""
+def _calibration(value, base_dir):
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise ValueError("study.calibration must be a mapping with measurements, "
+                         "angle_deg and packings")
+    unknown = sorted(set(value) - set(CALIBRATION_FIELDS))
+    if unknown:
+        raise ValueError(f"study.calibration: unknown field {unknown[0]!r}; allowed: "
+                         f"{', '.join(CALIBRATION_FIELDS)}")
+    if not isinstance(value.get("measurements"), str):
+        raise ValueError("study.calibration.measurements must be the path of a "
+                         "measurements CSV")
+    path = Path(value["measurements"])
+    if not path.is_absolute() and base_dir is not None:
+        path = Path(base_dir) / path
+    angle = _num("calibration.angle_deg", value.get("angle_deg", 0.0), 0.0, 90.0,
+                 units="deg")
+    packings = _num("calibration.packings", value.get("packings", 1), 1, 100, integer=True)
+    from pipeline.calibration import lab_targets
+    lab_targets(path, angle)         # a bad file fails here, before anything runs
+    start = value.get("start", {})
+    if not isinstance(start, dict):
+        raise ValueError("study.calibration.start must map knob names to values")
+    for k, v in start.items():
+        _num(f"calibration.start.{k}", v, 0.0, 1e6, lo_open=True)
+    return dict(measurements=str(path.resolve()), angle_deg=angle, packings=packings,
+                start=dict(start))
+
+
+def validate_study(d, base_dir=None):
+    """A Study from a user mapping, or ValueError naming the field. Relative
+    paths in it are taken from ``base_dir`` (the study file's folder)."""
     if not isinstance(d, dict):
         raise ValueError("STUDY must be a dict")
     unknown = sorted(set(d) - set(FIELDS))
@@ -119,9 +166,14 @@ def validate_study(d):
     desc = d.get("description", "")
     if not isinstance(desc, str):
         raise ValueError("study.description must be text")
+    effects = check_effects(d.get("effects") or {})
+    calibration = _calibration(d.get("calibration"), base_dir)
+    if calibration:
+        from pipeline.calibration import scaled_material
+        scaled_material(d["material"], calibration["start"])   # names the bad knob
     return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
                  tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,
-                 speed, seed, desc)
+                 speed, seed, desc, calibration, effects)
 
 
 def load_study(path, resolution=None):
@@ -135,5 +187,5 @@ def load_study(path, resolution=None):
         raise ValueError(f"study file {path.name}: {type(err).__name__}: {err}") from None
     if "STUDY" not in ns:
         raise ValueError(f"study file {path.name} defines no STUDY")
-    study = validate_study(ns["STUDY"])
+    study = validate_study(ns["STUDY"], path.parent)
     return study.with_resolution(resolution) if resolution else study

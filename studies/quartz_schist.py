@@ -2,7 +2,8 @@
 
 Mica and quartz bands at layering angles 0-90 deg; UCS, biaxial at 2 / 4 / 6 MPa
 and Brazilian tests; three particle packings. The microparameters are the
-paper's Table 3 as published: the starting point for calibration.
+paper's Table 3 as published: the starting point for a calibration on the 0 deg
+lab tests (Tables 1-2), whose result the sweep uses.
 """
 from pipeline.materials import PAPER_TABLE3
 
@@ -17,4 +18,11 @@ STUDY = dict(
     resolution="quick",
     mica_thickness_mm=6.0,
     quartz_thickness_mm=6.0,
+    calibration=dict(
+        measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=1,
+        # a first guess from a few trial runs: Table 3's moduli give E near 1 GPa
+        # and its bond friction angles too little confinement gain
+        start=dict(emod_scale=27.4, strength_scale=3.9, friction_angle_scale=4.0,
+                   bonded_fraction_scale=1.05),
+    ),
 )

@@ -1,0 +1,431 @@
+"""Calibration of a study's microparameters on lab measurements at one angle.
+
+Staged as the seed paper does it: deformability first (one modulus scale for
+all three contact families, fitted to Young's modulus), then strength (scales of
+the bond tensile strength, bond cohesion and bond friction angle, fitted together
+to UCS, Brazilian strength and the Mohr-Coulomb cohesion and friction angle).
+The knobs multiply the study's starting microparameters, so the ratios between
+mica, quartz and mica-quartz contacts stay as the study gives them.
+
+Every virtual test goes through the study's task cache: a re-run, or a sweep
+that uses the calibrated material, recomputes nothing it has already seen.
+"""
+import copy
+from dataclasses import dataclass
+import hashlib
+import json
+import math
+from pathlib import Path
+import time
+
+import numpy as np
+from scipy import optimize
+
+from dem_core import MODEL_VERSION
+from dem_core.material import FAMILIES
+from pipeline.measurements import load_measurements
+from pipeline.properties import mohr_coulomb
+from pipeline.scheduler import compute
+from pipeline.tasks import make_task, read_cached, task_id, write_cached
+from pipeline.virtual_test import TestSpec
+
+ALL_TESTS = ("ucs", "triaxial", "brazilian")
+
+
+@dataclass(frozen=True)
+class Knob:
+    fields: tuple       # the family fields it multiplies
+    lo: float
+    hi: float
+    doc: str
+
+
+KNOBS = {
+    "emod_scale": Knob(("emod_gpa",), 0.01, 1000.0, "multiplies every family's E* [GPa]"),
+    "strength_scale": Knob(("tensile_strength_mpa", "cohesion_mpa"), 0.01, 100.0,
+                           "multiplies every family's bond tensile strength and cohesion"),
+    "cohesion_scale": Knob(("cohesion_mpa",), 0.01, 100.0,
+                           "multiplies every family's bond cohesion [MPa] (again)"),
+    "friction_angle_scale": Knob(("friction_angle_deg",), 0.1, 8.0,
+                                 "multiplies every family's bond friction angle [deg]"),
+    "bonded_fraction_scale": Knob(("bonded_fraction",), 0.05, 1.16,
+                                  "multiplies every family's bonded fraction"),
+    "kratio_scale": Knob(("kratio",), 0.1, 10.0, "multiplies every family's k_n / k_s"),
+}
+# Each stage is small and well conditioned, because one packing's peak stress
+# is a rough function of the microparameters (a different crack path is a jump
+# of a few %): the strength scale moves UCS and Brazilian strength together and
+# the bonded fraction (the slits) their ratio, measured without the costly
+# biaxial tests; then the bond friction angle and cohesion set the envelope,
+# which barely moves UCS (it is tension-controlled). The stages repeat until
+# all five quantities agree.
+STAGES = (("deformability", ("emod_scale",), ("youngs_modulus",)),
+          ("strength", ("strength_scale", "bonded_fraction_scale"),
+           ("ucs", "tensile_strength")),
+          ("envelope", ("friction_angle_scale", "cohesion_scale"),
+           ("cohesion", "friction_angle")))
+STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
+               "tensile_strength": ("brazilian",), "cohesion": ALL_TESTS,
+               "friction_angle": ALL_TESTS}
+WALL = 10.0          # misfit reported for a point outside the knobs' ranges
+DIFF_STEP = 0.1      # finite-difference step in log knob (10 %)
+GOAL = 0.01          # a stage stops once every misfit is within 1 %
+# quantity -> (unit, paper's Table 4 PFC2D value at 0 deg)
+QUANTITIES = {"ucs": ("MPa", 57.5), "youngs_modulus": ("GPa", 32.3),
+              "cohesion": ("MPa", 10.54), "friction_angle": ("deg", 53.8),
+              "tensile_strength": ("MPa", 6.77)}
+
+
+def scaled_material(base, knobs):
+    """The base user-unit material with each knob applied to all families;
+    ValueError naming the knob when a value is out of its range or would push a
+    microparameter out of its own."""
+    out = copy.deepcopy(base)
+    for name, value in knobs.items():
+        if name not in KNOBS:
+            raise ValueError(f"calibration knob {name!r} is unknown; allowed: "
+                             f"{', '.join(KNOBS)}")
+        k = KNOBS[name]
+        if not k.lo <= value <= k.hi:
+            raise ValueError(f"calibration knob {name} = {value:g} is outside the allowed "
+                             f"range [{k.lo:g}, {k.hi:g}]")
+        for fam in FAMILIES:
+            for f in k.fields:
+                out[fam][f] *= value
+    for fam in FAMILIES:
+        if out[fam]["friction_angle_deg"] > 89.0:
+            raise ValueError(f"friction_angle_scale makes material.{fam}.friction_angle_deg "
+                             f"{out[fam]['friction_angle_deg']:.1f} deg, above the allowed 89")
+    return out
+
+
+def lab_targets(path, angle):
+    """{quantity: lab value} at ``angle`` from a measurements CSV, plus the
+    triaxial confinements measured there [MPa]."""
+    rows = [m for m in load_measurements(path) if m.angle_deg == angle]
+    names = {("ucs", "peak_stress"): "ucs", ("ucs", "youngs_modulus"): "youngs_modulus",
+             ("brazilian", "tensile_strength"): "tensile_strength",
+             ("envelope", "cohesion"): "cohesion",
+             ("envelope", "friction_angle"): "friction_angle"}
+    targets = {names[(m.test, m.quantity)]: m.value for m in rows
+               if (m.test, m.quantity) in names}
+    missing = [q for q in QUANTITIES if q not in targets]
+    if missing:
+        raise ValueError(f"{Path(path).name}: calibration at {angle:g} deg needs "
+                         f"{', '.join(missing)} (no such row)")
+    confs = sorted(m.confinement_mpa for m in rows
+                   if m.test == "triaxial" and m.quantity == "peak_stress")
+    if not confs:
+        raise ValueError(f"{Path(path).name}: calibration at {angle:g} deg needs "
+                         "triaxial peak_stress rows for the Mohr-Coulomb envelope")
+    return targets, confs
+
+
+class Evaluator:
+    """Model properties at one angle for a batch of materials: per material the
+    mean over the packings of UCS, E_t50 and Brazilian strength, and the
+    Mohr-Coulomb fit of the mean peak stresses. A batch is submitted at once,
+    so the workers stay busy (a finite-difference Jacobian is one batch); runs
+    go through the task cache."""
+
+    def __init__(self, study, client, cache_dir, angle, confinements, packings):
+        self.study, self.client, self.cache = study, client, Path(cache_dir)
+        self.angle, self.confs, self.packings = angle, tuple(confinements), packings
+        self.computed = 0
+        self.cached = 0
+
+    def tasks(self, material, tests):
+        s = self.study
+        out = {}
+        for k in range(self.packings):
+            specs = [("ucs", 0.0)] if "ucs" in tests else []
+            specs += [("triaxial", c) for c in self.confs] if "triaxial" in tests else []
+            specs += [("brazilian", 0.0)] if "brazilian" in tests else []
+            for test, c in specs:
+                spec = TestSpec(test=test, angle_deg=self.angle, confinement_mpa=c,
+                                packing=k, resolution=s.resolution,
+                                mica_thickness_mm=s.mica_thickness_mm,
+                                quartz_thickness_mm=s.quartz_thickness_mm,
+                                platen_speed=s.platen_speed, seed_base=s.seed,
+                                radii_mm=s.radii_mm)
+                task = make_task(spec, material, s.effects)
+                out[task_id(task)] = task
+        return out
+
+    def batch(self, materials, tests=ALL_TESTS):
+        per = [self.tasks(m, tests) for m in materials]
+        every = {tid: t for tasks in per for tid, t in tasks.items()}
+        payloads = {tid: read_cached(self.cache, tid) for tid in every}
+        missing = {tid: t for tid, t in every.items() if payloads[tid] is None}
+        self.cached += len(every) - len(missing)
+
+        def keep(tid, payload):
+            write_cached(self.cache, tid, payload)
+            payloads[tid] = payload
+
+        if missing:
+            compute(self.client, missing, keep)
+            self.computed += len(missing)
+        return [self._properties([payloads[tid] for tid in tasks]) for tasks in per]
+
+    def _properties(self, payloads):
+        failed = [p["reason"] for p in payloads if p["status"] != "ok"]
+        if failed:
+            return dict(failed=failed[0])
+        recs = [p["record"] for p in payloads]
+        out = {}
+        ucs = [r for r in recs if r["test"] == "ucs"]
+        if ucs:
+            out["ucs"] = float(np.mean([r["peak_stress_mpa"] for r in ucs]))
+            out["youngs_modulus"] = float(np.mean([r["youngs_modulus_gpa"] for r in ucs]))
+        braz = [r for r in recs if r["test"] == "brazilian"]
+        if braz:
+            out["tensile_strength"] = float(np.mean([r["tensile_strength_mpa"] for r in braz]))
+        tri = [r for r in recs if r["test"] == "triaxial"]
+        if tri and ucs:
+            s3 = [0.0] + list(self.confs)
+            s1 = [out["ucs"]] + [float(np.mean([r["peak_stress_mpa"] for r in tri
+                                                if r["confinement_mpa"] == c]))
+                                 for c in self.confs]
+            out["peak_stress"] = dict(zip(s3, s1))
+            out["cohesion"], out["friction_angle"], _, _ = mohr_coulomb(s3, s1)
+        return out
+
+
+class _Converged(Exception):
+    """Every quantity of a stage is within GOAL: stop early (a DEM run costs
+    seconds to minutes; a further digit of agreement is noise)."""
+
+
+class _Stage:
+    """One calibration stage as a least-squares problem in log-knob space: the
+    relative misfits of its quantities, evaluated in batches."""
+
+    def __init__(self, name, names, quantities, knobs, targets, study, ev, history, log,
+                 jacobian=None):
+        self.name, self.names, self.quantities = name, names, quantities
+        self.fixed_jac = None if jacobian is None else np.asarray(jacobian, float)
+        self.last_jac = self.fixed_jac
+        self.knobs, self.targets, self.study, self.ev = knobs, targets, study, ev
+        self.history, self.log = history, log
+        self.tests = tuple(t for t in ALL_TESTS
+                           if any(t in STAGE_TESTS[q] for q in quantities))
+        self.seen = {}
+        self.goal = GOAL
+        self.hi = np.log([KNOBS[n].hi for n in names])
+
+    def trial(self, logx):
+        return dict(self.knobs, **{n: float(math.exp(v)) for n, v in zip(self.names, logx)})
+
+    def residuals(self, points):
+        """Relative misfits at each point (rows); a knob outside its range or
+        a failed run is a wall of large misfits, not a crash."""
+        todo, mats = [], []
+        for x in points:
+            key = tuple(np.round(x, 12))
+            if key in self.seen:
+                continue
+            try:
+                mats.append(scaled_material(self.study.material, self.trial(x)))
+                todo.append(key)
+            except ValueError:
+                self.seen[key] = np.full(len(self.quantities), WALL)
+        for key, model in zip(todo, self.ev.batch(mats, self.tests)):
+            if "failed" in model:
+                self.log(f"  {self.name}: a run failed ({model['failed']}); treated as a wall")
+                self.seen[key] = np.full(len(self.quantities), WALL)
+                continue
+            r = np.array([(model[q] - self.targets[q]) / self.targets[q]
+                          for q in self.quantities])
+            self.seen[key] = r
+            trial = self.trial(key)
+            self.history.append(dict(stage=self.name, knobs=trial, model=model,
+                                     residual=dict(zip(self.quantities, r.tolist()))))
+            self.log(f"  {self.name}: " + ", ".join(f"{n} {trial[n]:.4g}" for n in self.names)
+                     + " -> " + ", ".join(f"{q} {model[q]:.4g} ({100 * e:+.1f} %)"
+                                          for q, e in zip(self.quantities, r)))
+        return [self.seen[tuple(np.round(x, 12))] for x in points]
+
+    def fun(self, logx):
+        r = self.residuals([np.asarray(logx, float)])[0]
+        if np.max(np.abs(r)) <= self.goal:
+            raise _Converged
+        return r
+
+    def jac(self, logx):
+        """Forward differences over steps of DIFF_STEP in every log knob, as
+        one batch: a DEM peak stress is a rough function of the
+        microparameters (a different crack path is a small jump), so a step at
+        machine precision would measure noise. A Jacobian handed over from a
+        coarser resolution is used as it is (a chord method: one batch per
+        step instead of n + 1), since the relative sensitivities change little
+        with the particle size."""
+        if self.fixed_jac is not None:
+            return self.fixed_jac
+        x = np.asarray(logx, float)
+        # step backwards from an upper bound (e.g. a bonded fraction of 1)
+        h = np.where(x + DIFF_STEP <= self.hi, DIFF_STEP, -DIFF_STEP)
+        pts = [x + h[i] * np.eye(len(x))[i] for i in range(len(x))]
+        r0 = self.residuals([x])[0]
+        self.last_jac = np.column_stack([(r - r0) / hi for r, hi in
+                                         zip(self.residuals(pts), h)])
+        return self.last_jac
+
+    def best(self):
+        """Knobs of the lowest misfit seen (the optimiser's last point need not be)."""
+        return self.trial(min(self.seen, key=lambda k: float(np.sum(self.seen[k] ** 2))))
+
+
+def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
+              start=None, jacobians=None, rounds=2, tolerance=0.03, max_evals=40,
+              stages=STAGES, log=print):
+    """Fit the KNOBS to the lab values at ``angle``, stage by stage, repeating the
+    stages (at most ``rounds`` times) until every quantity is within
+    ``tolerance``. Returns a result dict with the knobs, the calibrated material,
+    the model and lab values, and the run counts. ``start`` (knob values) is the
+    first guess and ``jacobians`` ({stage: matrix in log knobs}) the
+    sensitivities, both e.g. from a calibration at a coarser resolution."""
+    t0 = time.perf_counter()
+    targets, confs = lab_targets(measurements, angle)
+    ev = Evaluator(study, client, cache_dir, angle, confs, packings)
+    knobs = {k: 1.0 for k in KNOBS}
+    knobs.update(start or {})
+    history = []
+    found = dict(jacobians or {})
+    for _ in range(rounds):
+        for name, names, quantities in stages:
+            stage = _Stage(name, names, quantities, knobs, targets, study, ev, history, log,
+                           (jacobians or {}).get(name))
+            x0 = np.log([knobs[n] for n in names])
+            lo = np.log([KNOBS[n].lo for n in names])
+            hi = np.log([KNOBS[n].hi for n in names])
+            try:
+                optimize.least_squares(stage.fun, np.clip(x0, lo + 1e-9, hi - 1e-9),
+                                       jac=stage.jac, bounds=(lo, hi), x_scale=1.0,
+                                       xtol=2e-3, ftol=1e-3, max_nfev=max_evals)
+            except _Converged:
+                pass
+            knobs = stage.best()
+            if stage.last_jac is not None:
+                found[name] = stage.last_jac.tolist()
+        model = ev.batch([scaled_material(study.material, knobs)])[0]
+        fitted = [q for _, _, qs in stages for q in qs]
+        if all(abs(model[q] - targets[q]) <= tolerance * targets[q] for q in fitted):
+            break
+    material = scaled_material(study.material, knobs)
+    model = ev.batch([material])[0]
+    return dict(study=study.name, resolution=study.resolution, angle_deg=angle,
+                packings=packings, knobs=knobs, material=material, model=model,
+                lab=targets, confinements_mpa=confs, runs_computed=ev.computed,
+                runs_cached=ev.cached, evaluations=len(history), jacobians=found,
+                history=history, wall_time_s=time.perf_counter() - t0)
+
+
+def calibration_table(result):
+    """Rows of the paper's Table 4 comparison: quantity, lab, paper_pfc2d,
+    model, error_pct (model versus lab)."""
+    rows = []
+    for q, (unit, paper) in QUANTITIES.items():
+        lab, model = result["lab"][q], result["model"][q]
+        rows.append(dict(quantity=q, units=unit, lab=lab, paper_pfc2d=paper, model=model,
+                         error_pct=100.0 * (model - lab) / lab))
+    return rows
+
+
+def _table_csv(result):
+    lines = ["quantity,lab,paper_pfc2d,model,error_pct"]
+    for r in calibration_table(result):
+        lines.append(f"{r['quantity']}_{r['units'].lower()},{r['lab']:.4g},"
+                     f"{r['paper_pfc2d']:.4g},{r['model']:.4g},{r['error_pct']:.2f}")
+    return "\n".join(lines) + "\n"
+
+
+def save(result, folder):
+    """calibration_<resolution>.json (knobs, material, history) and .csv (the
+    Table 4 layout) in ``folder``; calibration.csv is the table of the finest
+    resolution calibrated so far. Returns the json path."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    json_path = saved_path(folder, result["resolution"])
+    json_path.write_text(json.dumps(result, indent=1, sort_keys=True, default=_plain))
+    json_path.with_suffix(".csv").write_text(_table_csv(result))
+    for res in ("paper", "quick", "tiny"):
+        path = saved_path(folder, res)
+        if path.is_file():
+            (folder / "calibration.csv").write_text(_table_csv(json.loads(path.read_text())))
+            break
+    return json_path
+
+
+def _plain(v):
+    if hasattr(v, "item"):
+        return v.item()
+    raise TypeError(f"not JSON serialisable: {type(v)}")
+
+
+def calibration_key(study):
+    """What fixes a calibration's outcome: the starting material, the lab file's
+    contents, the specimen and loading settings, the resolution, the stages and
+    the model version (not the code digest: a refactor must not force a
+    recalibration; a physics change bumps MODEL_VERSION)."""
+    cal = study.calibration
+    blob = json.dumps(dict(
+        material=study.material, lab=Path(cal["measurements"]).read_text(),
+        angle=cal["angle_deg"], packings=cal["packings"], start=cal.get("start"),
+        resolution=study.resolution,
+        radii=study.radii_mm, mica=study.mica_thickness_mm,
+        quartz=study.quartz_thickness_mm, speed=study.platen_speed, seed=study.seed,
+        stages=STAGES, model=MODEL_VERSION), sort_keys=True, default=list)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def saved_path(folder, resolution):
+    return Path(folder) / f"calibration_{resolution}.json"
+
+
+def load_saved(study, folder):
+    """The saved calibration of this study at its resolution, or None when
+    there is none or it was made from other inputs."""
+    path = saved_path(folder, study.resolution)
+    if not path.is_file():
+        return None
+    try:
+        result = json.loads(path.read_text())
+    except ValueError:
+        return None
+    return result if result.get("key") == calibration_key(study) else None
+
+
+def warm_start(study, folder):
+    """The saved calibration of the same study at another resolution (a finer
+    resolution starts where the coarse one ended, with its sensitivities), or
+    None."""
+    for res in ("quick", "paper", "tiny"):
+        if res == study.resolution:
+            continue
+        other = load_saved(study.with_resolution(res), folder)
+        if other is not None:
+            return other
+    return None
+
+
+def ensure_calibrated(study, folder, client_factory, log=print, force=False):
+    """The study's calibration at its resolution: loaded when saved from the
+    same inputs, otherwise run (through the task cache) and saved."""
+    if not force:
+        saved = load_saved(study, folder)
+        if saved is not None:
+            log(f"calibration: using {saved_path(folder, study.resolution)}")
+            return saved
+    cal = study.calibration
+    warm = warm_start(study, folder)
+    log(f"calibration on {Path(cal['measurements']).name} at {cal['angle_deg']:g} deg, "
+        f"'{study.resolution}' resolution, {cal['packings']} packing(s)"
+        + (f", starting from the '{warm['resolution']}' calibration" if warm else ""))
+    result = calibrate(study, cal["measurements"], client_factory(), Path(folder) / "tasks",
+                       angle=cal["angle_deg"], packings=cal["packings"],
+                       start=warm["knobs"] if warm else cal.get("start"),
+                       jacobians=warm["jacobians"] if warm else None, log=log)
+    result["key"] = calibration_key(study)
+    save(result, folder)
+    return result

@@ -1,0 +1,114 @@
+"""Calibration: the knobs, the lab file checks, and recovery of known knobs
+from data the model itself produced (tiny resolution)."""
+import json
+
+import numpy as np
+import pytest
+
+from pipeline import calibration as cal
+from pipeline.calibration import (KNOBS, calibrate, calibration_table, lab_targets,
+                                  scaled_material)
+from pipeline.scheduler import open_client
+from pipeline.study import load_study
+from conftest import STUDY
+
+LAB = """test,angle_deg,confinement_mpa,quantity,value,std
+ucs,0,0,peak_stress,{ucs},
+ucs,0,0,youngs_modulus,{youngs_modulus},
+triaxial,0,4,peak_stress,{p4},
+brazilian,0,,tensile_strength,{tensile_strength},
+envelope,0,,cohesion,{cohesion},
+envelope,0,,friction_angle,{friction_angle},
+"""
+
+
+def test_knobs_scale_every_family_and_keep_the_ratios(tiny_study):
+    m = scaled_material(tiny_study.material, dict(emod_scale=2.0, strength_scale=0.5,
+                                                  cohesion_scale=3.0))
+    for fam in ("mica_mica", "quartz_quartz", "mica_quartz"):
+        base = tiny_study.material[fam]
+        assert m[fam]["emod_gpa"] == 2.0 * base["emod_gpa"]
+        assert m[fam]["tensile_strength_mpa"] == 0.5 * base["tensile_strength_mpa"]
+        assert m[fam]["cohesion_mpa"] == 1.5 * base["cohesion_mpa"]
+        assert m[fam]["kratio"] == base["kratio"]
+    assert tiny_study.material["mica_mica"]["emod_gpa"] == 30.0     # base untouched
+
+
+@pytest.mark.parametrize("knobs, words", [
+    (dict(emod_scale=0.0), "emod_scale = 0 is outside the allowed range [0.01, 1000]"),
+    (dict(stiffness=2.0), "knob 'stiffness' is unknown"),
+    (dict(friction_angle_scale=3.0), "above the allowed 89"),
+])
+def test_bad_knobs_are_named(tiny_study, knobs, words):
+    with pytest.raises(ValueError, match=words.replace("[", r"\[").replace("]", r"\]")):
+        scaled_material(tiny_study.material, knobs)
+
+
+def test_lab_targets_need_every_quantity(tmp_path):
+    path = tmp_path / "lab.csv"
+    path.write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100, tensile_strength=6,
+                               cohesion=11, friction_angle=53))
+    targets, confs = lab_targets(path, 0.0)
+    assert targets == dict(ucs=60, youngs_modulus=33, tensile_strength=6, cohesion=11,
+                           friction_angle=53) and confs == [4.0]
+    path.write_text("\n".join(LAB.splitlines()[:-1]).format(
+        ucs=60, youngs_modulus=33, p4=100, tensile_strength=6, cohesion=11))
+    with pytest.raises(ValueError, match="needs friction_angle"):
+        lab_targets(path, 0.0)
+    with pytest.raises(ValueError, match="at 15 deg needs"):
+        lab_targets(path, 15.0)
+
+
+def test_the_quartz_schist_lab_file_gives_table_4():
+    from pathlib import Path
+    path = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
+    targets, confs = lab_targets(path, 0.0)
+    assert confs == [2.0, 4.0, 6.0]
+    rows = calibration_table(dict(lab=targets, model=targets))
+    assert [r["lab"] for r in rows] == [59.84, 33, 11.11, 53.17, 6.65]
+    assert [r["paper_pfc2d"] for r in rows] == [57.5, 32.3, 10.54, 53.8, 6.77]
+    assert all(r["error_pct"] == 0 for r in rows)
+
+
+def test_a_bad_calibration_block_is_refused_before_anything_runs(tmp_path):
+    from conftest import copy_study
+    path = copy_study(tmp_path, calibration=dict(measurements="nowhere.csv"))
+    with pytest.raises(ValueError, match="nowhere.csv"):
+        load_study(path)
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    path = copy_study(tmp_path, calibration=dict(measurements="lab.csv",
+                                                 start=dict(emod_scale=-1)))
+    with pytest.raises(ValueError, match="calibration.start.emod_scale"):
+        load_study(path)
+    path = copy_study(tmp_path, calibration=dict(measurements="lab.csv", packing=2))
+    with pytest.raises(ValueError, match="unknown field 'packing'"):
+        load_study(path)
+
+
+def test_calibration_recovers_knobs_that_made_the_data(tiny_study, tmp_path):
+    """Lab values made by the model at known knobs; calibration from all-ones
+    must land on values that reproduce them (E and sigma_t within 3 %) and near
+the hidden knobs."""
+    hidden = dict(emod_scale=1.4, strength_scale=0.75)
+    client, cluster = open_client(2)
+    try:
+        ev = cal.Evaluator(tiny_study, client, tmp_path / "tasks", 0.0, [4.0], 1)
+        truth = ev.batch([scaled_material(tiny_study.material, hidden)])[0]
+        lab = tmp_path / "lab.csv"
+        lab.write_text(LAB.format(p4=truth["peak_stress"][4.0], **{
+            q: truth[q] for q in cal.QUANTITIES}))
+        stages = (("deformability", ("emod_scale",), ("youngs_modulus",)),
+                  ("strength", ("strength_scale",), ("tensile_strength",)))
+        result = calibrate(tiny_study, lab, client, tmp_path / "tasks", stages=stages,
+                           log=lambda m: None)
+    finally:
+        client.close()
+        cluster.close()
+    for q in ("youngs_modulus", "tensile_strength"):
+        assert abs(result["model"][q] / truth[q] - 1) <= 0.03, (q, result["model"][q], truth[q])
+    assert abs(result["knobs"]["emod_scale"] / 1.4 - 1) < 0.1
+    assert abs(result["knobs"]["strength_scale"] / 0.75 - 1) < 0.1
+    assert result["runs_computed"] > 0 and result["evaluations"] >= 3
+    json.dumps(result, default=cal._plain)       # saveable as it is

@@ -1,0 +1,28 @@
+"""The quartz-schist analysis notebook runs top to bottom on a study dataset."""
+import os
+from pathlib import Path
+
+import pytest
+
+NOTEBOOK = Path(__file__).parents[2] / "studies" / "quartz_schist" / "analysis.ipynb"
+
+
+def test_analysis_notebook_runs_on_a_tiny_dataset(local_run, tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    out, _ = local_run
+    dataset = out / "tiny_study" / "tiny_study.nc"
+    monkeypatch.setenv("QS_DATASET", str(dataset))
+    monkeypatch.setenv("QS_FIGURES", str(tmp_path))
+    nb = nbformat.read(NOTEBOOK, as_version=4)
+    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
+                   for o in c.get("outputs", []))
+    assert "tiny_study.nc: resolution tiny" in text
+    assert "UCS minimum at" in text
+    # the figures were drawn from the netCDF alone
+    assert (tmp_path / "failure_modes_notebook.png").stat().st_size > 10_000
+    assert (tmp_path / "stress_strain_notebook.png").stat().st_size > 10_000
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors, errors
