@@ -51,17 +51,19 @@ KNOBS = {
     "bonded_fraction_scale": Knob(("bonded_fraction",), 0.05, 1.16,
                                   "multiplies every family's bonded fraction"),
     "kratio_scale": Knob(("kratio",), 0.1, 10.0, "multiplies every family's k_n / k_s"),
+    "friction_scale": Knob(("friction",), 0.1, 100.0,
+                           "multiplies every family's residual friction coefficient"),
 }
 # Each stage is small and well conditioned, because one packing's peak stress
 # is a rough function of the microparameters (a different crack path is a jump
-# of a few %): the strength scale moves UCS and Brazilian strength together and
-# the bonded fraction (the slits) their ratio, measured without the costly
-# biaxial tests; then the bond friction angle and cohesion set the envelope,
-# which barely moves UCS (it is tension-controlled). The stages repeat until
-# all five quantities agree.
+# of a few %). The strength scale moves UCS and Brazilian strength together;
+# the residual friction of the slits and broken elements raises UCS (interlock
+# in compression) and leaves the Brazilian strength alone, so it sets their
+# ratio without the costly biaxial tests. Then the bond friction angle and
+# cohesion set the envelope; UCS, being tension-controlled, barely moves. The
+# stages repeat until all five quantities agree.
 STAGES = (("deformability", ("emod_scale",), ("youngs_modulus",)),
-          ("strength", ("strength_scale", "bonded_fraction_scale"),
-           ("ucs", "tensile_strength")),
+          ("strength", ("strength_scale", "friction_scale"), ("ucs", "tensile_strength")),
           ("envelope", ("friction_angle_scale", "cohesion_scale"),
            ("cohesion", "friction_angle")))
 STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
@@ -369,13 +371,16 @@ def calibration_key(study):
     the model version (not the code digest: a refactor must not force a
     recalibration; a physics change bumps MODEL_VERSION)."""
     cal = study.calibration
-    blob = json.dumps(dict(
+    inputs = dict(
         material=study.material, lab=Path(cal["measurements"]).read_text(),
         angle=cal["angle_deg"], packings=cal["packings"], start=cal.get("start"),
         resolution=study.resolution,
         radii=study.radii_mm, mica=study.mica_thickness_mm,
         quartz=study.quartz_thickness_mm, speed=study.platen_speed, seed=study.seed,
-        stages=STAGES, model=MODEL_VERSION), sort_keys=True, default=list)
+        stages=STAGES, model=MODEL_VERSION)
+    if study.effects:
+        inputs["effects"] = study.effects
+    blob = json.dumps(inputs, sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 

@@ -190,6 +190,90 @@ def _effects(args):
     return 0
 
 
+def _compare(args):
+    from pathlib import Path
+    import xarray as xr
+    from pipeline.compare import compare, metrics, where_it_fails_figure
+    from pipeline.measurements import load_measurements
+    path = Path(args.results)
+    if not path.is_file():
+        raise InputError(f"results file {str(path)!r} does not exist")
+    try:
+        measurements = load_measurements(args.measurements)
+        with xr.open_dataset(path) as ds:
+            rows = compare(ds.load(), measurements, args.default_std)
+    except (OSError, ValueError, KeyError) as err:
+        raise InputError(str(err)) from None
+    out = Path(args.out or path.parent / "compare")
+    out.mkdir(parents=True, exist_ok=True)
+    table = out / "compare.csv"
+    keys = list(rows[0])
+    table.write_text("\n".join([",".join(keys)] + [",".join(
+        f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k]) for k in keys)
+        for r in rows]) + "\n")
+    figure = where_it_fails_figure(rows, out / "where_it_fails.png")
+    m = metrics(rows)
+    lines = [f"{len(rows)} measured points, {m['overall']['failing']} failing (|z| > 2); "
+             f"weighted RMSE {m['overall']['weighted_rmse']:.2f}, "
+             f"RMS relative error {100 * m['overall']['rms_rel_error']:.1f} %",
+             f"  {'quantity':<20}{'points':>7}{'failing':>8}{'RMS rel. error':>16}{'max |z|':>9}"]
+    for q, s in m["per_quantity"].items():
+        lines.append(f"  {q:<20}{s['points']:>7}{s['failing']:>8}"
+                     f"{100 * s['rms_rel_error']:>15.1f}%{s['max_abs_z']:>9.2f}")
+    lines += [f"table: {table}", f"figure: {figure}"]
+    _emit(args, "\n".join(lines), dict(metrics=m, table=str(table), figure=str(figure),
+                                        rows=[_clean(r) for r in rows]))
+    return 0
+
+
+def _params(pairs):
+    out = {}
+    for text in pairs or []:
+        name, sep, value = text.partition("=")
+        if not sep:
+            raise InputError(f"--param {text!r} must be NAME=VALUE")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise InputError(f"--param {name.strip()} = {value!r} is not a number") from None
+    return out
+
+
+def _synthesize(args):
+    from pathlib import Path
+    from dem_core.effects import check_effects
+    from pipeline.runner import output_dir, run_study
+    from pipeline.study import load_study
+    from pipeline.synthesize import synthetic_rows, write_csv
+    import xarray as xr
+    try:
+        study = load_study(args.study, args.resolution)
+        effects = check_effects({args.effect: _params(args.param)} if args.effect else {})
+        if not 0 <= args.noise <= 1:
+            raise ValueError(f"--noise = {args.noise:g} is outside the allowed range [0, 1] "
+                             "(a relative standard deviation)")
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    base = output_dir(study, args.workdir)
+    tag = "_".join([args.effect or "none"] + [f"{k}{v:g}" for k, v in
+                                                  sorted(effects.get(args.effect, {}).items())])
+    sys.stderr.write(f"synthesizing {study.name} at '{study.resolution}' resolution with "
+                     f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...\n")
+    summary = run_study(study.with_effects(effects), Path(base) / "synthetic" / tag,
+                        args.workers or 2, args.scheduler, progress=not args.no_progress,
+                        cache=base / "tasks", base_calibration=base)
+    with xr.open_dataset(summary["output"]) as ds:
+        rows = synthetic_rows(ds.load(), args.noise, args.seed)
+    note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
+            f"hidden effect {args.effect or 'none'} {effects.get(args.effect, '')}, "
+            f"relative noise {args.noise:g}, seed {args.seed}")
+    path = write_csv(rows, args.out, note)
+    _emit(args, f"{len(rows)} measurements -> {path}",
+          dict(output=str(path), rows=len(rows), effects=effects, noise=args.noise,
+               seed=args.seed, dataset=summary["output"]))
+    return 0
+
+
 def _plot(args):
     from pathlib import Path
     import xarray as xr
@@ -233,6 +317,30 @@ def build_parser():
                      "calibration from the same inputs exists")
     cal.add_argument("--json", action="store_true")
     cal.set_defaults(func=_calibrate)
+    cmp_ = sub.add_parser("compare", help="model versus measurements: residuals, z-scores, "
+                          "metrics and a where-it-fails figure")
+    cmp_.add_argument("results", help="a study's netCDF")
+    cmp_.add_argument("--measurements", required=True, help="measurements CSV")
+    cmp_.add_argument("--default-std", type=float, default=0.05,
+                      help="relative std for rows without one (default 0.05)")
+    cmp_.add_argument("--out", help="folder (default: compare/ beside the netCDF)")
+    cmp_.add_argument("--json", action="store_true")
+    cmp_.set_defaults(func=_compare)
+    syn = sub.add_parser("synthesize", help="measurements made by the model with a hidden "
+                         "effect and noise")
+    syn.add_argument("study")
+    syn.add_argument("--effect", help="hidden effect (default: none)")
+    syn.add_argument("--param", action="append", help="effect parameter NAME=VALUE")
+    syn.add_argument("--noise", type=float, default=0.03, help="relative noise (default 0.03)")
+    syn.add_argument("--seed", type=int, default=0)
+    syn.add_argument("--out", required=True, help="measurements CSV to write")
+    syn.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
+    syn.add_argument("--workdir", help="results folder (default results/)")
+    syn.add_argument("--workers", type=int)
+    syn.add_argument("--scheduler")
+    syn.add_argument("--no-progress", action="store_true")
+    syn.add_argument("--json", action="store_true")
+    syn.set_defaults(func=_synthesize)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
     plot.add_argument("results")

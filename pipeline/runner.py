@@ -43,7 +43,7 @@ def output_dir(study, out=None):
 
 
 def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibrate=True,
-              log=None):
+              log=None, cache=None, base_calibration=None):
     """Run (or resume) a study; returns a summary dict.
 
     A study that names calibration data is first calibrated (or its saved
@@ -51,11 +51,14 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibra
     sweeps the material as written. Finished tasks are cached as they arrive,
     so an interrupted study resumes with only the missing tasks. Raises
     KeyboardInterrupt after saving what finished when interrupted (SIGINT or
-    SIGTERM).
+    SIGTERM). ``cache`` (default: the study folder's tasks/) may be shared by
+    several runs of one study, e.g. variants with effects; ``base_calibration``
+    (a results folder) calibrates the study without its effects there and
+    sweeps the effects on top, as synthetic data with a hidden effect needs.
     """
     t0 = time.perf_counter()
     folder = output_dir(study, out)
-    cache = folder / "tasks"
+    cache = Path(cache) if cache else folder / "tasks"
     log = log or (lambda msg: sys.stderr.write(msg + "\n"))
     opened = []
 
@@ -66,7 +69,8 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibra
 
     old = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
-        return _run(study, folder, cache, client, progress, calibrate, log, t0)
+        return _run(study, folder, cache, client, progress, calibrate, log, t0,
+                    base_calibration)
     finally:
         if opened:
             opened[0][0].close()
@@ -75,10 +79,14 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibra
         signal.signal(signal.SIGTERM, old)
 
 
-def _run(study, folder, cache, client, progress, calibrate, log, t0):
+def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibration):
     calibration = None
     if study.calibration and calibrate:
-        calibration = ensure_calibrated(study, folder, client, log)
+        if base_calibration is not None:
+            calibration = ensure_calibrated(study.with_effects({}), base_calibration, client,
+                                            log)
+        else:
+            calibration = ensure_calibrated(study, folder, client, log)
         study = study.with_material(calibration["material"])
     tasks = study_tasks(study)
     payloads = {tid: read_cached(cache, tid) for tid in tasks}

@@ -31,6 +31,9 @@ CASES = [
     (dict(material=material(emod_gpa="30")), "emod_gpa"),
     (dict(packings="three"), "packings"),
     (dict(angles_deg=[]), "angles_deg"),
+    (dict(effects={"weak_bedding": {"strength_ratio": 3.0}}), "strength_ratio = 3"),
+    (dict(effects={"gravity": {}}), "unknown effect 'gravity'"),
+    (dict(calibration=dict(measurements="missing.csv")), "missing.csv"),
 ]
 
 

@@ -1,0 +1,134 @@
+"""Model versus measurement: residuals, z-scores, error metrics and a picture of
+where the model fails.
+
+The model value at a measured point is the packing mean; its uncertainty is
+the packing scatter (standard deviation over packings), combined with the
+measurement's std (or ``default_rel_std`` x value when the file gives none or
+zero).
+"""
+import math
+
+import numpy as np
+
+from pipeline.measurements import UNITS
+
+FAIL_Z = 2.0        # |z| above this marks a failing point
+
+
+def _model_values(ds, m):
+    """Packing values of the model at one measurement, or ValueError naming the
+    file line when the dataset does not hold that point."""
+    where = f"measurement line {m.line} ({m.test}, {m.angle_deg:g} deg, {m.quantity})"
+    if m.angle_deg not in ds.angle.values:
+        raise ValueError(f"{where}: the model has no {m.angle_deg:g} deg angle (it has "
+                         f"{', '.join(f'{a:g}' for a in ds.angle.values)})")
+    if m.test in ("ucs", "triaxial"):
+        if m.confinement_mpa not in ds.confinement.values:
+            raise ValueError(f"{where}: the model has no confinement {m.confinement_mpa:g} "
+                             "MPa (it has "
+                             f"{', '.join(f'{c:g}' for c in ds.confinement.values)})")
+        var = {"peak_stress": "peak_stress", "youngs_modulus": "youngs_modulus",
+               "poisson_ratio": "poisson_ratio"}[m.quantity]
+        da = ds[var].sel(angle=m.angle_deg, confinement=m.confinement_mpa)
+    elif m.test == "brazilian":
+        da = ds["tensile_strength"].sel(angle=m.angle_deg)
+    else:
+        da = ds[m.quantity].sel(angle=m.angle_deg)
+    return np.asarray(da.values, float)
+
+
+def compare(ds, measurements, default_rel_std=0.05):
+    """One row per measurement: measured, model mean and packing std, residual
+    (model - measured), relative error, combined std, z and a fail flag."""
+    rows = []
+    for m in measurements:
+        v = _model_values(ds, m)
+        ok = v[np.isfinite(v)]
+        model = float(ok.mean()) if len(ok) else math.nan
+        scatter = float(ok.std(ddof=1)) if len(ok) > 1 else 0.0
+        # no std, or a zero one, would make every residual infinitely significant
+        meas_std = m.std if m.std > 0 else default_rel_std * abs(m.value)
+        sigma = math.hypot(meas_std, scatter)
+        residual = model - m.value
+        z = residual / sigma if sigma > 0 else math.nan
+        rows.append(dict(test=m.test, angle_deg=m.angle_deg,
+                         confinement_mpa=m.confinement_mpa, quantity=m.quantity,
+                         units=UNITS[m.quantity], measured=m.value, measured_std=meas_std,
+                         model=model, packing_std=scatter, packings=len(ok),
+                         residual=residual, rel_error=residual / m.value, sigma=sigma, z=z,
+                         fails=bool(abs(z) > FAIL_Z) if math.isfinite(z) else True,
+                         line=m.line))
+    return rows
+
+
+def _summary(rows):
+    z = np.array([r["z"] for r in rows], float)
+    rel = np.array([r["rel_error"] for r in rows], float)
+    return dict(points=len(rows), failing=int(sum(r["fails"] for r in rows)),
+                rms_rel_error=float(np.sqrt(np.nanmean(rel ** 2))),
+                mean_rel_error=float(np.nanmean(rel)),
+                weighted_rmse=float(np.sqrt(np.nanmean(z ** 2))),
+                max_abs_z=float(np.nanmax(np.abs(z))) if np.isfinite(z).any() else math.nan)
+
+
+def metrics(rows):
+    """Error metrics overall and per quantity, per angle and per confinement.
+    ``weighted_rmse`` is the root mean square of z (1 = misfit at the noise
+    level)."""
+    out = {"overall": _summary(rows)}
+    for key, name in (("quantity", "per_quantity"), ("angle_deg", "per_angle"),
+                      ("confinement_mpa", "per_confinement")):
+        groups = {}
+        for r in rows:
+            k = r[key]
+            if isinstance(k, float) and math.isnan(k):
+                continue
+            groups.setdefault(k, []).append(r)
+        out[name] = {(f"{k:g}" if isinstance(k, float) else k): _summary(g)
+                     for k, g in sorted(groups.items())}
+    return out
+
+
+def where_it_fails_figure(rows, path, title="model - measurement"):
+    """Per quantity, the relative error over angle x confinement (a row of
+    angles for Brazilian and envelope quantities), failing cells crossed."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    quantities = []
+    for r in rows:
+        key = (r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
+        if key not in quantities:
+            quantities.append(key)
+    fig, axes = plt.subplots(1, len(quantities), figsize=(3.3 * len(quantities), 3.4),
+                             squeeze=False)
+    lim = max(0.05, np.nanmax([abs(r["rel_error"]) for r in rows]))
+    for ax, q in zip(axes[0], quantities):
+        sel = [r for r in rows if ((r["test"] == "brazilian" and "brazilian_" or "")
+                                   + r["quantity"]) == q]
+        angles = sorted({r["angle_deg"] for r in sel})
+        confs = sorted({r["confinement_mpa"] for r in sel
+                        if not math.isnan(r["confinement_mpa"])}) or [math.nan]
+        grid = np.full((len(confs), len(angles)), np.nan)
+        for r in sel:
+            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
+            grid[c, angles.index(r["angle_deg"])] = 100 * r["rel_error"]
+        im = ax.imshow(grid, cmap="RdBu_r", vmin=-100 * lim, vmax=100 * lim, aspect="auto",
+                       origin="lower")
+        for r in sel:
+            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
+            a = angles.index(r["angle_deg"])
+            ax.text(a, c, f"{100 * r['rel_error']:+.0f}", ha="center", va="center", fontsize=6)
+            if r["fails"]:
+                ax.plot(a, c, "x", color="k", ms=14, mew=1.2, alpha=0.6)
+        ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles], fontsize=7)
+        ax.set_yticks(range(len(confs)),
+                      ["-" if math.isnan(c) else f"{c:g}" for c in confs], fontsize=7)
+        ax.set_xlabel("layering angle [deg]")
+        ax.set_title(f"{q} [{sel[0]['units']}]", fontsize=8)
+    axes[0][0].set_ylabel("confinement [MPa]")
+    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label="relative error [%]")
+    fig.suptitle(f"{title}: relative error, x = |z| > {FAIL_Z:g}", fontsize=9)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path

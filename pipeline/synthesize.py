@@ -1,0 +1,48 @@
+"""Measurements made by the model itself, with a hidden effect (or none) and
+noise, in the measurements CSV format: data on which the diagnosis loop can be
+tested, because the answer is known."""
+import math
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.measurements import COLUMNS
+
+
+def synthetic_rows(ds, noise, seed):
+    """Rows (test, angle, confinement, quantity, value, std) from the packing
+    means of a study dataset, each value times (1 + noise x N(0, 1)); std is
+    noise x value. Envelope rows are left out: they are fits of the peaks."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for a in ds.angle.values:
+        for c in ds.confinement.values:
+            test = "ucs" if c == 0 else "triaxial"
+            quantities = ("peak_stress", "youngs_modulus") if c == 0 else ("peak_stress",)
+            for q in quantities:
+                rows.append((test, a, c, q, float(ds[q].sel(angle=a, confinement=c)
+                                                  .mean("packing"))))
+        if "tensile_strength" in ds and np.isfinite(ds.tensile_strength.sel(angle=a)).any():
+            rows.append(("brazilian", a, math.nan, "tensile_strength",
+                         float(ds.tensile_strength.sel(angle=a).mean("packing"))))
+    out = []
+    for test, a, c, q, v in rows:
+        if not math.isfinite(v):
+            continue          # a failed virtual test is not a measurement
+        out.append((test, float(a), c, q, v * (1.0 + noise * rng.standard_normal()),
+                    noise * v))
+    return out
+
+
+def write_csv(rows, path, header_comment):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lines = [f"# {line}" for line in header_comment.splitlines()]
+    lines.append(",".join(COLUMNS))
+    for test, a, c, q, v, s in rows:
+        conf = "" if math.isnan(c) else f"{c:g}"
+        lines.append(f"{test},{a:g},{conf},{q},{v:.6g},{s:.4g}")
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(path)
+    return path

@@ -1,0 +1,78 @@
+"""compare and synthesize on the tiny study: the model against itself is a
+perfect fit; against data with a hidden effect it fails where the effect acts."""
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+import xarray as xr
+
+from pipeline.compare import compare, metrics
+from pipeline.measurements import load_measurements
+from pipeline.synthesize import synthetic_rows, write_csv
+from conftest import STUDY
+
+
+def test_the_model_against_its_own_noise_free_output_fits_exactly(local_run, tmp_path):
+    out, summary = local_run
+    with xr.open_dataset(summary["output"]) as ds:
+        ds = ds.load()
+    path = write_csv(synthetic_rows(ds, 0.0, 0), tmp_path / "self.csv", "noise-free")
+    rows = compare(ds, load_measurements(path))
+    assert len(rows) == 8          # 2 angles x (UCS peak + E, biaxial peak, Brazilian)
+    for r in rows:
+        assert abs(r["residual"]) <= 1e-5 * abs(r["measured"]), r
+        assert not r["fails"]
+    m = metrics(rows)
+    assert m["overall"]["failing"] == 0 and m["overall"]["weighted_rmse"] < 1e-4
+    assert set(m["per_quantity"]) == {"peak_stress", "youngs_modulus", "tensile_strength"}
+    assert set(m["per_angle"]) == {"0", "60"}
+
+
+def test_noise_is_seeded_and_relative(local_run):
+    _, summary = local_run
+    with xr.open_dataset(summary["output"]) as ds:
+        ds = ds.load()
+    a, b, c = (synthetic_rows(ds, 0.03, seed) for seed in (7, 7, 8))
+    truth = synthetic_rows(ds, 0.0, 0)
+    assert a == b and a != c
+    for row, exact in zip(a, truth):
+        assert math.isclose(row[5], 0.03 * exact[4])          # std = noise x value
+        assert abs(row[4] / exact[4] - 1) < 0.15               # within 5 sigma
+
+
+def test_a_measurement_off_the_model_grid_names_its_line(local_run, tmp_path):
+    _, summary = local_run
+    path = tmp_path / "lab.csv"
+    path.write_text("test,angle_deg,confinement_mpa,quantity,value,std\n"
+                    "ucs,0,0,peak_stress,40,\nucs,45,0,peak_stress,30,\n")
+    with xr.open_dataset(summary["output"]) as ds:
+        with pytest.raises(ValueError, match=r"line 3 .*no 45 deg angle \(it has 0, 60\)"):
+            compare(ds.load(), load_measurements(path))
+
+
+def test_synthesize_and_compare_commands(local_run, tmp_path):
+    out, summary = local_run
+    syn = tmp_path / "hidden.csv"
+    cmd = [sys.executable, "-m", "pipeline", "synthesize", str(STUDY), "--effect",
+           "platen_friction", "--param", "friction=0.4", "--noise", "0.0", "--out", str(syn),
+           "--workdir", str(out), "--no-progress", "--json"]
+    res = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True)
+                     .stdout.strip().splitlines()[-1])
+    assert res["rows"] == 8 and res["effects"] == {"platen_friction": {"friction": 0.4}}
+    assert "hidden effect platen_friction" in syn.read_text().splitlines()[0]
+    cmp_ = subprocess.run([sys.executable, "-m", "pipeline", "compare", summary["output"],
+                           "--measurements", str(syn), "--out", str(tmp_path / "cmp"),
+                           "--json"], capture_output=True, text=True, check=True)
+    result = json.loads(cmp_.stdout.strip().splitlines()[-1])
+    per = result["metrics"]["per_quantity"]
+    # platen friction acts on the compression tests, not on the Brazilian disc
+    assert per["peak_stress"]["rms_rel_error"] > 0.02
+    assert per["tensile_strength"]["rms_rel_error"] < 1e-6
+    assert (tmp_path / "cmp" / "where_it_fails.png").stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, "-m", "pipeline", "synthesize", str(STUDY),
+                          "--effect", "platen_friction", "--param", "friction=2",
+                          "--out", str(tmp_path / "x.csv")], capture_output=True, text=True)
+    assert bad.returncode == 2 and "friction = 2 is outside" in bad.stderr
+    assert not (tmp_path / "x.csv").exists()
