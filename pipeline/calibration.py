@@ -71,7 +71,8 @@ STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
                "friction_angle": ALL_TESTS}
 WALL = 10.0          # misfit reported for a point outside the knobs' ranges
 DIFF_STEP = 0.1      # finite-difference step in log knob (10 %)
-GOAL = 0.01          # a stage stops once every misfit is within 1 %
+GOAL = 0.02          # a stage stops once every misfit is within 2 % (one packing's
+                     # peak stress moves by a few % between neighbouring parameters)
 # quantity -> (unit, paper's Table 4 PFC2D value at 0 deg)
 QUANTITIES = {"ucs": ("MPa", 57.5), "youngs_modulus": ("GPa", 32.3),
               "cohesion": ("MPa", 10.54), "friction_angle": ("deg", 53.8),

@@ -11,8 +11,8 @@ from effects_material import MATERIAL
 
 
 @lru_cache(maxsize=None)
-def ucs(angle, effects=(), packing=0):
-    spec = vt.TestSpec(test="ucs", angle_deg=angle, resolution="tiny", packing=packing,
+def ucs(angle, effects=(), packing=0, test="ucs"):
+    spec = vt.TestSpec(test=test, angle_deg=angle, resolution="tiny", packing=packing,
                        platen_speed=0.05, mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
     rec, res = vt.run(spec, to_material(MATERIAL), None,
                       {name: dict(values) for name, values in effects})
@@ -81,3 +81,16 @@ def test_strength_scatter_lowers_strength_weakest_link():
     assert np.mean(drops[0.5]) > 0.1, drops
     assert np.mean(drops[0.5]) > np.mean(drops[0.2]), drops
     assert sum(d > 0 for d in drops[0.5]) >= 2, drops
+
+
+def test_strength_scatter_raises_the_scatter_between_packings():
+    """A specimen's strength now also depends on where its weak bonds fall, so
+    specimens differ more: the coefficient of variation over 8 packings of the
+    Brazilian strength (the test most sensitive to single weak bonds) rises."""
+    def cov(eff):
+        v = np.array([ucs(0, eff, k, "brazilian")[0]["tensile_strength_mpa"]
+                      for k in range(8)])
+        return v.std(ddof=1) / v.mean(), v.mean()
+    (cv0, mean0), (cv1, mean1) = cov(()), cov(effect("strength_scatter", cov=0.8))
+    assert mean1 < mean0
+    assert cv1 > 1.3 * cv0, (cv0, cv1)

@@ -1,0 +1,70 @@
+"""The diagnosis statistics on linear synthetic data, where the truth is known:
+a hidden signature is found, pure noise raises no alarm, a signature the
+calibration can mimic is not identifiable, and an unknown one is 'structure
+remains'."""
+import numpy as np
+import pytest
+
+from pipeline.diagnose import projector, rank
+
+N = 35                      # e.g. 7 angles x 5 measured quantities
+
+
+def world(seed):
+    rng = np.random.default_rng(seed)
+    cal = rng.normal(size=(N, 3))                       # three calibration knobs
+    cands = {f"effect_{k}": rng.normal(size=N) for k in range(5)}
+    return rng, cal, cands
+
+
+def test_the_projector_removes_exactly_what_calibration_can_fit():
+    _, cal, _ = world(0)
+    p = projector(cal)
+    assert np.allclose(p @ cal, 0.0, atol=1e-10)
+    assert np.allclose(p @ p, p, atol=1e-10)
+
+
+@pytest.mark.parametrize("hidden", range(5))
+def test_a_hidden_effect_ranks_first_with_its_size(hidden):
+    rng, cal, cands = world(hidden)
+    sigma = np.full(N, 0.03)
+    truth = 0.8 * cands[f"effect_{hidden}"] * 0.03 * 3 + cal @ [0.01, -0.02, 0.005]
+    residual = -truth + sigma * rng.normal(size=N)         # model lacks the effect
+    verdict, rows = rank(residual, sigma, cal, {k: v * 0.03 * 3 for k, v in cands.items()})
+    assert rows[0]["effect"] == f"effect_{hidden}"
+    assert verdict["effect"] == f"effect_{hidden}"
+    assert abs(rows[0]["implied_change"] - 0.8) < 0.15
+    assert rows[0]["explained_share"] > 0.7      # the rest is the noise
+
+
+def test_pure_noise_is_nothing_missing_in_most_seeds():
+    alarms = 0
+    for seed in range(40):
+        rng, cal, cands = world(100 + seed)
+        sigma = np.full(N, 0.03)
+        residual = cal @ rng.normal(size=3) * 0.01 + sigma * rng.normal(size=N)
+        verdict, _ = rank(residual, sigma, cal, cands)
+        alarms += verdict["effect"] is not None or verdict["verdict"] != \
+            "nothing is missing at this noise level"
+    assert alarms <= 2          # alpha = 1 %: at most a rare false alarm
+
+
+def test_a_signature_recalibration_can_mimic_is_not_identifiable():
+    rng, cal, cands = world(3)
+    mimic = cal @ [1.0, 0.5, -0.2] + 0.01 * rng.normal(size=N)
+    sigma = np.full(N, 0.03)
+    residual = -0.1 * cands["effect_0"] + sigma * rng.normal(size=N)
+    _, rows = rank(residual, sigma, cal, dict(cands, mimic=mimic))
+    row = next(r for r in rows if r["effect"] == "mimic")
+    assert row["aliasing"] > 0.99
+    assert row["verdict"] == "not identifiable from these measurements"
+
+
+def test_an_effect_left_out_is_structure_remains():
+    rng, cal, cands = world(7)
+    sigma = np.full(N, 0.03)
+    hidden = rng.normal(size=N)                  # not among the candidates
+    residual = -0.15 * hidden + sigma * rng.normal(size=N)
+    verdict, rows = rank(residual, sigma, cal, cands)
+    assert verdict["verdict"] == "structure remains that no candidate explains"
+    assert all(r["verdict"] != "explains the misfit" for r in rows)
