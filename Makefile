@@ -2,9 +2,9 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-# tiny until the calibrated quartz-schist study lands: with Table 3 as published a
-# quick run takes about 30 min on 2 cores
-RESOLUTION ?= tiny
+# quick: calibrated on the 0 deg lab data (saved in results/quartz_schist/, reused),
+# then the 105-test sweep; paper: recalibrated from the quick result, then the sweep
+RESOLUTION ?= quick
 STAMP := $(VENV)/.installed
 
 .PHONY: study test test-slow bench clean
