@@ -25,8 +25,8 @@ from dem_core import MODEL_VERSION
 from dem_core.material import FAMILIES
 from pipeline.measurements import load_measurements
 from pipeline.properties import mohr_coulomb
-from pipeline.scheduler import compute
-from pipeline.tasks import make_task, read_cached, task_id, write_cached
+from pipeline.scheduler import run_cached
+from pipeline.tasks import make_task, task_id
 from pipeline.virtual_test import TestSpec
 
 ALL_TESTS = ("ucs", "triaxial", "brazilian")
@@ -158,17 +158,9 @@ class Evaluator:
     def batch(self, materials, tests=ALL_TESTS):
         per = [self.tasks(m, tests) for m in materials]
         every = {tid: t for tasks in per for tid, t in tasks.items()}
-        payloads = {tid: read_cached(self.cache, tid) for tid in every}
-        missing = {tid: t for tid, t in every.items() if payloads[tid] is None}
-        self.cached += len(every) - len(missing)
-
-        def keep(tid, payload):
-            write_cached(self.cache, tid, payload)
-            payloads[tid] = payload
-
-        if missing:
-            compute(self.client, missing, keep)
-            self.computed += len(missing)
+        payloads, computed = run_cached(self.client, self.cache, every)
+        self.computed += computed
+        self.cached += len(every) - computed
         return [self._properties([payloads[tid] for tid in tasks]) for tasks in per]
 
     def _properties(self, payloads):

@@ -12,8 +12,8 @@ import numpy as np
 from dem_core.effects import EFFECTS, get
 from pipeline.calibration import KNOBS, scaled_material
 from pipeline.diagnose import rank
-from pipeline.scheduler import compute
-from pipeline.tasks import make_task, read_cached, task_id, write_cached
+from pipeline.scheduler import run_cached
+from pipeline.tasks import make_task, task_id
 from pipeline.virtual_test import TestSpec
 
 LOG_STEP = 0.1           # calibration knob step for the sensitivities (10 %)
@@ -68,16 +68,8 @@ class PointModel:
         all variants submitted as one batch."""
         per = {label: self._tasks(*v) for label, v in variants.items()}
         every = {task_id(t): t for tasks in per.values() for t in tasks.values()}
-        payloads = {tid: read_cached(self.cache, tid) for tid in every}
-        missing = {tid: t for tid, t in every.items() if payloads[tid] is None}
-
-        def keep(tid, payload):
-            write_cached(self.cache, tid, payload)
-            payloads[tid] = payload
-
-        if missing:
-            compute(self.client, missing, keep)
-            self.computed += len(missing)
+        payloads, computed = run_cached(self.client, self.cache, every)
+        self.computed += computed
         out = {}
         for label, tasks in per.items():
             recs = {key: payloads[task_id(t)] for key, t in tasks.items()}

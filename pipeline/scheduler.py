@@ -11,7 +11,7 @@ import os
 import sys
 import time
 
-from pipeline.tasks import run_task
+from pipeline.tasks import read_cached, run_task, write_cached
 
 log = logging.getLogger(__name__)
 SCHEDULER_ENV = "DEM_SCHEDULER"
@@ -89,3 +89,18 @@ def compute(client, tasks, on_result, progress=None):
         if progress is not None:
             progress.update(payload["status"] != "ok")
         fut.release()
+
+
+def run_cached(client, cache_dir, tasks):
+    """Payloads of ``tasks`` ({task id: task}): read from the cache, the missing
+    ones computed on ``client`` and cached. Returns (payloads, number computed)."""
+    payloads = {tid: read_cached(cache_dir, tid) for tid in tasks}
+    missing = {tid: t for tid, t in tasks.items() if payloads[tid] is None}
+
+    def keep(tid, payload):
+        write_cached(cache_dir, tid, payload)
+        payloads[tid] = payload
+
+    if missing:
+        compute(client, missing, keep)
+    return payloads, len(missing)
