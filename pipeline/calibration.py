@@ -71,8 +71,8 @@ STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
                "friction_angle": ALL_TESTS}
 WALL = 10.0          # misfit reported for a point outside the knobs' ranges
 DIFF_STEP = 0.1      # finite-difference step in log knob (10 %)
-GOAL = 0.02          # a stage stops once every misfit is within 2 % (one packing's
-                     # peak stress moves by a few % between neighbouring parameters)
+GOAL = 0.035         # a stage stops once every misfit is within 3.5 %: one packing's
+                     # peak stress moves by about that between neighbouring parameters
 # quantity -> (unit, paper's Table 4 PFC2D value at 0 deg)
 QUANTITIES = {"ucs": ("MPa", 57.5), "youngs_modulus": ("GPa", 32.3),
               "cohesion": ("MPa", 10.54), "friction_angle": ("deg", 53.8),
@@ -206,6 +206,7 @@ class _Stage:
         self.tests = tuple(t for t in ALL_TESTS
                            if any(t in STAGE_TESTS[q] for q in quantities))
         self.seen = {}
+        self.exact = {}
         self.goal = GOAL
         self.hi = np.log([KNOBS[n].hi for n in names])
 
@@ -220,6 +221,9 @@ class _Stage:
             key = tuple(np.round(x, 12))
             if key in self.seen:
                 continue
+            # the exact point is kept: a knob off in its 12th digit is another
+            # task, and a DEM peak stress is chaotic at that level
+            self.exact[key] = x
             try:
                 mats.append(scaled_material(self.study.material, self.trial(x)))
                 todo.append(key)
@@ -233,19 +237,18 @@ class _Stage:
             r = np.array([(model[q] - self.targets[q]) / self.targets[q]
                           for q in self.quantities])
             self.seen[key] = r
-            trial = self.trial(key)
+            trial = self.trial(self.exact[key])
             self.history.append(dict(stage=self.name, knobs=trial, model=model,
                                      residual=dict(zip(self.quantities, r.tolist()))))
             self.log(f"  {self.name}: " + ", ".join(f"{n} {trial[n]:.4g}" for n in self.names)
                      + " -> " + ", ".join(f"{q} {model[q]:.4g} ({100 * e:+.1f} %)"
                                           for q, e in zip(self.quantities, r)))
+        if any(np.max(np.abs(self.seen[k])) <= self.goal for k in todo):
+            raise _Converged        # any point of the batch, a Jacobian step included
         return [self.seen[tuple(np.round(x, 12))] for x in points]
 
     def fun(self, logx):
-        r = self.residuals([np.asarray(logx, float)])[0]
-        if np.max(np.abs(r)) <= self.goal:
-            raise _Converged
-        return r
+        return self.residuals([np.asarray(logx, float)])[0]
 
     def jac(self, logx):
         """Forward differences over steps of DIFF_STEP in every log knob, as
@@ -268,11 +271,12 @@ class _Stage:
 
     def best(self):
         """Knobs of the lowest misfit seen (the optimiser's last point need not be)."""
-        return self.trial(min(self.seen, key=lambda k: float(np.sum(self.seen[k] ** 2))))
+        best = min(self.seen, key=lambda k: float(np.sum(self.seen[k] ** 2)))
+        return self.trial(self.exact[best])
 
 
 def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
-              start=None, jacobians=None, rounds=2, tolerance=0.03, max_evals=40,
+              start=None, jacobians=None, rounds=2, tolerance=0.05, max_evals=8,
               stages=STAGES, log=print):
     """Fit the KNOBS to the lab values at ``angle``, stage by stage, repeating the
     stages (at most ``rounds`` times) until every quantity is within

@@ -20,11 +20,12 @@ STUDY = dict(
     quartz_thickness_mm=6.0,
     calibration=dict(
         measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=1,
-        # a first guess from a few trial runs: Table 3's moduli give E near 1 GPa
-        # and its low residual friction a UCS only 7 times the Brazilian strength
-        # (the lab's is 9); bond friction angles above about 30 deg saturate the
-        # envelope slope (phi near 57 deg, the lab's is 53)
-        start=dict(emod_scale=26.8, strength_scale=2.7, friction_scale=2.0,
-                   friction_angle_scale=1.5, bonded_fraction_scale=1.05),
+        # a first guess from the optimiser's earlier runs: Table 3's moduli give E
+        # near 1 GPa, its low residual friction a UCS only 7 times the Brazilian
+        # strength (the lab's is 9), and bond friction angles above about 30 deg
+        # saturate the envelope slope (phi near 57 deg, the lab's is 53)
+        start=dict(emod_scale=26.8, strength_scale=2.775, friction_scale=1.938,
+                   friction_angle_scale=1.575, cohesion_scale=0.9413,
+                   bonded_fraction_scale=1.05),
     ),
 )
