@@ -274,6 +274,58 @@ def _synthesize(args):
     return 0
 
 
+def _diagnose(args):
+    from pathlib import Path
+    from pipeline.calibration import ensure_calibrated
+    from pipeline.loop import diagnose, write_report
+    from pipeline.measurements import load_measurements
+    from pipeline.runner import output_dir
+    from pipeline.scheduler import SchedulerUnreachable, open_client
+    from pipeline.study import load_study
+    try:
+        study = load_study(args.study, args.resolution)
+        measurements = load_measurements(args.measurements)
+        candidates = args.effects.split(",") if args.effects else None
+        if candidates:
+            from dem_core.effects import get
+            for name in candidates:
+                get(name)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    folder = output_dir(study, args.out)
+    opened = []
+
+    def client():
+        if not opened:
+            opened.append(open_client(args.workers or 2, args.scheduler))
+        return opened[0][0]
+
+    log = lambda m: sys.stderr.write(m + "\n")   # noqa: E731
+    try:
+        if study.calibration:
+            study = study.with_material(ensure_calibrated(study, folder, client, log)["material"])
+        log(f"diagnosing {study.name} against {Path(args.measurements).name} ...")
+        result = diagnose(study, measurements, client(), folder / "tasks", candidates)
+    except SchedulerUnreachable as err:
+        raise InputError(str(err)) from None
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    finally:
+        for c, cluster in opened:
+            c.close()
+            if cluster is not None:
+                cluster.close()
+    paths = write_report(result, folder / "diagnosis", Path(args.measurements).name, study)
+    lines = [f"verdict: {result['verdict']['verdict']}"]
+    for r in result["ranking"]:
+        lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
+                     f"{r['parameter']} = {r['implied_value']:.3g}  "
+                     f"aliasing {r['aliasing']:.2f}  {r['verdict']}")
+    lines.append(f"report: {paths['report']}")
+    _emit(args, "\n".join(lines), dict(result, **paths))
+    return 0
+
+
 def _plot(args):
     from pathlib import Path
     import xarray as xr
@@ -341,6 +393,17 @@ def build_parser():
     syn.add_argument("--no-progress", action="store_true")
     syn.add_argument("--json", action="store_true")
     syn.set_defaults(func=_synthesize)
+    dia = sub.add_parser("diagnose", help="which physical effect is missing: rank the "
+                         "effects library against the measurements")
+    dia.add_argument("study")
+    dia.add_argument("--measurements", required=True)
+    dia.add_argument("--effects", help="comma-separated candidates (default: all)")
+    dia.add_argument("--resolution")
+    dia.add_argument("--out", help="results folder (default results/)")
+    dia.add_argument("--workers", type=int)
+    dia.add_argument("--scheduler")
+    dia.add_argument("--json", action="store_true")
+    dia.set_defaults(func=_diagnose)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
     plot.add_argument("results")

@@ -11,7 +11,9 @@ import numpy as np
 
 from dem_core.effects import EFFECTS, get
 from pipeline.calibration import KNOBS, scaled_material
+from pipeline.compare import FAIL_Z
 from pipeline.diagnose import rank
+from pipeline.measurements import UNITS
 from pipeline.scheduler import run_cached
 from pipeline.tasks import make_task, task_id
 from pipeline.virtual_test import TestSpec
@@ -132,6 +134,49 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
         r["parameter"] = pname
         r["implied_value"] = p.off + r["implied_change"] if math.isfinite(
             r["implied_change"]) else math.nan
+    points = [dict(test=m.test, angle_deg=m.angle_deg, confinement_mpa=m.confinement_mpa,
+                   quantity=m.quantity, units=UNITS[m.quantity], measured=m.value,
+                   model=float(b), rel_error=float((b - m.value) / m.value),
+                   z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
+              for m, b, sg in zip(rows, base, sigma)]
     return dict(verdict=verdict, ranking=ranking, knobs=knobs, trials=trials,
-                runs_computed=pm.computed, points=len(rows),
-                residual=(base - measured).tolist(), sigma=sigma.tolist())
+                runs_computed=pm.computed, points=points)
+
+
+def write_report(result, folder, measurements_name, study):
+    """diagnosis/report.md with its figure and ranking.csv; returns the paths."""
+    from pathlib import Path
+    from pipeline.compare import where_it_fails_figure
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    fig = where_it_fails_figure(result["points"], folder / "where_it_fails.png",
+                                title="calibrated model - measurement")
+    cols = ("effect", "parameter", "score", "p_value", "implied_value", "explained_share",
+            "aliasing", "verdict")
+    table = folder / "ranking.csv"
+    table.write_text("\n".join([",".join(cols)] + [",".join(
+        f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols)
+        for r in result["ranking"]]) + "\n")
+    v = result["verdict"]
+    failing = [p for p in result["points"] if p["fails"]]
+    lines = [f"# Diagnosis of {study.name} against {measurements_name}", "",
+             f"Model: {study.resolution} resolution, {study.packings} packing(s), "
+             f"calibration knobs free: {', '.join(result['knobs'])}.",
+             f"Compared: {len(result['points'])} measured points; {len(failing)} fail "
+             f"(|z| > {FAIL_Z:g}).", "",
+             f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: chi-square "
+             f"{v['misfit']:.1f} on {v['dof']} degrees of freedom, p = {v['p_lack_of_fit']:.2g})",
+             "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
+             "## Candidate effects, best first", "",
+             "| effect | parameter | score | p | implied value | share explained | aliasing "
+             "| verdict |", "|---|---|---|---|---|---|---|---|"]
+    for r in result["ranking"]:
+        lines.append(f"| {r['effect']} | {r['parameter']} | {r['score']:.1f} | "
+                     f"{r['p_value']:.2g} | {r['implied_value']:.3g} | "
+                     f"{100 * r['explained_share']:.0f} % | {r['aliasing']:.2f} | "
+                     f"{r['verdict']} |")
+    lines += ["", f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
+              "came from the task cache)."]
+    report = folder / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return dict(report=str(report), figure=str(fig), table=str(table))

@@ -28,8 +28,12 @@ def test_trial_values_lie_inside_each_effects_range():
 
 
 @pytest.fixture(scope="module")
-def hidden_friction(tmp_path_factory):
-    work = tmp_path_factory.mktemp("diag")
+def work(tmp_path_factory):
+    return tmp_path_factory.mktemp("diag")
+
+
+@pytest.fixture(scope="module")
+def hidden_friction(work):
     csv = work / "hidden.csv"
     subprocess.run([sys.executable, "-m", "pipeline", "synthesize", str(STUDY), "--effect",
                     "platen_friction", "--param", "friction=0.4", "--noise", "0.03",
@@ -46,7 +50,7 @@ def hidden_friction(tmp_path_factory):
 
 def test_the_diagnosis_sees_a_misfit_and_sizes_the_hidden_effect(hidden_friction):
     res = hidden_friction
-    assert res["points"] == 12
+    assert len(res["points"]) == 12
     assert res["verdict"]["p_lack_of_fit"] < 0.01          # something is missing
     row = next(r for r in res["ranking"] if r["effect"] == "platen_friction")
     assert row["p_value"] < 0.01
@@ -54,3 +58,20 @@ def test_the_diagnosis_sees_a_misfit_and_sizes_the_hidden_effect(hidden_friction
     # it acts on compression tests only, so re-calibration cannot mimic it
     assert row["aliasing"] < 0.9
     assert {r["effect"] for r in res["ranking"]} == set(EFFECTS)
+
+
+def test_the_diagnose_command_writes_its_report(hidden_friction, work):
+    import json
+    res = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
+                          "--measurements", str(work / "hidden.csv"), "--effects",
+                          "platen_friction,weak_bedding", "--out", str(work), "--json"],
+                         capture_output=True, text=True, check=True)
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert {r["effect"] for r in out["ranking"]} == {"platen_friction", "weak_bedding"}
+    report = Path(out["report"]).read_text()
+    assert "**Verdict:" in report and "| platen_friction | friction |" in report
+    assert Path(out["figure"]).stat().st_size > 10_000
+    bad = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
+                          "--measurements", str(work / "hidden.csv"), "--effects", "gravity"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "unknown effect 'gravity'" in bad.stderr
