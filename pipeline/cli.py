@@ -131,7 +131,7 @@ def _calibration_text(cal):
 def _calibrate(args):
     from pipeline.calibration import calibration_table, ensure_calibrated
     from pipeline.runner import output_dir
-    from pipeline.scheduler import SchedulerUnreachable, open_client
+    from pipeline.scheduler import LazyClient, SchedulerUnreachable
     from pipeline.study import load_study
     try:
         study = load_study(args.study, args.resolution)
@@ -140,23 +140,13 @@ def _calibrate(args):
     if not study.calibration:
         raise InputError(f"study {study.name} names no calibration data (the study's "
                          "calibration field)")
-    opened = []
-
-    def client():
-        if not opened:
-            opened.append(open_client(args.workers or 2, args.scheduler))
-        return opened[0][0]
-
     try:
-        result = ensure_calibrated(study, output_dir(study, args.out), client,
-                                   log=lambda m: sys.stderr.write(m + "\n"), force=args.force)
+        with LazyClient(args.workers or 2, args.scheduler) as client:
+            result = ensure_calibrated(study, output_dir(study, args.out), client,
+                                       log=lambda m: sys.stderr.write(m + "\n"),
+                                       force=args.force)
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None
-    finally:
-        for c, cluster in opened:
-            c.close()
-            if cluster is not None:
-                cluster.close()
     summary = dict(knobs=result["knobs"], table=calibration_table(result),
                    runs_computed=result["runs_computed"], runs_cached=result["runs_cached"],
                    evaluations=result["evaluations"], wall_time_s=result["wall_time_s"],
@@ -280,7 +270,7 @@ def _diagnose(args):
     from pipeline.loop import diagnose, write_report
     from pipeline.measurements import load_measurements
     from pipeline.runner import output_dir
-    from pipeline.scheduler import SchedulerUnreachable, open_client
+    from pipeline.scheduler import LazyClient, SchedulerUnreachable
     from pipeline.study import load_study
     try:
         study = load_study(args.study, args.resolution)
@@ -293,28 +283,16 @@ def _diagnose(args):
     except ValueError as err:
         raise InputError(str(err)) from None
     folder = output_dir(study, args.out)
-    opened = []
-
-    def client():
-        if not opened:
-            opened.append(open_client(args.workers or 2, args.scheduler))
-        return opened[0][0]
-
     log = lambda m: sys.stderr.write(m + "\n")   # noqa: E731
     try:
-        if study.calibration:
-            study = study.with_material(ensure_calibrated(study, folder, client, log)["material"])
-        log(f"diagnosing {study.name} against {Path(args.measurements).name} ...")
-        result = diagnose(study, measurements, client(), folder / "tasks", candidates)
-    except SchedulerUnreachable as err:
+        with LazyClient(args.workers or 2, args.scheduler) as client:
+            if study.calibration:
+                study = study.with_material(
+                    ensure_calibrated(study, folder, client, log)["material"])
+            log(f"diagnosing {study.name} against {Path(args.measurements).name} ...")
+            result = diagnose(study, measurements, client(), folder / "tasks", candidates)
+    except (SchedulerUnreachable, ValueError) as err:
         raise InputError(str(err)) from None
-    except ValueError as err:
-        raise InputError(str(err)) from None
-    finally:
-        for c, cluster in opened:
-            c.close()
-            if cluster is not None:
-                cluster.close()
     paths = write_report(result, folder / "diagnosis", Path(args.measurements).name, study)
     lines = [f"verdict: {result['verdict']['verdict']}"]
     for r in result["ranking"]:

@@ -8,7 +8,7 @@ import time
 from pipeline.calibration import calibration_table, ensure_calibrated
 from pipeline.dataset import build_dataset, write_netcdf
 from pipeline.report import write_report
-from pipeline.scheduler import Progress, compute, open_client
+from pipeline.scheduler import LazyClient, Progress, compute
 from pipeline.tasks import make_task, read_cached, task_id, write_cached
 from pipeline.virtual_test import TestSpec
 
@@ -60,22 +60,12 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibra
     folder = output_dir(study, out)
     cache = Path(cache) if cache else folder / "tasks"
     log = log or (lambda msg: sys.stderr.write(msg + "\n"))
-    opened = []
-
-    def client():
-        if not opened:
-            opened.append(open_client(workers, scheduler))
-        return opened[0][0]
-
     old = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
-        return _run(study, folder, cache, client, progress, calibrate, log, t0,
-                    base_calibration)
+        with LazyClient(workers, scheduler) as client:
+            return _run(study, folder, cache, client, progress, calibrate, log, t0,
+                        base_calibration)
     finally:
-        if opened:
-            opened[0][0].close()
-            if opened[0][1] is not None:
-                opened[0][1].close()
         signal.signal(signal.SIGTERM, old)
 
 

@@ -39,6 +39,31 @@ def open_client(workers=2, scheduler=None):
     return Client(cluster), cluster
 
 
+class LazyClient:
+    """A client opened on first use (a run served from the cache needs none)
+    and closed with its cluster on exit: ``with LazyClient(2) as client:
+    client()``."""
+
+    def __init__(self, workers=2, scheduler=None):
+        self.workers, self.scheduler, self.opened = workers, scheduler, None
+
+    def __call__(self):
+        if self.opened is None:
+            self.opened = open_client(self.workers, self.scheduler)
+        return self.opened[0]
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.opened is not None:
+            client, cluster = self.opened
+            client.close()
+            if cluster is not None:
+                cluster.close()
+        return False
+
+
 class Progress:
     """done / failed / remaining on stderr: redrawn in place on a terminal,
     one line per tenth of the work otherwise (CI logs)."""
