@@ -160,9 +160,11 @@ class FoliationStiffness(Effect):
     name = "foliation_stiffness"
     summary = ("Stiffness anisotropy of aligned mica: a contact's normal and shear "
                "stiffness grow with the alignment of its normal with the foliation, "
-               "k = k0 (1 + (A - 1) cos^2 psi), psi the angle between the contact normal and "
-               "the layering. Load carried along the layers (90 deg) stiffens by up to A; "
-               "load across them (0 deg) barely changes.")
+               "k = k0 (1 + (A - 1) cos^4 psi), psi the angle between the contact normal and "
+               "the layering (the fourth power, as in the axial compliance of a transversely "
+               "isotropic solid, keeps the stiffening to the contacts that carry load along "
+               "the layers). Load along the layers (90 deg) stiffens by up to A; load across "
+               "them (0 deg) barely changes.")
     reference = ("Park B, Min K-B (2015) Bonded-particle discrete element modeling of "
                  "mechanical behavior of transversely isotropic rock. Int J Rock Mech Min Sci "
                  "76:243-255")
@@ -172,7 +174,7 @@ class FoliationStiffness(Effect):
     def apply_joints(self, fj, ctx, values):
         if self.is_off(values):
             return fj
-        f = 1.0 + (values["anisotropy_ratio"] - 1.0) * _orientation_cos(fj, ctx) ** 2
+        f = 1.0 + (values["anisotropy_ratio"] - 1.0) * _orientation_cos(fj, ctx) ** 4
         return _changed(fj, kn=fj.kn * f, ks=fj.ks * f)
 
 

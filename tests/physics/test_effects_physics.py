@@ -44,7 +44,7 @@ def test_foliation_stiffness_raises_E_along_the_layers_not_across():
     eff = effect("foliation_stiffness", anisotropy_ratio=3.0)
     gain = {a: change("youngs_modulus_gpa", a, eff) for a in (0, 90)}
     assert gain[90] > 0.6, gain
-    assert 0.0 <= gain[0] < 0.4 * gain[90], gain
+    assert 0.0 <= gain[0] < 0.25 * gain[90], gain
 
 
 def test_foliation_microcracks_soften_most_across_the_layers():
