@@ -15,7 +15,7 @@ from conftest import STUDY
 
 
 def test_the_model_against_its_own_noise_free_output_fits_exactly(local_run, tmp_path):
-    out, summary = local_run
+    _, summary = local_run
     with xr.open_dataset(summary["output"]) as ds:
         ds = ds.load()
     path = write_csv(synthetic_rows(ds, 0.0, 0), tmp_path / "self.csv", "noise-free")
@@ -53,11 +53,11 @@ def test_a_measurement_off_the_model_grid_names_its_line(local_run, tmp_path):
 
 
 def test_synthesize_and_compare_commands(local_run, tmp_path):
-    out, summary = local_run
+    _, summary = local_run
     syn = tmp_path / "hidden.csv"
     cmd = [sys.executable, "-m", "pipeline", "synthesize", str(STUDY), "--effect",
            "platen_friction", "--param", "friction=0.4", "--noise", "0.0", "--out", str(syn),
-           "--workdir", str(out), "--no-progress", "--json"]
+           "--workdir", str(tmp_path / "work"), "--no-progress", "--json"]
     res = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True)
                      .stdout.strip().splitlines()[-1])
     assert res["rows"] == 8 and res["effects"] == {"platen_friction": {"friction": 0.4}}
