@@ -264,35 +264,50 @@ def _synthesize(args):
     return 0
 
 
-def _diagnose(args):
-    from pathlib import Path
-    from pipeline.calibration import ensure_calibrated
-    from pipeline.loop import diagnose, write_report
+def _loop_inputs(args, effect_names):
+    """(study, measurements, results folder) of a loop command; InputError on
+    a bad study, measurements file or effect name."""
+    from dem_core.effects import get
     from pipeline.measurements import load_measurements
     from pipeline.runner import output_dir
-    from pipeline.scheduler import LazyClient, SchedulerUnreachable
     from pipeline.study import load_study
     try:
         study = load_study(args.study, args.resolution)
         measurements = load_measurements(args.measurements)
-        candidates = args.effects.split(",") if args.effects else None
-        if candidates:
-            from dem_core.effects import get
-            for name in candidates:
-                get(name)
+        for name in effect_names:
+            get(name)
     except ValueError as err:
         raise InputError(str(err)) from None
-    folder = output_dir(study, args.out)
+    return study, measurements, output_dir(study, args.out)
+
+
+def _on_calibrated(args, study, folder, what, work):
+    """``work(calibrated study, client)`` on a lazily opened cluster, after the
+    study's calibration (loaded, or run); its dict result gains ``study``."""
+    from pipeline.calibration import ensure_calibrated
+    from pipeline.scheduler import LazyClient, SchedulerUnreachable
     log = lambda m: sys.stderr.write(m + "\n")   # noqa: E731
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
             if study.calibration:
                 study = study.with_material(
                     ensure_calibrated(study, folder, client, log)["material"])
-            log(f"diagnosing {study.name} against {Path(args.measurements).name} ...")
-            result = diagnose(study, measurements, client(), folder / "tasks", candidates)
+            log(what + " ...")
+            return dict(work(study, client()), study=study)
     except (SchedulerUnreachable, ValueError) as err:
         raise InputError(str(err)) from None
+
+
+def _diagnose(args):
+    from pathlib import Path
+    from pipeline.loop import diagnose, write_report
+    candidates = args.effects.split(",") if args.effects else None
+    study, measurements, folder = _loop_inputs(args, candidates or [])
+    result = _on_calibrated(args, study, folder, f"diagnosing {study.name} against "
+                            f"{Path(args.measurements).name}",
+                            lambda st, client: diagnose(st, measurements, client,
+                                                        folder / "tasks", candidates))
+    study = result.pop("study")
     paths = write_report(result, folder / "diagnosis", Path(args.measurements).name, study)
     lines = [f"verdict: {result['verdict']['verdict']}"]
     for r in result["ranking"]:
@@ -301,6 +316,36 @@ def _diagnose(args):
                      f"aliasing {r['aliasing']:.2f}  {r['verdict']}")
     lines.append(f"report: {paths['report']}")
     _emit(args, "\n".join(lines), dict(result, **paths))
+    return 0
+
+
+def _improve(args):
+    from pipeline.compare import FAIL_Z, where_it_fails_figure
+    from pipeline.loop import improve
+    study, measurements, folder = _loop_inputs(args, [args.effect])
+    res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
+                         lambda st, client: improve(st, measurements, args.effect, client,
+                                                    folder / "tasks"))
+    res.pop("study")
+    out = folder / "diagnosis"
+    out.mkdir(parents=True, exist_ok=True)
+    before = res["points_before"]
+    after = [dict(p, rel_error=e, fails=abs(z) > FAIL_Z)
+             for p, e, z in zip(before, res["rel_error_after"], res["z_after"])]
+    figs = [str(where_it_fails_figure(before, out / "before.png", title="before")),
+            str(where_it_fails_figure(after, out / "after.png",
+                                      title=f"after adding {args.effect}"))]
+    table = out / "improve.csv"
+    table.write_text("test,angle_deg,confinement_mpa,quantity,rel_error_before,"
+                     "rel_error_after\n" + "".join(
+                         f"{p['test']},{p['angle_deg']:g},{p['confinement_mpa']:g},"
+                         f"{p['quantity']},{p['rel_error']:.4f},{e:.4f}\n"
+                         for p, e in zip(before, res["rel_error_after"])))
+    text = (f"{args.effect}: {res['parameter']} = {res['value']:.3g}; weighted RMSE "
+            f"{res['weighted_rmse_before']:.2f} -> {res['weighted_rmse_after']:.2f} "
+            f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests)\n"
+            f"table: {table}\nfigures: {', '.join(figs)}")
+    _emit(args, text, dict(res, table=str(table), figures=figs))
     return 0
 
 
@@ -382,6 +427,17 @@ def build_parser():
     dia.add_argument("--scheduler")
     dia.add_argument("--json", action="store_true")
     dia.set_defaults(func=_diagnose)
+    imp = sub.add_parser("improve", help="add an effect, fit it with the calibration "
+                         "knobs, re-run, and show the error before and after")
+    imp.add_argument("study")
+    imp.add_argument("--measurements", required=True)
+    imp.add_argument("--effect", required=True)
+    imp.add_argument("--resolution")
+    imp.add_argument("--out", help="results folder (default results/)")
+    imp.add_argument("--workers", type=int)
+    imp.add_argument("--scheduler")
+    imp.add_argument("--json", action="store_true")
+    imp.set_defaults(func=_improve)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
     plot.add_argument("results")

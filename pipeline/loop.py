@@ -140,7 +140,10 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                    z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
               for m, b, sg in zip(rows, base, sigma)]
     return dict(verdict=verdict, ranking=ranking, knobs=knobs, trials=trials,
-                runs_computed=pm.computed, points=points)
+                runs_computed=pm.computed, points=points,
+                residual=(base - measured).tolist(), sigma=sigma.tolist(),
+                knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],
+                effect_sensitivity={n: v.tolist() for n, v in sens.items()})
 
 
 def write_report(result, folder, measurements_name, study):
@@ -180,3 +183,61 @@ def write_report(result, folder, measurements_name, study):
     report = folder / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return dict(report=str(report), figure=str(fig), table=str(table))
+
+
+def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
+            max_evals=6, default_rel_std=0.05):
+    """Switch ``effect`` on, fit its first parameter together with the
+    calibration knobs to the measurements (weighted least squares, scipy,
+    starting from the diagnosis' implied value and reusing its sensitivities
+    as the Jacobian), re-run, and return the points before and after with the
+    weighted RMSE of each."""
+    from scipy import optimize
+    from pipeline.calibration import STAGES
+    rows = direct_rows(measurements)
+    e = get(effect)
+    p = e.parameters[0]
+    knobs = knobs or [k for _, names, _ in STAGES for k in names]
+    diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
+                                      knobs, default_rel_std)
+    row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
+    start = row["implied_value"] if math.isfinite(row["implied_value"]) else \
+        trial_value(e)[1]
+    start = min(max(start, p.lo), p.hi)
+    pm = PointModel(study, rows, client, cache_dir)
+    measured = np.array([m.value for m in rows])
+    sigma = np.array(diagnosis["sigma"])
+    base_effects = dict(study.effects or {})
+
+    def variant(x):
+        value = float(np.clip(x[0], p.lo, p.hi))
+        material = scaled_material(study.material, {k: math.exp(v) for k, v in
+                                                    zip(knobs, x[1:])})
+        return material, dict(base_effects, **{effect: {p.name: value}})
+
+    seen = {}
+
+    def fun(x):
+        key = tuple(np.round(x, 12))
+        if key not in seen:
+            mean, _ = pm.evaluate({"x": variant(x)})["x"]
+            seen[key] = (x.copy(), (mean - measured) / sigma)
+        return seen[key][1]
+
+    jac = np.column_stack([np.array(diagnosis["effect_sensitivity"][effect])]
+                          + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
+    x0 = np.concatenate([[start], np.zeros(len(knobs))])
+    lo = np.concatenate([[p.lo], [math.log(KNOBS[k].lo) for k in knobs]])
+    hi = np.concatenate([[p.hi], [math.log(KNOBS[k].hi) for k in knobs]])
+    optimize.least_squares(fun, np.clip(x0, lo, hi), jac=lambda x: jac, bounds=(lo, hi),
+                           max_nfev=max_evals, xtol=1e-3, ftol=1e-3)
+    best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+    before = np.array(diagnosis["residual"]) / sigma
+    return dict(effect=effect, parameter=p.name, value=float(np.clip(best_x[0], p.lo, p.hi)),
+                knobs={k: math.exp(v) for k, v in zip(knobs, best_x[1:])},
+                weighted_rmse_before=float(np.sqrt(np.mean(before ** 2))),
+                weighted_rmse_after=float(np.sqrt(np.mean(best_r ** 2))),
+                points_before=diagnosis["points"],
+                rel_error_after=(best_r * sigma / measured).tolist(),
+                z_after=best_r.tolist(),
+                evaluations=len(seen), runs_computed=pm.computed)

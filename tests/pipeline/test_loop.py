@@ -75,3 +75,33 @@ def test_the_diagnose_command_writes_its_report(hidden_friction, work):
                           "--measurements", str(work / "hidden.csv"), "--effects", "gravity"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "unknown effect 'gravity'" in bad.stderr
+
+
+def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, work):
+    """Switch the hidden effect on and fit it with the two knobs: the fitted
+    friction is the hidden 0.4 within 25 % and the weighted RMSE falls towards
+    the noise level (1)."""
+    from pipeline.loop import improve
+    client, cluster = open_client(2)
+    try:
+        res = improve(load_study(STUDY), load_measurements(work / "hidden.csv"),
+                      "platen_friction", client, work / "diag_tiny" / "tasks",
+                      knobs=["emod_scale", "strength_scale"], diagnosis=hidden_friction)
+    finally:
+        client.close()
+        cluster.close()
+    assert abs(res["value"] - 0.4) <= 0.25 * 0.4, res["value"]
+    assert res["weighted_rmse_after"] < 0.7 * res["weighted_rmse_before"], res
+    assert res["evaluations"] <= 6
+
+
+def test_the_improve_command_writes_before_and_after(hidden_friction, work):
+    import json
+    res = subprocess.run([sys.executable, "-m", "pipeline", "improve", str(STUDY),
+                          "--measurements", str(work / "hidden.csv"), "--effect",
+                          "platen_friction", "--out", str(work), "--json"],
+                         capture_output=True, text=True, check=True)
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert out["weighted_rmse_after"] < out["weighted_rmse_before"]
+    assert len(Path(out["table"]).read_text().splitlines()) == 13
+    assert all(Path(f).stat().st_size > 10_000 for f in out["figures"])
