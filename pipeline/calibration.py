@@ -309,10 +309,14 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
                 found[name] = stage.last_jac.tolist()
         model = ev.batch([scaled_material(study.material, knobs)])[0]
         fitted = [q for _, _, qs in stages for q in qs]
-        if all(abs(model[q] - targets[q]) <= tolerance * targets[q] for q in fitted):
+        if "failed" not in model and all(abs(model[q] - targets[q]) <= tolerance * targets[q]
+                                         for q in fitted):
             break
     material = scaled_material(study.material, knobs)
     model = ev.batch([material])[0]
+    if "failed" in model:
+        raise ValueError(f"calibration: the virtual test at the calibrated knobs failed "
+                         f"({model['failed']})")
     return dict(study=study.name, resolution=study.resolution, angle_deg=angle,
                 packings=packings, knobs=knobs, material=material, model=model,
                 lab=targets, confinements_mpa=confs, runs_computed=ev.computed,
