@@ -27,7 +27,6 @@ from pipeline.measurements import load_measurements
 from pipeline.properties import mohr_coulomb
 from pipeline.scheduler import run_cached
 from pipeline.tasks import make_task, task_id
-from pipeline.virtual_test import TestSpec
 
 ALL_TESTS = ("ucs", "triaxial", "brazilian")
 
@@ -145,13 +144,7 @@ class Evaluator:
             specs += [("triaxial", c) for c in self.confs] if "triaxial" in tests else []
             specs += [("brazilian", 0.0)] if "brazilian" in tests else []
             for test, c in specs:
-                spec = TestSpec(test=test, angle_deg=self.angle, confinement_mpa=c,
-                                packing=k, resolution=s.resolution,
-                                mica_thickness_mm=s.mica_thickness_mm,
-                                quartz_thickness_mm=s.quartz_thickness_mm,
-                                platen_speed=s.platen_speed, seed_base=s.seed,
-                                radii_mm=s.radii_mm)
-                task = make_task(spec, material, s.effects)
+                task = make_task(s.spec(test, self.angle, c, k), material, s.effects)
                 out[task_id(task)] = task
         return out
 

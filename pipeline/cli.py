@@ -180,18 +180,29 @@ def _effects(args):
     return 0
 
 
-def _compare(args):
+def _results(name):
+    """(path, the loaded study Dataset) of a results netCDF, or InputError."""
     from pathlib import Path
     import xarray as xr
-    from pipeline.compare import compare, metrics, where_it_fails_figure
-    from pipeline.measurements import load_measurements
-    path = Path(args.results)
+    path = Path(name)
     if not path.is_file():
         raise InputError(f"results file {str(path)!r} does not exist")
     try:
-        measurements = load_measurements(args.measurements)
         with xr.open_dataset(path) as ds:
-            rows = compare(ds.load(), measurements, args.default_std)
+            return path, ds.load()
+    except (OSError, ValueError) as err:
+        # xarray's message goes on with install advice; its first line is the point
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise InputError(f"{path.name} is not a study dataset: {first}") from None
+
+
+def _compare(args):
+    from pathlib import Path
+    from pipeline.compare import compare, metrics, where_it_fails_figure
+    from pipeline.measurements import load_measurements
+    path, ds = _results(args.results)
+    try:
+        rows = compare(ds, load_measurements(args.measurements), args.default_std)
     except (OSError, ValueError, KeyError) as err:
         raise InputError(str(err)) from None
     out = Path(args.out or path.parent / "compare")
@@ -350,15 +361,10 @@ def _improve(args):
 
 
 def _plot(args):
-    from pathlib import Path
-    import xarray as xr
     from pipeline.report import write_report
-    path = Path(args.results)
-    if not path.is_file():
-        raise InputError(f"results file {str(path)!r} does not exist")
+    path, ds = _results(args.results)
     try:
-        with xr.open_dataset(path) as ds:
-            figures = write_report(ds.load(), args.out or path.parent)
+        figures = write_report(ds, args.out or path.parent)
     except (OSError, ValueError) as err:
         raise InputError(f"{path.name} is not a study dataset: {err}") from None
     _emit(args, "\n".join(f"{k}: {v}" for k, v in figures.items()), figures)

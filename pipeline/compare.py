@@ -27,9 +27,7 @@ def _model_values(ds, m):
             raise ValueError(f"{where}: the model has no confinement {m.confinement_mpa:g} "
                              "MPa (it has "
                              f"{', '.join(f'{c:g}' for c in ds.confinement.values)})")
-        var = {"peak_stress": "peak_stress", "youngs_modulus": "youngs_modulus",
-               "poisson_ratio": "poisson_ratio"}[m.quantity]
-        da = ds[var].sel(angle=m.angle_deg, confinement=m.confinement_mpa)
+        da = ds[m.quantity].sel(angle=m.angle_deg, confinement=m.confinement_mpa)
     elif m.test == "brazilian":
         da = ds["tensile_strength"].sel(angle=m.angle_deg)
     else:

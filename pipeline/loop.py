@@ -16,7 +16,6 @@ from pipeline.diagnose import rank
 from pipeline.measurements import UNITS
 from pipeline.scheduler import run_cached
 from pipeline.tasks import make_task, task_id
-from pipeline.virtual_test import TestSpec
 
 LOG_STEP = 0.1           # calibration knob step for the sensitivities (10 %)
 DIRECT = {("ucs", "peak_stress"): "peak_stress_mpa",
@@ -40,7 +39,7 @@ def trial_value(effect):
     bound."""
     p = effect.parameters[0]
     far = p.lo if abs(p.lo - p.off) > abs(p.hi - p.off) else p.hi
-    return p.name, p.off + 0.5 * (far - p.off)
+    return p, p.off + 0.5 * (far - p.off)
 
 
 class PointModel:
@@ -57,12 +56,8 @@ class PointModel:
         out = {}
         for test, angle, conf in self.tests:
             for k in range(s.packings):
-                spec = TestSpec(test=test, angle_deg=angle, confinement_mpa=conf, packing=k,
-                                resolution=s.resolution, mica_thickness_mm=s.mica_thickness_mm,
-                                quartz_thickness_mm=s.quartz_thickness_mm,
-                                platen_speed=s.platen_speed, seed_base=s.seed,
-                                radii_mm=s.radii_mm)
-                out[(test, angle, conf, k)] = make_task(spec, material, effects)
+                out[(test, angle, conf, k)] = make_task(s.spec(test, angle, conf, k),
+                                                        material, effects)
         return out
 
     def evaluate(self, variants):
@@ -109,11 +104,9 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     for k in knobs:
         variants[f"knob:{k}"] = (scaled_material(study.material,
                                                  {k: math.exp(LOG_STEP)}), base_effects)
-    trials = {}
-    for n, e in effects.items():
-        pname, value = trial_value(e)
-        trials[n] = (pname, value)
-        variants[f"effect:{n}"] = (study.material, dict(base_effects, **{n: {pname: value}}))
+    trials = {n: trial_value(e) for n, e in effects.items()}
+    for n, (p, value) in trials.items():
+        variants[f"effect:{n}"] = (study.material, dict(base_effects, **{n: {p.name: value}}))
     out = pm.evaluate(variants)
     base, scatter = out["base"]
     measured = np.array([m.value for m in rows])
@@ -121,17 +114,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                          for m in rows])
     sigma = np.hypot(meas_std, scatter)
     cal = np.column_stack([(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs])
-    sens, bounds = {}, {}
-    for n, e in effects.items():
-        pname, value = trials[n]
-        p = next(q for q in e.parameters if q.name == pname)
-        sens[n] = (out[f"effect:{n}"][0] - base) / (value - p.off)
-        bounds[n] = (p.lo - p.off, p.hi - p.off)
+    sens = {n: (out[f"effect:{n}"][0] - base) / (value - p.off)
+            for n, (p, value) in trials.items()}
+    bounds = {n: (p.lo - p.off, p.hi - p.off) for n, (p, _) in trials.items()}
     verdict, ranking = rank(base - measured, sigma, cal, sens, bounds)
     for r in ranking:
-        pname, _ = trials[r["effect"]]
-        p = next(q for q in effects[r["effect"]].parameters if q.name == pname)
-        r["parameter"] = pname
+        p = trials[r["effect"]][0]
+        r["parameter"] = p.name
         r["implied_value"] = p.off + r["implied_change"] if math.isfinite(
             r["implied_change"]) else math.nan
     points = [dict(test=m.test, angle_deg=m.angle_deg, confinement_mpa=m.confinement_mpa,
@@ -139,7 +128,8 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                    model=float(b), rel_error=float((b - m.value) / m.value),
                    z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
               for m, b, sg in zip(rows, base, sigma)]
-    return dict(verdict=verdict, ranking=ranking, knobs=knobs, trials=trials,
+    return dict(verdict=verdict, ranking=ranking, knobs=knobs,
+                trials={n: (p.name, value) for n, (p, value) in trials.items()},
                 runs_computed=pm.computed, points=points,
                 residual=(base - measured).tolist(), sigma=sigma.tolist(),
                 knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],

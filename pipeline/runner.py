@@ -10,7 +10,6 @@ from pipeline.dataset import build_dataset, write_netcdf
 from pipeline.report import write_report
 from pipeline.scheduler import LazyClient, Progress, compute
 from pipeline.tasks import make_task, read_cached, task_id, write_cached
-from pipeline.virtual_test import TestSpec
 
 
 def study_tasks(study):
@@ -27,13 +26,8 @@ def study_tasks(study):
             if "brazilian" in study.tests:
                 specs.append(("brazilian", 0.0))
             for test, c in specs:
-                spec = TestSpec(test=test, angle_deg=angle, confinement_mpa=c, packing=k,
-                                resolution=study.resolution,
-                                mica_thickness_mm=study.mica_thickness_mm,
-                                quartz_thickness_mm=study.quartz_thickness_mm,
-                                platen_speed=study.platen_speed, seed_base=study.seed,
-                                radii_mm=study.radii_mm)
-                task = make_task(spec, study.material, study.effects)
+                task = make_task(study.spec(test, angle, c, k), study.material,
+                                 study.effects)
                 out[task_id(task)] = task
     return out
 

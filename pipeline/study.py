@@ -23,7 +23,7 @@ from dem_core.effects import check_effects
 from dem_core.lab import Loading
 from pipeline.materials import Field, check_value, to_material
 from pipeline.resolution import RESOLUTIONS
-from pipeline.virtual_test import TESTS
+from pipeline.virtual_test import TESTS, TestSpec
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
@@ -56,6 +56,15 @@ class Study:
     def with_resolution(self, resolution):
         check_resolution(resolution)
         return Study(**{**self.__dict__, "resolution": resolution})
+
+    def spec(self, test, angle, confinement=0.0, packing=0):
+        """The TestSpec of one virtual test of this study."""
+        return TestSpec(test=test, angle_deg=angle, confinement_mpa=confinement,
+                        packing=packing, resolution=self.resolution,
+                        mica_thickness_mm=self.mica_thickness_mm,
+                        quartz_thickness_mm=self.quartz_thickness_mm,
+                        platen_speed=self.platen_speed, seed_base=self.seed,
+                        radii_mm=self.radii_mm)
 
     def with_effects(self, effects):
         return Study(**{**self.__dict__, "effects": check_effects(effects)})

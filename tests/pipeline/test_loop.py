@@ -22,9 +22,8 @@ STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
 
 def test_trial_values_lie_inside_each_effects_range():
     for e in EFFECTS.values():
-        name, value = trial_value(e)
-        p = e.parameters[0]
-        assert name == p.name and p.lo <= value <= p.hi and value != p.off
+        p, value = trial_value(e)
+        assert p is e.parameters[0] and p.lo <= value <= p.hi and value != p.off
 
 
 @pytest.fixture(scope="module")
