@@ -240,38 +240,36 @@ def _params(pairs):
     return out
 
 
-def _synthesize(args):
-    from pathlib import Path
-    from dem_core.effects import check_effects
-    from pipeline.runner import output_dir, run_study
-    from pipeline.study import load_study
-    from pipeline.synthesize import synthetic_rows, write_csv
-    import xarray as xr
+def _numbers(flag, text):
+    if text is None:
+        return None
     try:
-        study = load_study(args.study, args.resolution)
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{flag} {text!r} must be comma-separated numbers") from None
+
+
+def _synthesize(args):
+    from dem_core.effects import check_effects
+    from pipeline.runner import output_dir
+    from pipeline.study import load_study
+    from pipeline.synthesize import synthesize
+    try:
+        study = load_study(args.study, args.resolution).subset(
+            _numbers("--angles", args.angles), _numbers("--confinements", args.confinements),
+            args.tests.split(",") if args.tests else None)
         effects = check_effects({args.effect: _params(args.param)} if args.effect else {})
         if not 0 <= args.noise <= 1:
             raise ValueError(f"--noise = {args.noise:g} is outside the allowed range [0, 1] "
                              "(a relative standard deviation)")
     except ValueError as err:
         raise InputError(str(err)) from None
-    base = output_dir(study, args.workdir)
-    tag = "_".join([args.effect or "none"] + [f"{k}{v:g}" for k, v in
-                                                  sorted(effects.get(args.effect, {}).items())])
     sys.stderr.write(f"synthesizing {study.name} at '{study.resolution}' resolution with "
                      f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...\n")
-    summary = run_study(study.with_effects(effects), Path(base) / "synthetic" / tag,
-                        args.workers or 2, args.scheduler, progress=not args.no_progress,
-                        cache=base / "tasks", base_calibration=base)
-    with xr.open_dataset(summary["output"]) as ds:
-        rows = synthetic_rows(ds.load(), args.noise, args.seed)
-    note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
-            f"hidden effect {args.effect or 'none'} {effects.get(args.effect, '')}, "
-            f"relative noise {args.noise:g}, seed {args.seed}")
-    path = write_csv(rows, args.out, note)
-    _emit(args, f"{len(rows)} measurements -> {path}",
-          dict(output=str(path), rows=len(rows), effects=effects, noise=args.noise,
-               seed=args.seed, dataset=summary["output"]))
+    res = synthesize(study, effects, args.noise, args.seed, args.out,
+                     output_dir(study, args.workdir), args.workers or 2, args.scheduler,
+                     progress=not args.no_progress)
+    _emit(args, f"{res['rows']} measurements -> {res['output']}", res)
     return 0
 
 
@@ -416,6 +414,10 @@ def build_parser():
     syn.add_argument("--seed", type=int, default=0)
     syn.add_argument("--out", required=True, help="measurements CSV to write")
     syn.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
+    syn.add_argument("--angles", help="measure at these angles only [deg], e.g. 0,30,60,90 "
+                     "(default: the study's)")
+    syn.add_argument("--confinements", help="measure at these confinements only [MPa]")
+    syn.add_argument("--tests", help="measure these tests only, e.g. ucs,brazilian")
     syn.add_argument("--workdir", help="results folder (default results/)")
     syn.add_argument("--workers", type=int)
     syn.add_argument("--scheduler")

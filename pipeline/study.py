@@ -66,6 +66,36 @@ class Study:
                         platen_speed=self.platen_speed, seed_base=self.seed,
                         radii_mm=self.radii_mm)
 
+    def subset(self, angles_deg=None, confinements_mpa=None, tests=None, packings=None):
+        """The same study on part of its grid (e.g. the points a lab would
+        measure, on its first ``packings`` packings); ValueError naming the
+        field when a value is not in the grid."""
+        new = {}
+        if packings is not None:
+            if not 1 <= packings <= self.packings:
+                raise ValueError(f"packings = {packings} is outside the study's range "
+                                 f"[1, {self.packings}]")
+            new["packings"] = int(packings)
+        for field, values in (("angles_deg", angles_deg),
+                              ("confinements_mpa", confinements_mpa), ("tests", tests)):
+            if values is None:
+                continue
+            grid = getattr(self, field)
+            show = lambda v: f"{v:g}" if isinstance(v, (int, float)) else repr(v)  # noqa: E731
+            for v in values:
+                if v not in grid:
+                    raise ValueError(f"{field}: {show(v)} is not in the study's grid "
+                                     f"({', '.join(show(g) for g in grid)})")
+            new[field] = tuple(g for g in grid if g in values)
+        d = {**self.__dict__, **new}
+        if "triaxial" in d["tests"] and not any(c > 0 for c in d["confinements_mpa"]):
+            d["tests"] = tuple(t for t in d["tests"] if t != "triaxial")
+        if "ucs" in d["tests"] and 0.0 not in d["confinements_mpa"]:
+            d["tests"] = tuple(t for t in d["tests"] if t != "ucs")
+        if not d["tests"]:
+            raise ValueError("the subset of the study's grid holds no virtual test")
+        return Study(**d)
+
     def with_effects(self, effects):
         return Study(**{**self.__dict__, "effects": check_effects(effects)})
 

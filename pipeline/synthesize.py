@@ -9,6 +9,28 @@ import numpy as np
 from pipeline.measurements import COLUMNS
 
 
+def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
+               progress=True):
+    """Run ``study`` with the hidden ``effects`` on the calibration saved in the
+    results folder ``base`` (sharing its task cache) and write its packing
+    means with noise to the measurements CSV ``out``. Returns a summary dict."""
+    from pipeline.runner import run_study
+    import xarray as xr
+    base = Path(base)
+    tag = "_".join(f"{name}_" + "_".join(f"{k}{v:g}" for k, v in sorted(params.items()))
+                   for name, params in sorted(effects.items())) or "none"
+    summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
+                        scheduler, progress=progress, cache=base / "tasks",
+                        base_calibration=base)
+    with xr.open_dataset(summary["output"]) as ds:
+        rows = synthetic_rows(ds.load(), noise, seed)
+    note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
+            f"hidden effects {effects or 'none'}, relative noise {noise:g}, seed {seed}")
+    path = write_csv(rows, out, note)
+    return dict(output=str(path), rows=len(rows), effects=effects, noise=noise, seed=seed,
+                dataset=summary["output"], computed=summary["computed"])
+
+
 def synthetic_rows(ds, noise, seed):
     """Rows (test, angle, confinement, quantity, value, std) from the packing
     means of a study dataset, each value times (1 + noise x N(0, 1)); std is

@@ -76,3 +76,20 @@ def test_synthesize_and_compare_commands(local_run, tmp_path):
                           "--out", str(tmp_path / "x.csv")], capture_output=True, text=True)
     assert bad.returncode == 2 and "friction = 2 is outside" in bad.stderr
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_synthesize_measures_only_the_chosen_points(tmp_path):
+    syn = tmp_path / "ucs0.csv"
+    base = [sys.executable, "-m", "pipeline", "synthesize", str(STUDY), "--out", str(syn),
+            "--workdir", str(tmp_path / "work"), "--no-progress"]
+    res = json.loads(subprocess.run(base + ["--angles", "0", "--tests", "ucs", "--json"],
+                                    capture_output=True, text=True, check=True)
+                     .stdout.strip().splitlines()[-1])
+    assert res["rows"] == 2
+    rows = [m for m in load_measurements(syn)]
+    assert {(m.test, m.angle_deg, m.quantity) for m in rows} == {
+        ("ucs", 0.0, "peak_stress"), ("ucs", 0.0, "youngs_modulus")}
+    bad = subprocess.run(base[:5] + ["--out", str(tmp_path / "y.csv"), "--angles", "10"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "angles_deg: 10 is not in the study's grid (0, 60)" in bad.stderr
+    assert not (tmp_path / "y.csv").exists()

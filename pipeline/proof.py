@@ -1,0 +1,152 @@
+"""The diagnosis loop proven on measurements whose answer is known.
+
+Each effect of the library is hidden in turn at the middle of its first
+parameter's range; the synthesized measurements (with noise) are diagnosed
+over the whole library, improved with the top-ranked effect, and diagnosed
+again with the hidden effect left out of the candidates. Measurements with no
+hidden effect, over several noise seeds and once on packings the model has
+never seen, must give "nothing is missing". The criteria are the diagnosis
+issue's: the hidden effect ranks first in at least 4 of 5 cases, improve
+lowers the weighted RMSE by at least half and recovers the hidden value within
+25 %.
+"""
+from dataclasses import replace
+import math
+from pathlib import Path
+import time
+
+from dem_core.effects import EFFECTS, get
+from pipeline.calibration import ensure_calibrated
+from pipeline.loop import diagnose, improve, write_report
+from pipeline.measurements import load_measurements
+from pipeline.synthesize import synthesize
+
+RANKED_FIRST = 4          # of 5 hidden effects
+RMSE_FALL = 0.5
+RECOVERED_WITHIN = 0.25
+
+
+def hidden_value(effect):
+    """(parameter, value): the middle of the effect's first parameter's range."""
+    p = effect.parameters[0]
+    return p, 0.5 * (p.lo + p.hi)
+
+
+def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effects=None,
+          log=print):
+    """Run the proof on ``design`` (a study, usually a subset of the grid a lab
+    would measure) whose calibration and task cache live in the results folder
+    ``base``; ``client`` and its scheduler ``address`` serve every run.
+    Returns a dict: cases, null cases, totals and the criteria met."""
+    base = Path(base)
+    folder = base / "diagnosis_proof"
+    cache = base / "tasks"
+    t_start = time.perf_counter()
+    calibrated = design.with_material(
+        ensure_calibrated(design, base, lambda: client, log)["material"]) \
+        if design.calibration else design
+    # synthesized on the calibrated material as it is, never recalibrated
+    as_is = replace(calibrated, calibration=None)
+    names = list(effects or EFFECTS)
+    cases = []
+    for name in names:
+        p, value = hidden_value(get(name))
+        t0 = time.perf_counter()
+        csv = folder / f"hidden_{name}.csv"
+        syn = synthesize(as_is, {name: {p.name: value}}, noise, seed, csv, base,
+                         scheduler=address, progress=False)
+        t1 = time.perf_counter()
+        measured = load_measurements(csv)
+        diag = diagnose(calibrated, measured, client, cache)
+        top = diag["ranking"][0]["effect"]
+        imp = improve(calibrated, measured, top, client, cache, diagnosis=diag)
+        t2 = time.perf_counter()
+        write_report(diag, folder / name, csv.name, calibrated)
+        left_out = diagnose(calibrated, measured, client, cache,
+                            candidates=[n for n in EFFECTS if n != name])
+        case = dict(hidden=name, parameter=p.name, hidden_value=value,
+                    verdict=diag["verdict"]["verdict"], ranked_first=top == name,
+                    top=top, ranking=[(r["effect"], r["score"], r["verdict"])
+                                      for r in diag["ranking"]],
+                    improved_with=top, recovered_value=imp["value"] if top == name else None,
+                    rmse_before=imp["weighted_rmse_before"],
+                    rmse_after=imp["weighted_rmse_after"],
+                    left_out_verdict=left_out["verdict"]["verdict"],
+                    runs=syn["computed"] + diag["runs_computed"] + imp["runs_computed"]
+                    + left_out["runs_computed"],
+                    loop_runs=diag["runs_computed"] + imp["runs_computed"],
+                    loop_wall_s=t2 - t1, improve_evaluations=imp["evaluations"])
+        case["rmse_fall"] = 1.0 - case["rmse_after"] / case["rmse_before"]
+        case["recovered_error"] = (abs(imp["value"] - value) / abs(value)
+                                   if top == name else math.nan)
+        cases.append(case)
+        log(f"{name} hidden at {p.name} = {value:g}: ranked first {case['ranked_first']} "
+            f"(top {top}), verdict {case['verdict']!r}; improve {p.name} = "
+            f"{imp['value']:.3g}, weighted RMSE {case['rmse_before']:.2f} -> "
+            f"{case['rmse_after']:.2f}; left out: {case['left_out_verdict']!r}; "
+            f"{case['runs']} runs, loop {case['loop_wall_s']:.0f} s")
+    null = []
+    for k in range(null_seeds + 1):
+        # the last null case measures packings the model has never seen
+        other = k == null_seeds
+        d = replace(as_is, seed=as_is.seed + 1000) if other else as_is
+        csv = folder / (f"none_seed{100 + k}.csv" if not other else "none_other_packings.csv")
+        syn = synthesize(d, {}, noise, 100 + k, csv, base, scheduler=address, progress=False)
+        diag = diagnose(calibrated, load_measurements(csv), client, cache)
+        null.append(dict(seed=100 + k, other_packings=other, verdict=diag["verdict"]["verdict"],
+                         p_lack_of_fit=diag["verdict"]["p_lack_of_fit"],
+                         runs=syn["computed"] + diag["runs_computed"]))
+        log(f"no hidden effect, seed {100 + k}{' (other packings)' if other else ''}: "
+            f"{null[-1]['verdict']!r} (p = {null[-1]['p_lack_of_fit']:.2g})")
+    first = sum(c["ranked_first"] for c in cases)
+    met = dict(
+        ranked_first=first >= math.ceil(RANKED_FIRST / len(EFFECTS) * len(cases)),
+        rmse_fall=all(c["rmse_fall"] >= RMSE_FALL for c in cases if c["ranked_first"]),
+        recovered=all(c["recovered_error"] <= RECOVERED_WITHIN for c in cases
+                      if c["ranked_first"]),
+        no_false_alarm=all(n["verdict"].startswith("nothing is missing") for n in null),
+        left_out=all(not c["left_out_verdict"].startswith("missing effect") for c in cases))
+    return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
+                noise=noise, points=len(load_measurements(folder / f"hidden_{names[0]}.csv")),
+                packings=design.packings, resolution=design.resolution,
+                runs=sum(c["runs"] for c in cases) + sum(n["runs"] for n in null),
+                wall_time_s=time.perf_counter() - t_start)
+
+
+def summary_markdown(result, design):
+    """The proof as a page: one row per hidden effect, the null cases, totals."""
+    met = result["criteria_met"]
+    yes = {True: "yes", False: "**no**"}
+    lines = [f"# Diagnosis proof on hidden-effect data: {design.name}", "",
+             f"{result['resolution']} resolution, {result['packings']} packing(s), "
+             f"{result['points']} measured points (tests {', '.join(design.tests)} at "
+             f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg), relative noise "
+             f"{result['noise']:g}; every effect of the library is a candidate.", "",
+             "| hidden effect | value | ranked first | top | verdict | recovered | "
+             "weighted RMSE before -> after | fall | left out: verdict | loop runs | "
+             "loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in result["cases"]:
+        rec = "-" if c["recovered_value"] is None else (
+            f"{c['recovered_value']:.3g} ({100 * c['recovered_error']:.0f} %)")
+        lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
+                     f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
+                     f"{c['rmse_before']:.2f} -> {c['rmse_after']:.2f} | "
+                     f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
+                     f"{c['loop_runs']} | {c['loop_wall_s']:.0f} |")
+    lines += ["", "| no hidden effect | verdict | p (lack of fit) |", "|---|---|---|"]
+    for n in result["null"]:
+        what = "unseen packings" if n["other_packings"] else f"noise seed {n['seed']}"
+        lines.append(f"| {what} | {n['verdict']} | {n['p_lack_of_fit']:.2g} |")
+    lines += ["", "Criteria:",
+              f"- hidden effect ranked first in {result['ranked_first']} of "
+              f"{len(result['cases'])} (at least {RANKED_FIRST} of 5): "
+              f"{yes[met['ranked_first']]}",
+              f"- weighted RMSE falls by at least {100 * RMSE_FALL:.0f} % after improve: "
+              f"{yes[met['rmse_fall']]}",
+              f"- recovered value within {100 * RECOVERED_WITHIN:.0f} % of the hidden one: "
+              f"{yes[met['recovered']]}",
+              f"- no false alarm without a hidden effect: {yes[met['no_false_alarm']]}",
+              f"- a left-out effect is not replaced by a wrong one named with confidence: "
+              f"{yes[met['left_out']]}", "",
+              f"{result['runs']} virtual tests run in all, {result['wall_time_s'] / 60:.1f} min."]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,56 @@
+"""The hidden-effect proof (pipeline.proof) reduced to tiny specimens: two
+effects hidden in turn on UCS and Brazilian tests at 0, 45 and 90 deg, two
+packings. The quick-resolution proof over the whole library is
+benchmarks/diagnosis_proof.py."""
+from pathlib import Path
+
+import pytest
+
+from pipeline.proof import prove, summary_markdown
+from pipeline.scheduler import open_client
+from pipeline.study import load_study
+
+STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
+
+
+@pytest.fixture(scope="module")
+def proof(tmp_path_factory):
+    design = load_study(STUDY).subset(confinements_mpa=[0], tests=["ucs", "brazilian"])
+    base = tmp_path_factory.mktemp("proof") / design.name
+    client, cluster = open_client(2)
+    try:
+        yield design, base, prove(design, base, client, client.scheduler.address,
+                                  null_seeds=1, effects=["platen_friction", "weak_bedding"],
+                                  log=lambda m: None)
+    finally:
+        client.close()
+        cluster.close()
+
+
+def test_each_hidden_effect_is_found_sized_and_fitted(proof):
+    _, _, res = proof
+    assert res["points"] == 9
+    for case in res["cases"]:
+        assert case["ranked_first"], case["ranking"]
+        assert case["recovered_error"] <= 0.25
+        assert case["rmse_after"] <= 0.5 * case["rmse_before"]
+        # without the hidden effect among the candidates no other is named
+        assert not case["left_out_verdict"].startswith("missing effect")
+    assert all(res["criteria_met"].values())
+
+
+def test_no_hidden_effect_is_no_false_alarm_even_on_unseen_packings(proof):
+    _, _, res = proof
+    assert [n["other_packings"] for n in res["null"]] == [False, True]
+    assert all(n["verdict"] == "nothing is missing at this noise level" for n in res["null"])
+
+
+def test_the_proof_leaves_its_data_reports_and_summary(proof):
+    design, base, res = proof
+    folder = base / "diagnosis_proof"
+    for name in ("platen_friction", "weak_bedding"):
+        assert (folder / f"hidden_{name}.csv").is_file()
+        assert "**Verdict:" in (folder / name / "report.md").read_text()
+    page = summary_markdown(res, design)
+    assert "| weak_bedding | strength_ratio = 0.525 | yes |" in page
+    assert f"{res['runs']} virtual tests run" in page
