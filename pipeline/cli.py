@@ -329,32 +329,19 @@ def _diagnose(args):
 
 
 def _improve(args):
-    from pipeline.compare import FAIL_Z, where_it_fails_figure
-    from pipeline.loop import improve
+    from pipeline.loop import improve, write_improve_report
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
                          lambda st, client: improve(st, measurements, args.effect, client,
                                                     folder / "tasks"))
     res.pop("study")
-    out = folder / "diagnosis"
-    out.mkdir(parents=True, exist_ok=True)
-    before = res["points_before"]
-    after = [dict(p, rel_error=e, fails=abs(z) > FAIL_Z)
-             for p, e, z in zip(before, res["rel_error_after"], res["z_after"])]
-    figs = [str(where_it_fails_figure(before, out / "before.png", title="before")),
-            str(where_it_fails_figure(after, out / "after.png",
-                                      title=f"after adding {args.effect}"))]
-    table = out / "improve.csv"
-    table.write_text("test,angle_deg,confinement_mpa,quantity,rel_error_before,"
-                     "rel_error_after\n" + "".join(
-                         f"{p['test']},{p['angle_deg']:g},{p['confinement_mpa']:g},"
-                         f"{p['quantity']},{p['rel_error']:.4f},{e:.4f}\n"
-                         for p, e in zip(before, res["rel_error_after"])))
+    paths = write_improve_report(res, folder / "diagnosis")
     text = (f"{args.effect}: {res['parameter']} = {res['value']:.3g}; weighted RMSE "
             f"{res['weighted_rmse_before']:.2f} -> {res['weighted_rmse_after']:.2f} "
             f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests)\n"
-            f"table: {table}\nfigures: {', '.join(figs)}")
-    _emit(args, text, dict(res, table=str(table), figures=figs))
+            f"report: {paths['report']}\ntable: {paths['table']}\n"
+            f"figures: {', '.join(paths['figures'])}")
+    _emit(args, text, dict(res, **paths))
     return 0
 
 

@@ -231,3 +231,82 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                 rel_error_after=(best_r * sigma / measured).tolist(),
                 z_after=best_r.tolist(),
                 evaluations=len(seen), runs_computed=pm.computed)
+
+
+
+def error_fall_figure(before, after, path, effect):
+    """Per quantity, the relative error over angle before and after the effect
+    was added (one line per confinement)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    groups = {}
+    for b, a in zip(before, after):
+        groups.setdefault((b["test"], b["quantity"]), []).append((b, a))
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.3 * len(groups), 3.2), squeeze=False)
+    for ax, ((test, q), pairs) in zip(axes[0], groups.items()):
+        for conf in sorted({b["confinement_mpa"] for b, _ in pairs}, key=str):
+            sel = sorted([(b, a) for b, a in pairs if str(b["confinement_mpa"]) == str(conf)],
+                         key=lambda ba: ba[0]["angle_deg"])
+            x = [b["angle_deg"] for b, _ in sel]
+            label = "" if math.isnan(conf) or test != "triaxial" else f", {conf:g} MPa"
+            ax.plot(x, [100 * b["rel_error"] for b, _ in sel], "o--", color="tab:red",
+                    label="before" + label, alpha=0.8)
+            ax.plot(x, [100 * a["rel_error"] for _, a in sel], "s-", color="tab:blue",
+                    label=f"with {effect}" + label)
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xlabel("layering angle [deg]")
+        ax.set_title(f"{test} {q} [{pairs[0][0]['units']}]", fontsize=8)
+    axes[0][0].set_ylabel("model - measured [%]")
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def write_improve_report(res, folder):
+    """improve.csv, before/after maps, the error-fall figure, and a section
+    "What was added" appended to the folder's report.md. Returns the paths."""
+    from pathlib import Path
+    from pipeline.compare import where_it_fails_figure
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    before = res["points_before"]
+    after = [dict(p, rel_error=e, z=z, fails=abs(z) > FAIL_Z)
+             for p, e, z in zip(before, res["rel_error_after"], res["z_after"])]
+    effect = res["effect"]
+    figs = [str(where_it_fails_figure(before, folder / "before.png", title="before")),
+            str(where_it_fails_figure(after, folder / "after.png",
+                                      title=f"after adding {effect}")),
+            str(error_fall_figure(before, after, folder / "error_fall.png", effect))]
+    table = folder / "improve.csv"
+    table.write_text("test,angle_deg,confinement_mpa,quantity,units,measured,"
+                     "rel_error_before,rel_error_after,z_before,z_after\n" + "".join(
+                         f"{b['test']},{b['angle_deg']:g},{b['confinement_mpa']:g},"
+                         f"{b['quantity']},{b['units']},{b['measured']:.6g},"
+                         f"{b['rel_error']:.4f},{a['rel_error']:.4f},{b['z']:.3f},{a['z']:.3f}\n"
+                         for b, a in zip(before, after)))
+    lines = ["", f"## What was added: {effect}", "",
+             f"{effect} switched on and fitted with the calibration knobs: {res['parameter']} "
+             f"= {res['value']:.3g}; knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in
+                                                         res["knobs"].items()) + ".",
+             f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
+             f"{res['weighted_rmse_after']:.2f}; failing points "
+             f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "
+             f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests run).",
+             "", "![error fall](error_fall.png)", "", "![before](before.png) "
+             "![after](after.png)", "",
+             "| test | angle [deg] | confinement [MPa] | quantity | error before | error after |",
+             "|---|---|---|---|---|---|"]
+    for b, a in zip(before, after):
+        conf = "-" if math.isnan(b["confinement_mpa"]) else f"{b['confinement_mpa']:g}"
+        lines.append(f"| {b['test']} | {b['angle_deg']:g} | {conf} | {b['quantity']} | "
+                     f"{100 * b['rel_error']:+.1f} % | {100 * a['rel_error']:+.1f} % |")
+    report = folder / "report.md"
+    text = report.read_text() if report.is_file() else ""
+    marker = "\n## What was added"
+    if marker in text:          # a re-run of improve replaces its section
+        text = text[:text.index(marker)]
+    report.write_text(text.rstrip("\n") + "\n" + "\n".join(lines) + "\n")
+    return dict(report=str(report), table=str(table), figures=figs)

@@ -104,3 +104,8 @@ def test_the_improve_command_writes_before_and_after(hidden_friction, work):
     assert out["weighted_rmse_after"] < out["weighted_rmse_before"]
     assert len(Path(out["table"]).read_text().splitlines()) == 13
     assert all(Path(f).stat().st_size > 10_000 for f in out["figures"])
+    report = Path(out["report"]).read_text()
+    # the diagnosis above wrote the report; improve adds what was added and the error fall
+    assert "**Verdict:" in report and "## What was added: platen_friction" in report
+    assert report.count("## What was added") == 1 and "![error fall](error_fall.png)" in report
+    assert len(out["figures"]) == 3
