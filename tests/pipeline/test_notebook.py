@@ -26,3 +26,27 @@ def test_analysis_notebook_runs_on_a_tiny_dataset(local_run, tmp_path, monkeypat
     assert (tmp_path / "stress_strain_notebook.png").stat().st_size > 10_000
     errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
     assert not errors, errors
+
+
+def test_diagnosis_notebook_walks_the_loop_on_a_tiny_study(tmp_path, monkeypatch):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    walkthrough = NOTEBOOK.parent / "diagnosis.ipynb"
+    monkeypatch.setenv("DG_STUDY", str(Path(__file__).parent / "studies" / "diag_tiny.py"))
+    monkeypatch.setenv("DG_RESOLUTION", "tiny")
+    monkeypatch.setenv("DG_OUT", str(tmp_path))
+    monkeypatch.setenv("DG_EFFECT", "weak_bedding")
+    monkeypatch.setenv("DG_ANGLES", "0,45,90")
+    nb = nbformat.read(walkthrough, as_version=4)
+    nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(walkthrough.parent)}}).execute()
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors, errors
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
+                   for o in c.get("outputs", []))
+    assert "hidden: weak_bedding with strength_ratio = 0.525" in text
+    assert "verdict: missing effect: weak_bedding" in text
+    assert "added weak_bedding: strength_ratio =" in text
+    folder = tmp_path / "diag_tiny" / "diagnosis_walkthrough"
+    assert "## What was added: weak_bedding" in (folder / "report.md").read_text()
+    assert (folder / "error_fall.png").stat().st_size > 10_000
