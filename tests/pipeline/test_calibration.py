@@ -112,3 +112,29 @@ the hidden knobs."""
     assert abs(result["knobs"]["strength_scale"] / 0.75 - 1) < 0.1
     assert result["runs_computed"] > 0 and result["evaluations"] >= 3
     json.dumps(result, default=cal._plain)       # saveable as it is
+
+
+def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
+    """warm_start hands a calibration saved at another resolution from the
+    same inputs (knobs and Jacobians) to the next one, and nothing once the
+    lab data changed."""
+    from conftest import copy_study
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
+    folder = tmp_path / "results"
+    saved = dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians=dict(
+        deformability=[[0.9]]), key=cal.calibration_key(study),
+        lab={q: 1.0 for q in cal.QUANTITIES}, model={q: 1.0 for q in cal.QUANTITIES})
+    cal.save(saved, folder)
+    finer = study.with_resolution("quick")
+    assert cal.load_saved(finer, folder) is None           # not calibrated at quick yet
+    warm = cal.warm_start(finer, folder)
+    assert warm["knobs"] == dict(emod_scale=1.3)
+    assert warm["jacobians"] == dict(deformability=[[0.9]])
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=61, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    changed = load_study(tmp_path / "study.py").with_resolution("quick")
+    assert cal.warm_start(changed, folder) is None
