@@ -2,9 +2,13 @@
 where the model fails.
 
 The model value at a measured point is the packing mean; its uncertainty is
-the packing scatter (standard deviation over packings), combined with the
-measurement's std (or ``default_rel_std`` x value when the file gives none or
-zero).
+the packing scatter, combined with the measurement's std (or
+``default_rel_std`` x value when the file gives none or zero). The scatter is
+pooled per quantity: the relative variance over packings averaged over the
+quantity's angles and confinements, since a standard deviation from two or
+three packings at one point is itself too uncertain to weigh a residual with
+(with two packings one point's could be nearly zero, and an unseen packing
+then looked like a missing effect).
 """
 import math
 
@@ -35,15 +39,36 @@ def _model_values(ds, m):
     return np.asarray(da.values, float)
 
 
+def pooled_scatter(keys, means, stds):
+    """Packing standard deviation at each point, pooled over the points that
+    share a key (test, quantity): sqrt(mean relative variance) x |mean|.
+    Points without an estimate (std NaN: fewer than two packings) take the
+    pooled value of their key, or zero when no point of it has one."""
+    means, stds = np.asarray(means, float), np.asarray(stds, float)
+    out = np.zeros(len(means))
+    for key in set(keys):
+        idx = np.array([i for i, k in enumerate(keys) if k == key])
+        ok = idx[np.isfinite(means[idx]) & (means[idx] != 0) & np.isfinite(stds[idx])]
+        if len(ok):
+            out[idx] = math.sqrt(float(np.mean((stds[ok] / means[ok]) ** 2))) \
+                * np.abs(means[idx])
+    return out
+
+
 def compare(ds, measurements, default_rel_std=0.05):
-    """One row per measurement: measured, model mean and packing std, residual
-    (model - measured), relative error, combined std, z and a fail flag."""
-    rows = []
+    """One row per measurement: measured, model mean and (pooled) packing std,
+    residual (model - measured), relative error, combined std, z and a fail
+    flag."""
+    values = []
     for m in measurements:
         v = _model_values(ds, m)
-        ok = v[np.isfinite(v)]
-        model = float(ok.mean()) if len(ok) else math.nan
-        scatter = float(ok.std(ddof=1)) if len(ok) > 1 else 0.0
+        values.append(v[np.isfinite(v)])
+    means = [float(ok.mean()) if len(ok) else math.nan for ok in values]
+    stds = [float(ok.std(ddof=1)) if len(ok) > 1 else math.nan for ok in values]
+    pooled = pooled_scatter([(m.test, m.quantity) for m in measurements], means, stds)
+    rows = []
+    for m, ok, model, scatter in zip(measurements, values, means, pooled):
+        scatter = float(scatter)
         # no std, or a zero one, would make every residual infinitely significant
         meas_std = m.std if m.std > 0 else default_rel_std * abs(m.value)
         sigma = math.hypot(meas_std, scatter)

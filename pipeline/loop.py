@@ -11,7 +11,7 @@ import numpy as np
 
 from dem_core.effects import EFFECTS, get
 from pipeline.calibration import KNOBS, scaled_material
-from pipeline.compare import FAIL_Z
+from pipeline.compare import FAIL_Z, pooled_scatter
 from pipeline.diagnose import rank
 from pipeline.measurements import UNITS
 from pipeline.scheduler import run_cached
@@ -61,8 +61,8 @@ class PointModel:
         return out
 
     def evaluate(self, variants):
-        """{label: (material, effects)} -> {label: (mean (n,), packing std (n,))},
-        all variants submitted as one batch."""
+        """{label: (material, effects)} -> {label: (mean (n,), packing std (n,),
+        NaN with fewer than two packings)}, all variants submitted as one batch."""
         per = {label: self._tasks(*v) for label, v in variants.items()}
         every = {task_id(t): t for tasks in per.values() for t in tasks.values()}
         payloads, computed = run_cached(self.client, self.cache, every)
@@ -79,7 +79,7 @@ class PointModel:
                                  else math.nan for k in range(self.study.packings)], float)
                 ok = vals[np.isfinite(vals)]
                 mean.append(ok.mean() if len(ok) else math.nan)
-                std.append(ok.std(ddof=1) if len(ok) > 1 else 0.0)
+                std.append(ok.std(ddof=1) if len(ok) > 1 else math.nan)
             out[label] = (np.array(mean), np.array(std))
         return out
 
@@ -109,6 +109,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
         variants[f"effect:{n}"] = (study.material, dict(base_effects, **{n: {p.name: value}}))
     out = pm.evaluate(variants)
     base, scatter = out["base"]
+    scatter = pooled_scatter([(m.test, m.quantity) for m in rows], base, scatter)
     measured = np.array([m.value for m in rows])
     meas_std = np.array([m.std if m.std > 0 else default_rel_std * abs(m.value)
                          for m in rows])

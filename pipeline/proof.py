@@ -70,6 +70,9 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
                                       for r in diag["ranking"]],
                     improved_with=top, recovered_value=imp["value"] if top == name else None,
                     rmse_before=imp["weighted_rmse_before"],
+                    # what re-calibrating the knobs alone could reach (linearised)
+                    rmse_recalibrated=math.sqrt(diag["verdict"]["misfit"]
+                                                / len(diag["points"])),
                     rmse_after=imp["weighted_rmse_after"],
                     left_out_verdict=left_out["verdict"]["verdict"],
                     runs=syn["computed"] + diag["runs_computed"] + imp["runs_computed"]
@@ -122,15 +125,19 @@ def summary_markdown(result, design):
              f"{result['points']} measured points (tests {', '.join(design.tests)} at "
              f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg), relative noise "
              f"{result['noise']:g}; every effect of the library is a candidate.", "",
+             "Weighted RMSE: root mean square of z = (model - measured) / sigma, before "
+             "(the calibrated model), after re-calibrating the knobs alone (linearised) "
+             "and after improve (the top-ranked effect fitted with the knobs, re-run).", "",
              "| hidden effect | value | ranked first | top | verdict | recovered | "
-             "weighted RMSE before -> after | fall | left out: verdict | loop runs | "
-             "loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
+             "| loop runs | loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in result["cases"]:
         rec = "-" if c["recovered_value"] is None else (
             f"{c['recovered_value']:.3g} ({100 * c['recovered_error']:.0f} %)")
         lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
                      f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
-                     f"{c['rmse_before']:.2f} -> {c['rmse_after']:.2f} | "
+                     f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "
+                     f"{c['rmse_after']:.2f} | "
                      f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
                      f"{c['loop_runs']} | {c['loop_wall_s']:.0f} |")
     lines += ["", "| no hidden effect | verdict | p (lack of fit) |", "|---|---|---|"]

@@ -25,7 +25,10 @@ def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None
     with xr.open_dataset(summary["output"]) as ds:
         rows = synthetic_rows(ds.load(), noise, seed)
     note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
-            f"hidden effects {effects or 'none'}, relative noise {noise:g}, seed {seed}")
+            "hidden effect " + (", ".join(
+                f"{name} (" + ", ".join(f"{k} = {v:g}" for k, v in params.items()) + ")"
+                for name, params in effects.items()) or "none")
+            + f", relative noise {noise:g}, seed {seed}")
     path = write_csv(rows, out, note)
     return dict(output=str(path), rows=len(rows), effects=effects, noise=noise, seed=seed,
                 dataset=summary["output"], computed=summary["computed"])

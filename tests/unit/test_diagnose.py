@@ -67,4 +67,20 @@ def test_an_effect_left_out_is_structure_remains():
     residual = -0.15 * hidden + sigma * rng.normal(size=N)
     verdict, rows = rank(residual, sigma, cal, cands)
     assert verdict["verdict"] == "structure remains that no candidate explains"
-    assert all(r["verdict"] != "explains the misfit" for r in rows)
+    assert not any(r["verdict"].startswith("explains the misfit") for r in rows)
+
+
+def test_a_strongly_aliased_effect_the_data_demand_is_named_with_a_warning():
+    """Most of the signature is what re-calibration does, but what is left is
+    far above the noise: the effect is named, flagged as aliased."""
+    rng, cal, cands = world(11)
+    strong = cal @ [1.0, 0.5, -0.2] + 0.2 * rng.normal(size=N)
+    sigma = np.full(N, 0.03)
+    residual = -0.5 * strong + sigma * rng.normal(size=N)
+    verdict, rows = rank(residual, sigma, cal, dict(cands, strong=strong))
+    row = rows[0]
+    assert row["effect"] == "strong" and row["aliasing"] > 0.9 and row["aliased"]
+    assert row["verdict"] == ("explains the misfit; largely mimicked by re-calibration, "
+                              "confirm with improve")
+    assert verdict["effect"] == "strong"
+    assert abs(row["implied_change"] - 0.5) < 0.05
