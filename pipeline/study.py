@@ -81,11 +81,10 @@ class Study:
             if values is None:
                 continue
             grid = getattr(self, field)
-            show = lambda v: f"{v:g}" if isinstance(v, (int, float)) else repr(v)  # noqa: E731
             for v in values:
                 if v not in grid:
-                    raise ValueError(f"{field}: {show(v)} is not in the study's grid "
-                                     f"({', '.join(show(g) for g in grid)})")
+                    raise ValueError(f"{field}: {_show(v)} is not in the study's grid "
+                                     f"({', '.join(_show(g) for g in grid)})")
             new[field] = tuple(g for g in grid if g in values)
         d = {**self.__dict__, **new}
         if "triaxial" in d["tests"] and not any(c > 0 for c in d["confinements_mpa"]):
@@ -102,6 +101,10 @@ class Study:
     def with_material(self, material):
         to_material(material)
         return Study(**{**self.__dict__, "material": material})
+
+
+def _show(v):
+    return f"{v:g}" if isinstance(v, (int, float)) else repr(v)
 
 
 def check_resolution(name):
