@@ -336,9 +336,10 @@ def _improve(args):
                                                     folder / "tasks"))
     res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
-    text = (f"{args.effect}: {res['parameter']} = {res['value']:.3g}; weighted RMSE "
-            f"{res['weighted_rmse_before']:.2f} -> {res['weighted_rmse_after']:.2f} "
-            f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests)\n"
+    text = (f"{args.effect}: {res['parameter']} = {res['value']:.3g} +- "
+            f"{res['value_se']:.2g}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
+            f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
+            f"{res['runs_computed']} virtual tests)\n"
             f"report: {paths['report']}\ntable: {paths['table']}\n"
             f"figures: {', '.join(paths['figures'])}")
     _emit(args, text, dict(res, **paths))

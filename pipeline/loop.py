@@ -12,7 +12,7 @@ import numpy as np
 from dem_core.effects import EFFECTS, get
 from pipeline.calibration import KNOBS, scaled_material
 from pipeline.compare import FAIL_Z, pooled_scatter
-from pipeline.diagnose import rank
+from pipeline.diagnose import projector, rank
 from pipeline.measurements import UNITS
 from pipeline.scheduler import run_cached
 from pipeline.tasks import make_task, task_id
@@ -224,7 +224,11 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                            max_nfev=max_evals, xtol=1e-3, ftol=1e-3)
     best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
     before = np.array(diagnosis["residual"]) / sigma
+    # standard error of the fitted value with the knobs free: one over the
+    # part of its weighted signature that the knobs cannot mimic
+    own = np.linalg.norm(projector(jac[:, 1:]) @ jac[:, 0])
     return dict(effect=effect, parameter=p.name, value=float(np.clip(best_x[0], p.lo, p.hi)),
+                value_se=float(1.0 / own) if own > 0 else math.inf,
                 knobs={k: math.exp(v) for k, v in zip(knobs, best_x[1:])},
                 weighted_rmse_before=float(np.sqrt(np.mean(before ** 2))),
                 weighted_rmse_after=float(np.sqrt(np.mean(best_r ** 2))),
@@ -290,7 +294,7 @@ def write_improve_report(res, folder):
                          for b, a in zip(before, after)))
     lines = ["", f"## What was added: {effect}", "",
              f"{effect} switched on and fitted with the calibration knobs: {res['parameter']} "
-             f"= {res['value']:.3g}; knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in
+             f"= {res['value']:.3g} +- {res['value_se']:.2g} (standard error); knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in
                                                          res["knobs"].items()) + ".",
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "

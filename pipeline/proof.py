@@ -69,6 +69,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
                     top=top, ranking=[(r["effect"], r["score"], r["verdict"])
                                       for r in diag["ranking"]],
                     improved_with=top, recovered_value=imp["value"] if top == name else None,
+                    recovered_se=imp["value_se"],
                     rmse_before=imp["weighted_rmse_before"],
                     # what re-calibrating the knobs alone could reach (linearised)
                     rmse_recalibrated=math.sqrt(diag["verdict"]["misfit"]
@@ -127,13 +128,15 @@ def summary_markdown(result, design):
              f"{result['noise']:g}; every effect of the library is a candidate.", "",
              "Weighted RMSE: root mean square of z = (model - measured) / sigma, before "
              "(the calibrated model), after re-calibrating the knobs alone (linearised) "
-             "and after improve (the top-ranked effect fitted with the knobs, re-run).", "",
+             "and after improve (the top-ranked effect fitted with the knobs, re-run). "
+             "Recovered: the fitted value +- its standard error with the knobs free.", "",
              "| hidden effect | value | ranked first | top | verdict | recovered | "
              "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
              "| loop runs | loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in result["cases"]:
         rec = "-" if c["recovered_value"] is None else (
-            f"{c['recovered_value']:.3g} ({100 * c['recovered_error']:.0f} %)")
+            f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
+            f"({100 * c['recovered_error']:.0f} % off)")
         lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
                      f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
                      f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "

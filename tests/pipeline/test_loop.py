@@ -94,6 +94,8 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
         client.close()
         cluster.close()
     assert abs(res["value"] - 0.4) <= 0.25 * 0.4, res["value"]
+    # the hidden value lies within two standard errors of the fitted one
+    assert 0 < res["value_se"] and abs(res["value"] - 0.4) <= 2 * res["value_se"]
     assert res["weighted_rmse_after"] < 0.7 * res["weighted_rmse_before"], res
     assert res["evaluations"] <= 6
 
