@@ -17,7 +17,7 @@ import time
 
 from dem_core.effects import EFFECTS, get
 from pipeline.calibration import ensure_calibrated
-from pipeline.loop import diagnose, improve, write_report
+from pipeline.loop import diagnose, improve, write_improve_report, write_report
 from pipeline.measurements import load_measurements
 from pipeline.synthesize import synthesize
 
@@ -62,6 +62,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
         imp = improve(calibrated, measured, top, client, cache, diagnosis=diag)
         t2 = time.perf_counter()
         write_report(diag, folder / name, csv.name, calibrated)
+        write_improve_report(imp, folder / name)
         left_out = diagnose(calibrated, measured, client, cache,
                             candidates=[n for n in EFFECTS if n != name])
         case = dict(hidden=name, parameter=p.name, hidden_value=value,
