@@ -51,7 +51,6 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
     cases = []
     for name in names:
         p, value = hidden_value(get(name))
-        t0 = time.perf_counter()
         csv = folder / f"hidden_{name}.csv"
         syn = synthesize(as_is, {name: {p.name: value}}, noise, seed, csv, base,
                          scheduler=address, progress=False)
