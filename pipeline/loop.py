@@ -238,7 +238,6 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                 evaluations=len(seen), runs_computed=pm.computed)
 
 
-
 def error_fall_figure(before, after, path, effect):
     """Per quantity, the relative error over angle before and after the effect
     was added (one line per confinement)."""
