@@ -357,32 +357,33 @@ def _plot(args):
     return 0
 
 
+def _study_command(sub, name, help, results_out=True):
+    """A subcommand on a study script, with the options every such command has."""
+    cmd = sub.add_parser(name, help=help)
+    cmd.add_argument("study")
+    cmd.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
+    cmd.add_argument("--workers", type=int, help="local worker processes (default 2)")
+    cmd.add_argument("--scheduler", help="address of an existing dask scheduler "
+                     "(or set DEM_SCHEDULER)")
+    if results_out:
+        cmd.add_argument("--out", help="results folder (default results/)")
+    cmd.add_argument("--json", action="store_true")
+    return cmd
+
+
 def build_parser():
     p = _Parser(prog="dem-study", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    run = sub.add_parser("run", help="run a parameter study")
-    run.add_argument("study")
-    run.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
-    run.add_argument("--workers", type=int, help="local worker processes (default 2)")
-    run.add_argument("--scheduler", help="address of an existing dask scheduler "
-                     "(or set DEM_SCHEDULER)")
-    run.add_argument("--out", help="results folder (default results/)")
+    run = _study_command(sub, "run", "run a parameter study")
     run.add_argument("--no-progress", action="store_true", help="no progress line")
     run.add_argument("--no-calibration", action="store_true",
                      help="sweep the material as written, even if the study names "
                      "calibration data")
-    run.add_argument("--json", action="store_true")
     run.set_defaults(func=_run)
-    cal = sub.add_parser("calibrate", help="calibrate a study's material on its lab data "
+    cal = _study_command(sub, "calibrate", "calibrate a study's material on its lab data "
                          "(saved, then used by run)")
-    cal.add_argument("study")
-    cal.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
-    cal.add_argument("--workers", type=int, help="local worker processes (default 2)")
-    cal.add_argument("--scheduler", help="address of an existing dask scheduler")
-    cal.add_argument("--out", help="results folder (default results/)")
     cal.add_argument("--force", action="store_true", help="recalibrate even if a saved "
                      "calibration from the same inputs exists")
-    cal.add_argument("--json", action="store_true")
     cal.set_defaults(func=_calibrate)
     cmp_ = sub.add_parser("compare", help="model versus measurements: residuals, z-scores, "
                           "metrics and a where-it-fails figure")
@@ -393,46 +394,29 @@ def build_parser():
     cmp_.add_argument("--out", help="folder (default: compare/ beside the netCDF)")
     cmp_.add_argument("--json", action="store_true")
     cmp_.set_defaults(func=_compare)
-    syn = sub.add_parser("synthesize", help="measurements made by the model with a hidden "
-                         "effect and noise")
-    syn.add_argument("study")
+    syn = _study_command(sub, "synthesize", "measurements made by the model with a hidden "
+                         "effect and noise", results_out=False)
     syn.add_argument("--effect", help="hidden effect (default: none)")
     syn.add_argument("--param", action="append", help="effect parameter NAME=VALUE")
     syn.add_argument("--noise", type=float, default=0.03, help="relative noise (default 0.03)")
     syn.add_argument("--seed", type=int, default=0)
     syn.add_argument("--out", required=True, help="measurements CSV to write")
-    syn.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
     syn.add_argument("--angles", help="measure at these angles only [deg], e.g. 0,30,60,90 "
                      "(default: the study's)")
     syn.add_argument("--confinements", help="measure at these confinements only [MPa]")
     syn.add_argument("--tests", help="measure these tests only, e.g. ucs,brazilian")
     syn.add_argument("--workdir", help="results folder (default results/)")
-    syn.add_argument("--workers", type=int)
-    syn.add_argument("--scheduler")
     syn.add_argument("--no-progress", action="store_true")
-    syn.add_argument("--json", action="store_true")
     syn.set_defaults(func=_synthesize)
-    dia = sub.add_parser("diagnose", help="which physical effect is missing: rank the "
+    dia = _study_command(sub, "diagnose", "which physical effect is missing: rank the "
                          "effects library against the measurements")
-    dia.add_argument("study")
     dia.add_argument("--measurements", required=True)
     dia.add_argument("--effects", help="comma-separated candidates (default: all)")
-    dia.add_argument("--resolution")
-    dia.add_argument("--out", help="results folder (default results/)")
-    dia.add_argument("--workers", type=int)
-    dia.add_argument("--scheduler")
-    dia.add_argument("--json", action="store_true")
     dia.set_defaults(func=_diagnose)
-    imp = sub.add_parser("improve", help="add an effect, fit it with the calibration "
+    imp = _study_command(sub, "improve", "add an effect, fit it with the calibration "
                          "knobs, re-run, and show the error before and after")
-    imp.add_argument("study")
     imp.add_argument("--measurements", required=True)
     imp.add_argument("--effect", required=True)
-    imp.add_argument("--resolution")
-    imp.add_argument("--out", help="results folder (default results/)")
-    imp.add_argument("--workers", type=int)
-    imp.add_argument("--scheduler")
-    imp.add_argument("--json", action="store_true")
     imp.set_defaults(func=_improve)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
