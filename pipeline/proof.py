@@ -68,7 +68,8 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
                     verdict=diag["verdict"]["verdict"], ranked_first=top == name,
                     top=top, ranking=[(r["effect"], r["score"], r["verdict"])
                                       for r in diag["ranking"]],
-                    improved_with=top, recovered_value=imp["value"] if top == name else None,
+                    points=len(diag["points"]),
+                    recovered_value=imp["value"] if top == name else None,
                     recovered_se=imp["value_se"],
                     rmse_before=imp["weighted_rmse_before"],
                     # what re-calibrating the knobs alone could reach (linearised)
@@ -111,7 +112,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
         no_false_alarm=all(n["verdict"].startswith("nothing is missing") for n in null),
         left_out=all(not c["left_out_verdict"].startswith("missing effect") for c in cases))
     return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
-                noise=noise, points=len(load_measurements(folder / f"hidden_{names[0]}.csv")),
+                noise=noise, points=cases[0]["points"],
                 packings=design.packings, resolution=design.resolution,
                 runs=sum(c["runs"] for c in cases) + sum(n["runs"] for n in null),
                 wall_time_s=time.perf_counter() - t_start)

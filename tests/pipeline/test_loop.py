@@ -63,13 +63,18 @@ def test_the_diagnosis_sees_a_misfit_and_sizes_the_hidden_effect(hidden_friction
     assert {r["effect"] for r in res["ranking"]} == set(EFFECTS)
 
 
-def test_the_diagnose_command_writes_its_report(hidden_friction, work):
+def _command_json(command, work, *options):
+    """The JSON result of a loop command on the hidden-friction measurements."""
     import json
-    res = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
-                          "--measurements", str(work / "hidden.csv"), "--effects",
-                          "platen_friction,weak_bedding", "--out", str(work), "--json"],
+    res = subprocess.run([sys.executable, "-m", "pipeline", command, str(STUDY),
+                          "--measurements", str(work / "hidden.csv"), *options,
+                          "--out", str(work), "--json"],
                          capture_output=True, text=True, check=True)
-    out = json.loads(res.stdout.strip().splitlines()[-1])
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def test_the_diagnose_command_writes_its_report(hidden_friction, work):
+    out = _command_json("diagnose", work, "--effects", "platen_friction,weak_bedding")
     assert {r["effect"] for r in out["ranking"]} == {"platen_friction", "weak_bedding"}
     report = Path(out["report"]).read_text()
     assert "**Verdict:" in report and "| platen_friction | friction |" in report
@@ -101,12 +106,7 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
 
 
 def test_the_improve_command_writes_before_and_after(hidden_friction, work):
-    import json
-    res = subprocess.run([sys.executable, "-m", "pipeline", "improve", str(STUDY),
-                          "--measurements", str(work / "hidden.csv"), "--effect",
-                          "platen_friction", "--out", str(work), "--json"],
-                         capture_output=True, text=True, check=True)
-    out = json.loads(res.stdout.strip().splitlines()[-1])
+    out = _command_json("improve", work, "--effect", "platen_friction")
     assert out["weighted_rmse_after"] < out["weighted_rmse_before"]
     assert len(Path(out["table"]).read_text().splitlines()) == 13
     assert all(Path(f).stat().st_size > 10_000 for f in out["figures"])
