@@ -396,9 +396,18 @@ def load_saved(study, folder):
 
 
 def warm_start(study, folder):
-    """The saved calibration of the same study at another resolution (a finer
-    resolution starts where the coarse one ended, with its sensitivities), or
-    None."""
+    """Where to start a calibration: the saved one at this resolution made from
+    other inputs (after a model change, the old knobs are the best guess), else
+    the saved one of the same study at another resolution (a finer resolution
+    starts where the coarse one ended, with its sensitivities), or None."""
+    path = saved_path(folder, study.resolution)
+    if path.is_file():
+        try:
+            stale = json.loads(path.read_text())
+        except ValueError:
+            stale = None
+        if stale and stale.get("knobs"):
+            return stale
     for res in ("quick", "paper", "tiny"):
         if res == study.resolution:
             continue

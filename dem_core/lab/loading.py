@@ -123,11 +123,18 @@ def platen_speed(loading, step, onset):
     return max(loading.platen_speed, min(reached, down))
 
 
-def drive(sim, loading, height0, width_fn, lateral_fn):
+def any_crack(sim):
+    return sim.n_cracks > 0
+
+
+def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack):
     """Drive the platens to failure and record the history.
 
     ``width_fn(sim)`` gives the length the platen force is spread over;
-    ``lateral_fn(sim)`` gives (lateral_strain, lateral_stress).
+    ``lateral_fn(sim)`` gives (lateral_strain, lateral_stress);
+    ``failing(sim)`` says whether the specimen has begun to fail, so that a
+    stress drop ends the test (a drop before it is a rearrangement: seating,
+    rolling, crushing under a platen).
     Returns (history dict, stop reason, loading steps, wall time).
     """
     keys = ("step", "time", "axial_strain", "axial_stress", "top_stress", "bottom_stress",
@@ -157,8 +164,7 @@ def drive(sim, loading, height0, width_fn, lateral_fn):
                                  lat_strain, lat_stress, sim.n_cracks, sim.kinetic_energy())):
             hist[k].append(val)
         peak = max(peak, stress)
-        # a drop without cracking is a rearrangement (seating, rolling), not failure
-        if peak > 0 and stress < loading.stop_fraction * peak and sim.n_cracks > 0:
+        if peak > 0 and stress < loading.stop_fraction * peak and failing(sim):
             reason = "post_peak"
             break
         if strain >= loading.strain_limit:

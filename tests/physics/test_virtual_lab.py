@@ -66,6 +66,32 @@ def test_brazilian_strength_is_2f_over_pi_d(rectangle):
     assert np.mean(r.cracks["mode"] == 1) > 0.5
 
 
+def test_flat_factor_is_the_superposition_of_diametral_point_loads():
+    """Pressure over two opposite arcs of 2 alpha is a sum of diametral
+    point-load pairs dF at angle theta from the loading axis, each adding
+    2 dF (cos^2 - 3 sin^2) / (pi D t) to the centre's horizontal stress; the
+    resultant is the sum of dF cos(theta). Quadrature against the closed form."""
+    from dem_core.lab.brazilian import flat_factor
+    assert flat_factor(0.0) == 1.0
+    for two_alpha in (10.0, 20.0, 40.0):
+        a = np.radians(0.5 * two_alpha)
+        theta = np.linspace(-a, a, 20001)
+        stress = np.trapezoid(np.cos(theta) ** 2 - 3 * np.sin(theta) ** 2, theta)
+        force = np.trapezoid(np.cos(theta), theta)
+        assert flat_factor(two_alpha) == pytest.approx(stress / force, rel=1e-8)
+    assert flat_factor(20.0) == pytest.approx(0.965, abs=5e-4)
+
+
+def test_brazilian_counts_only_central_cracks_as_the_split():
+    from dem_core.lab.brazilian import central_cracks
+
+    class Log:
+        def cracks(self):
+            return dict(x=np.array([0.0, 0.01, 0.026, 0.0]),
+                        y=np.array([0.0, 0.0, 0.0, -0.026]))
+    assert central_cracks(Log(), (0.0, 0.0), 0.25 * 0.054) == 2
+
+
 def _peak(pk, angle, confinement, speed=0.02):
     sim = build_specimen(pk, strong_rock(), Layering(angle))
     if confinement == 0:
@@ -114,3 +140,28 @@ def test_platen_speed_schedule():
     assert platen_speed(load, 5500, 5000) == pytest.approx(0.025)    # slowing down
     assert platen_speed(load, 9000, 5000) == pytest.approx(0.01)     # loading speed
     assert platen_speed(load, 300, 200) == pytest.approx(0.01)       # cracks during the ramp
+
+
+@pytest.mark.slow
+def test_brazilian_splits_the_paper_size_disc_at_the_quick_strength():
+    """Regression: with 0.4-0.6 mm discs a round disc crushed under a platen at
+    a few percent of the splitting load and the small drop ended the test
+    (sigma_t 0.25 MPa against 6.6 at quick). The flattened disc and the
+    central-crack rule make it split through the centre near the quick value."""
+    import json
+    from pathlib import Path
+    from pipeline.calibration import scaled_material
+    from pipeline.materials import to_material
+    from pipeline.study import load_study
+    from pipeline.virtual_test import run
+    root = Path(__file__).resolve().parents[2]
+    study = load_study(root / "studies" / "quartz_schist.py", "quick")
+    saved = json.loads((root / "results" / "quartz_schist" / "calibration_quick.json")
+                       .read_text())
+    mat = to_material(scaled_material(study.material, saved["knobs"]))
+    strengths = {}
+    for res in ("quick", "paper"):
+        rec, r = run(study.with_resolution(res).spec("brazilian", 0.0, 0.0, 0), mat)
+        assert rec["stop_reason"] == "post_peak"
+        strengths[res] = rec["tensile_strength_mpa"]
+    assert strengths["paper"] == pytest.approx(strengths["quick"], rel=0.15), strengths

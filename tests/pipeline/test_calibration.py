@@ -138,3 +138,23 @@ def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
                                                  friction_angle=53))
     changed = load_study(tmp_path / "study.py").with_resolution("quick")
     assert cal.warm_start(changed, folder) is None
+
+
+def test_after_a_model_change_the_calibration_restarts_from_the_old_knobs(tmp_path):
+    """A calibration saved at the same resolution from other inputs (an older
+    model version, say) is not used as the result but is where the new one
+    starts; the coarser calibration of the same inputs comes second."""
+    from conftest import copy_study
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
+    folder = tmp_path / "results"
+    quantities = {q: 1.0 for q in cal.QUANTITIES}
+    cal.save(dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians={},
+                  key=cal.calibration_key(study), lab=quantities, model=quantities), folder)
+    cal.save(dict(resolution="quick", knobs=dict(emod_scale=1.1), jacobians={},
+                  key="from-an-older-model", lab=quantities, model=quantities), folder)
+    quick = study.with_resolution("quick")
+    assert cal.load_saved(quick, folder) is None
+    assert cal.warm_start(quick, folder)["knobs"] == dict(emod_scale=1.1)
