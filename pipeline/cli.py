@@ -321,7 +321,7 @@ def _diagnose(args):
     lines = [f"verdict: {result['verdict']['verdict']}"]
     for r in result["ranking"]:
         lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
-                     f"{r['parameter']} = {r['implied_value']:.3g}  "
+                     f"{r['parameter']} = {r['implied_value']:.3g} +- {r['implied_se']:.2g}  "
                      f"aliasing {r['aliasing']:.2f}  {r['verdict']}")
     lines.append(f"report: {paths['report']}")
     _emit(args, "\n".join(lines), dict(result, **paths))

@@ -13,7 +13,9 @@ weighted by 1/sigma, so a residual at the noise level has size 1:
   u = P s, and scored by the misfit its best size explains:
   dSS = (u . P y)^2 / (u . u), a chi-square(1) under "not missing", and
   also tested against the misfit it leaves (partial F); its
-  implied size, the share of the misfit it explains, and an aliasing index
+  implied size with its standard error 1 / |u| (how well these measurements
+  pin the effect down with the knobs free), the share of the misfit it
+  explains, and an aliasing index
   1 - |u|^2 / |s|^2 (1: re-calibration mimics it entirely) come with it; an
   effect is "not identifiable" when it is strongly aliased and what is left
   of its signature explains nothing significant; a strongly aliased effect
@@ -70,7 +72,7 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
         alias = 1.0 - uu / ss_s if ss_s > 0 else 1.0
         if uu <= 1e-12 * max(ss_s, 1e-300):
             rows.append(dict(effect=name, score=0.0, p_value=1.0, implied_change=np.nan,
-                             explained_share=0.0, aliasing=alias,
+                             implied_se=np.inf, explained_share=0.0, aliasing=alias,
                              verdict="not identifiable from these measurements"))
             continue
         size = -float(u @ py) / uu          # the change that removes the most misfit
@@ -84,7 +86,8 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
         p_f = float(stats.f.sf(dss / rest, 1, max(dof0 - 1, 1))) if rest > 0 else 0.0
         row = dict(effect=name, score=dss,
                    p_value=max(float(stats.chi2.sf(dss, 1)), p_f),
-                   implied_change=size, explained_share=dss / ss0 if ss0 > 0 else 0.0,
+                   implied_change=size, implied_se=1.0 / np.sqrt(uu),
+                   explained_share=dss / ss0 if ss0 > 0 else 0.0,
                    aliasing=alias, p_lack_of_fit_after=p_after)
         lo, hi = (bounds or {}).get(name, (-np.inf, np.inf))
         if row["p_value"] > ALPHA:

@@ -145,8 +145,8 @@ def write_report(result, folder, measurements_name, study):
     folder.mkdir(parents=True, exist_ok=True)
     fig = where_it_fails_figure(result["points"], folder / "where_it_fails.png",
                                 title="calibrated model - measurement")
-    cols = ("effect", "parameter", "score", "p_value", "implied_value", "explained_share",
-            "aliasing", "verdict")
+    cols = ("effect", "parameter", "score", "p_value", "implied_value", "implied_se",
+            "explained_share", "aliasing", "verdict")
     table = folder / "ranking.csv"
     table.write_text("\n".join([",".join(cols)] + [",".join(
         f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols)
@@ -162,14 +162,17 @@ def write_report(result, folder, measurements_name, study):
              f"{v['misfit']:.1f} on {v['dof']} degrees of freedom, p = {v['p_lack_of_fit']:.2g})",
              "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
              "## Candidate effects, best first", "",
-             "| effect | parameter | score | p | implied value | share explained | aliasing "
-             "| verdict |", "|---|---|---|---|---|---|---|---|"]
+             "| effect | parameter | score | p | implied value +- s.e. | share explained "
+             "| aliasing | verdict |", "|---|---|---|---|---|---|---|---|"]
     for r in result["ranking"]:
         lines.append(f"| {r['effect']} | {r['parameter']} | {r['score']:.1f} | "
-                     f"{r['p_value']:.2g} | {r['implied_value']:.3g} | "
+                     f"{r['p_value']:.2g} | {r['implied_value']:.3g} +- {r['implied_se']:.2g} | "
                      f"{100 * r['explained_share']:.0f} % | {r['aliasing']:.2f} | "
                      f"{r['verdict']} |")
-    lines += ["", f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
+    lines += ["", "s.e.: the standard error of the implied value with the knobs free; "
+              "an effect whose s.e. is comparable to its range cannot be pinned down by "
+              "these measurements, whatever its score.", "",
+              f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
               "came from the task cache)."]
     report = folder / "report.md"
     report.write_text("\n".join(lines) + "\n")

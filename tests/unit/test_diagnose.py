@@ -37,6 +37,25 @@ def test_a_hidden_effect_ranks_first_with_its_size(hidden):
     assert rows[0]["explained_share"] > 0.7      # the rest is the noise
 
 
+def test_the_implied_size_standard_error_is_its_scatter_over_noise():
+    """The reported s.e. of the implied size is the standard deviation of the
+    size over repeated noise draws (unit-weighted residuals, knobs free)."""
+    _, cal, cands = world(7)
+    sigma = np.full(N, 0.03)
+    signature = cands["effect_2"] * 0.03 * 3
+    truth = 0.8 * signature
+    sizes, ses = [], []
+    rng = np.random.default_rng(1)
+    for _ in range(400):
+        residual = -truth + sigma * rng.normal(size=N)
+        _, rows = rank(residual, sigma, cal, {"effect_2": signature})
+        sizes.append(rows[0]["implied_change"])
+        ses.append(rows[0]["implied_se"])
+    assert np.ptp(ses) < 1e-12                       # it depends on the design only
+    assert np.std(sizes) == pytest.approx(ses[0], rel=0.1)
+    assert np.mean(sizes) == pytest.approx(0.8, abs=3 * ses[0] / np.sqrt(400))
+
+
 def test_pure_noise_is_nothing_missing_in_most_seeds():
     alarms = 0
     for seed in range(40):
