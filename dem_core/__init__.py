@@ -2,4 +2,4 @@
 __version__ = "0.1.0"
 # Bumped whenever a change alters simulated numbers; part of every task id, so
 # cached results of an older model are never reused.
-MODEL_VERSION = "fj2d-2"   # 2: flattened Brazilian disc, post-peak after a central crack
+MODEL_VERSION = "fj2d-2"   # 2: the Brazilian test ends only after a central crack

@@ -25,8 +25,7 @@ class Packing:
     """An equilibrated, unbonded packing (SI units).
 
     ``shape`` is "rectangle" (``width`` x ``height``) or "disc" (``width`` =
-    diameter, ``height`` = diameter or the distance between its flats);
-    ``center`` is the specimen centre.
+    ``height`` = diameter); ``center`` is the specimen centre.
     """
     shape: str
     pos: np.ndarray
@@ -137,16 +136,11 @@ def rectangle(width, height, rmin, rmax, seed, **kw):
                    np.array([0.5 * width, 0.5 * height]), int(seed), por, p, steps)
 
 
-def disc(diameter, rmin, rmax, seed, flat_angle_deg=0.0, **kw):
-    """A disc carved from a packed square: the discs lying wholly inside it and,
-    with ``flat_angle_deg`` = 2 alpha > 0, between two horizontal flats that
-    each subtend 2 alpha at the centre (a flattened Brazilian disc)."""
+def disc(diameter, rmin, rmax, seed, **kw):
+    """A disc carved from a packed square: the discs lying wholly inside it."""
     pos, rad, por, p, steps = pack_box(diameter, diameter, rmin, rmax, seed, **kw)
     c = np.array([0.5 * diameter, 0.5 * diameter])
     keep = np.hypot(*(pos - c).T) + rad <= 0.5 * diameter
-    half_height = 0.5 * diameter * math.cos(math.radians(0.5 * flat_angle_deg))
-    keep &= np.abs(pos[:, 1] - c[1]) + rad <= half_height
     pos, rad = pos[keep], rad[keep]
     d = 2.0 * float(np.max(np.hypot(*(pos - c).T) + rad))
-    h = 2.0 * float(np.max(np.abs(pos[:, 1] - c[1]) + rad))
-    return Packing("disc", pos, rad, d, h, c, int(seed), por, p, steps)
+    return Packing("disc", pos, rad, d, d, c, int(seed), por, p, steps)

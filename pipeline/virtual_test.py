@@ -16,7 +16,6 @@ TESTS = ("ucs", "triaxial", "brazilian")
 SPECIMEN_WIDTH = 0.054       # m
 SPECIMEN_HEIGHT = 0.108      # m
 DISC_DIAMETER = 0.054        # m
-DISC_FLAT_ANGLE_DEG = 20.0   # 2 alpha of the Brazilian disc's loaded flats (Wang et al. 2004)
 # A confined specimen keeps much of its strength after peak (friction), so the
 # UCS rule (stop below 70 % of peak) would run it towards the strain limit; a
 # 15 % drop already proves the peak passed and cuts a biaxial test by about a
@@ -86,8 +85,7 @@ def make_packing(spec):
 def make_packing_from_key(key):
     shape, rmin, rmax, seed = key
     if shape == "disc":
-        return genesis.disc(DISC_DIAMETER, rmin, rmax, seed=seed,
-                            flat_angle_deg=DISC_FLAT_ANGLE_DEG)
+        return genesis.disc(DISC_DIAMETER, rmin, rmax, seed=seed)
     return genesis.rectangle(SPECIMEN_WIDTH, SPECIMEN_HEIGHT, rmin, rmax, seed=seed)
 
 
@@ -117,8 +115,7 @@ def run(spec, material, packing=None, effects=None):
     else:
         res = brazilian(sim, spec.angle_deg, packing.width,
                         Loading(platen_speed=spec.platen_speed, strain_limit=0.05,
-                                timestep_scale=spec.timestep_scale),
-                        flat_angle_deg=DISC_FLAT_ANGLE_DEG)
+                                timestep_scale=spec.timestep_scale))
     return record(spec, res, packing), res
 
 

@@ -1,7 +1,4 @@
-"""Brazilian disc between flat rigid platens (reference 7.3), optionally a
-flattened disc (Wang QZ et al. (2004) The flattened Brazilian disc specimen
-used for testing elastic modulus, tensile strength and fracture toughness of
-brittle rocks. Int J Rock Mech Min Sci 41:245-253)."""
+"""Brazilian disc between flat rigid platens (reference 7.3)."""
 import math
 
 import numpy as np
@@ -13,17 +10,6 @@ PLATEN_FRICTION = 0.1
 SPLIT_ZONE = 0.25     # radius of the central zone, over the diameter
 
 
-def flat_factor(flat_angle_deg):
-    """Tensile stress at the centre of a disc loaded by pressure over two
-    opposite arcs of 2 alpha, over 2 F / (pi D t) for the same resultant F:
-    (sin 2 alpha - alpha) / sin alpha, which is 1 for a point load. It follows
-    from superposing diametral point-load pairs (centre stresses 2 dF / (pi D t)
-    across and -6 dF / (pi D t) along each pair); for a flat of 2 alpha = 20 deg
-    it is 0.965."""
-    a = math.radians(0.5 * flat_angle_deg)
-    return 1.0 if a == 0 else (math.sin(2 * a) - a) / math.sin(a)
-
-
 def central_cracks(sim, centre, radius):
     """Number of cracks within ``radius`` [m] of ``centre``."""
     c = sim.cracks()
@@ -31,16 +17,11 @@ def central_cracks(sim, centre, radius):
 
 
 def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
-              platen_friction=PLATEN_FRICTION, flat_angle_deg=0.0):
+              platen_friction=PLATEN_FRICTION):
     """Load a bonded disc of ``diameter`` [m] across its vertical diameter.
 
     The history's axial_stress is the platen force per unit length over
-    (pi D / 2), so that its peak is the Brazilian strength 2 F / (pi D t),
-    times ``flat_factor(flat_angle_deg)`` for a disc with loaded flats of
-    2 alpha (genesis.disc). On a round disc of fine particles one protruding
-    particle under a platen carries the whole load and crushes early, which
-    starts the split off-centre or from the platen; flats cut to 2 alpha =
-    20 deg (0.41 mm deep on a 54 mm disc) remove such particles.
+    (pi D / 2), so that its peak is the Brazilian strength 2 F / (pi D t).
     A disc touches each flat platen at one particle at first; the two contacts
     are offset by about a particle size d, and frictionless platens let the
     couple roll the disc. Friction mu > d / D (as at the jaws of the ISRM test)
@@ -58,12 +39,11 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
     height0 = add_platens(sim, friction=platen_friction)
     sim.dt = sim.critical_timestep() * loading.timestep_scale
     pos0 = sim.pos.copy()
-    spread = 0.5 * math.pi * diameter / flat_factor(flat_angle_deg)
+    spread = 0.5 * math.pi * diameter
     hist, reason, steps, wall = drive(sim, loading, height0, lambda s: spread,
                                       lambda s: (0.0, 0.0),
                                       lambda s: central_cracks(s, centre,
                                                                SPLIT_ZONE * diameter) > 0)
     geometry = dict(shape="disc", diameter=diameter, height=height0)
     return result(sim, "brazilian", angle_deg, 0.0, geometry, hist, reason, steps, wall, pos0,
-                  platen_speed=loading.platen_speed, platen_friction=platen_friction,
-                  flat_angle_deg=flat_angle_deg)
+                  platen_speed=loading.platen_speed, platen_friction=platen_friction)

@@ -39,18 +39,6 @@ def test_disc_is_round():
     assert outer == pytest.approx(0.75, abs=0.08)
 
 
-def test_flattened_disc_is_cut_at_its_flats():
-    """Flats of 2 alpha lie at R cos(alpha) from the centre; the round part is
-    kept, so the diameter across the flats' direction is unchanged."""
-    round_pk = genesis.disc(0.054, RMIN, RMAX, seed=2)
-    pk = genesis.disc(0.054, RMIN, RMAX, seed=2, flat_angle_deg=60.0)
-    half = 0.027 * math.cos(math.radians(30.0))
-    assert np.all(np.abs(pk.pos[:, 1] - pk.center[1]) + pk.rad <= half + 1e-12)
-    assert half - 2 * RMAX < 0.5 * pk.height <= half
-    assert pk.width == pytest.approx(round_pk.width, rel=1e-12)
-    assert pk.n < round_pk.n
-
-
 def test_same_seed_same_specimen_bit_for_bit(packing):
     again = genesis.rectangle(0.054, 0.108, RMIN, RMAX, seed=11)
     assert np.array_equal(again.pos, packing.pos) and np.array_equal(again.rad, packing.rad)
