@@ -385,14 +385,20 @@ def saved_path(folder, resolution):
 def load_saved(study, folder):
     """The saved calibration of this study at its resolution, or None when
     there is none or it was made from other inputs."""
-    path = saved_path(folder, study.resolution)
+    result = _read_saved(folder, study.resolution)
+    return result if result and result.get("key") == calibration_key(study) else None
+
+
+def _read_saved(folder, resolution):
+    """The calibration saved at ``resolution`` whatever its inputs, or None
+    when there is none or the file is unreadable."""
+    path = saved_path(folder, resolution)
     if not path.is_file():
         return None
     try:
-        result = json.loads(path.read_text())
+        return json.loads(path.read_text())
     except ValueError:
         return None
-    return result if result.get("key") == calibration_key(study) else None
 
 
 def warm_start(study, folder):
@@ -400,14 +406,9 @@ def warm_start(study, folder):
     other inputs (after a model change, the old knobs are the best guess), else
     the saved one of the same study at another resolution (a finer resolution
     starts where the coarse one ended, with its sensitivities), or None."""
-    path = saved_path(folder, study.resolution)
-    if path.is_file():
-        try:
-            stale = json.loads(path.read_text())
-        except ValueError:
-            stale = None
-        if stale and stale.get("knobs"):
-            return stale
+    stale = _read_saved(folder, study.resolution)
+    if stale and stale.get("knobs"):
+        return stale
     for res in ("quick", "paper", "tiny"):
         if res == study.resolution:
             continue
