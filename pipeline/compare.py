@@ -55,6 +55,13 @@ def pooled_scatter(keys, means, stds):
     return out
 
 
+def measurement_std(m, default_rel_std):
+    """The measurement's std, or ``default_rel_std`` x |value| when the file
+    gives none or zero (which would make every residual infinitely
+    significant)."""
+    return m.std if m.std > 0 else default_rel_std * abs(m.value)
+
+
 def compare(ds, measurements, default_rel_std=0.05):
     """One row per measurement: measured, model mean and (pooled) packing std,
     residual (model - measured), relative error, combined std, z and a fail
@@ -69,8 +76,7 @@ def compare(ds, measurements, default_rel_std=0.05):
     rows = []
     for m, ok, model, scatter in zip(measurements, values, means, pooled):
         scatter = float(scatter)
-        # no std, or a zero one, would make every residual infinitely significant
-        meas_std = m.std if m.std > 0 else default_rel_std * abs(m.value)
+        meas_std = measurement_std(m, default_rel_std)
         sigma = math.hypot(meas_std, scatter)
         residual = model - m.value
         z = residual / sigma if sigma > 0 else math.nan

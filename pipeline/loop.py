@@ -11,7 +11,7 @@ import numpy as np
 
 from dem_core.effects import EFFECTS, get
 from pipeline.calibration import KNOBS, scaled_material
-from pipeline.compare import FAIL_Z, pooled_scatter
+from pipeline.compare import FAIL_Z, measurement_std, pooled_scatter
 from pipeline.diagnose import projector, rank
 from pipeline.measurements import UNITS
 from pipeline.scheduler import run_cached
@@ -111,8 +111,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     base, scatter = out["base"]
     scatter = pooled_scatter([(m.test, m.quantity) for m in rows], base, scatter)
     measured = np.array([m.value for m in rows])
-    meas_std = np.array([m.std if m.std > 0 else default_rel_std * abs(m.value)
-                         for m in rows])
+    meas_std = np.array([measurement_std(m, default_rel_std) for m in rows])
     sigma = np.hypot(meas_std, scatter)
     cal = np.column_stack([(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs])
     sens = {n: (out[f"effect:{n}"][0] - base) / (value - p.off)
