@@ -6,7 +6,8 @@ Fields (defaults in brackets): name, material (see pipeline.materials),
 angles_deg, confinements_mpa [0, 2, 4, 6], packings [3], tests
 [ucs, triaxial, brazilian], resolution [quick], radii_mm [(0.4, 0.6) at paper
 resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
-[6], platen_speed [0.01 m/s], seed [0], calibration [none]: a mapping
+[6], platen_speed [0.01 m/s]: one speed for every test, or {test: m/s} (tests
+left out keep the default), seed [0], calibration [none]: a mapping
 ``measurements`` (CSV path, relative to the study file), ``angle_deg`` [0] and
 ``packings`` [1] naming the lab data the material is calibrated on before the
 sweep, and ``start`` [all 1]: a first guess of the calibration knobs (see
@@ -44,7 +45,7 @@ class Study:
     radii_mm: tuple
     mica_thickness_mm: float
     quartz_thickness_mm: float
-    platen_speed: float
+    platen_speed: dict          # {test: m/s}, every test
     seed: int
     description: str = ""
     calibration: dict = None
@@ -63,7 +64,7 @@ class Study:
                         packing=packing, resolution=self.resolution,
                         mica_thickness_mm=self.mica_thickness_mm,
                         quartz_thickness_mm=self.quartz_thickness_mm,
-                        platen_speed=self.platen_speed, seed_base=self.seed,
+                        platen_speed=self.platen_speed[test], seed_base=self.seed,
                         radii_mm=self.radii_mm)
 
     def subset(self, angles_deg=None, confinements_mpa=None, tests=None, packings=None):
@@ -202,8 +203,7 @@ def validate_study(d, base_dir=None):
         raise ValueError(f"radii_mm: min radius {rmin:g} mm > max radius {rmax:g} mm")
     hm = _num("mica_thickness_mm", d.get("mica_thickness_mm", 6.0), 0.0, 1e3, lo_open=True, units="mm")
     hq = _num("quartz_thickness_mm", d.get("quartz_thickness_mm", 6.0), 0.0, 1e3, lo_open=True, units="mm")
-    speed = _num("platen_speed", d.get("platen_speed", Loading.platen_speed), 0.0, 10.0,
-                 lo_open=True, units="m/s")
+    speed = _speeds(d.get("platen_speed", Loading.platen_speed))
     seed = _num("seed", d.get("seed", 0), 0, 2 ** 31, integer=True)
     desc = d.get("description", "")
     if not isinstance(desc, str):
@@ -216,6 +216,18 @@ def validate_study(d, base_dir=None):
     return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
                  tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,
                  speed, seed, desc, calibration, effects)
+
+
+def _speeds(value):
+    """{test: platen speed [m/s]} from one speed or a mapping by test."""
+    if not isinstance(value, dict):
+        value = {t: value for t in TESTS}
+    unknown = sorted(set(value) - set(TESTS))
+    if unknown:
+        raise ValueError(f"platen_speed: unknown test {unknown[0]!r}; allowed: "
+                         f"{', '.join(TESTS)}")
+    return {t: _num(f"platen_speed[{t}]", value.get(t, Loading.platen_speed), 0.0, 10.0,
+                    lo_open=True, units="m/s") for t in TESTS}
 
 
 def load_study(path, resolution=None):
