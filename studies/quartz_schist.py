@@ -18,6 +18,10 @@ STUDY = dict(
     resolution="quick",
     mica_thickness_mm=6.0,
     quartz_thickness_mm=6.0,
+    # the confinement steadies the biaxial test: 4x the UCS speed moves its peak by
+    # +1.4 % (6 MPa) and +2.0 % (2 MPa), within the packing scatter (3-5 %), and
+    # quarters its steps; the UCS peak rises 5 % at 2x (benchmarks/loading_rate.py)
+    platen_speed=dict(ucs=0.01, triaxial=0.04, brazilian=0.01),
     calibration=dict(
         measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=1,
         # a first guess from the optimiser's earlier runs: Table 3's moduli give E
