@@ -136,17 +136,24 @@ class Evaluator:
         self.computed = 0
         self.cached = 0
 
+    def specs(self, tests):
+        out = [("ucs", 0.0)] if "ucs" in tests else []
+        out += [("triaxial", c) for c in self.confs] if "triaxial" in tests else []
+        return out + ([("brazilian", 0.0)] if "brazilian" in tests else [])
+
     def tasks(self, material, tests):
         s = self.study
         out = {}
         for k in range(self.packings):
-            specs = [("ucs", 0.0)] if "ucs" in tests else []
-            specs += [("triaxial", c) for c in self.confs] if "triaxial" in tests else []
-            specs += [("brazilian", 0.0)] if "brazilian" in tests else []
-            for test, c in specs:
+            for test, c in self.specs(tests):
                 task = make_task(s.spec(test, self.angle, c, k), material, s.effects)
                 out[task_id(task)] = task
         return out
+
+    def fits_at_once(self, materials, tests):
+        """Whether a batch of ``materials`` runs in one round of the workers."""
+        slots = sum(self.client.nthreads().values())
+        return materials * self.packings * len(self.specs(tests)) <= slots
 
     def batch(self, materials, tests=ALL_TESTS):
         per = [self.tasks(m, tests) for m in materials]
@@ -202,6 +209,11 @@ class _Stage:
         self.exact = {}
         self.goal = GOAL
         self.hi = np.log([KNOBS[n].hi for n in names])
+        # least_squares asks for the Jacobian at each accepted point after its
+        # value: when the point and its steps fit on the workers together (the
+        # one-knob, one-test deformability stage on 2 workers), submitting them
+        # as one batch halves the stage's wall time at no cost in runs
+        self.ahead = jacobian is None and ev.fits_at_once(len(names) + 1, self.tests)
 
     def trial(self, logx):
         return dict(self.knobs, **{n: float(math.exp(v)) for n, v in zip(self.names, logx)})
@@ -222,7 +234,7 @@ class _Stage:
                 todo.append(key)
             except ValueError:
                 self.seen[key] = np.full(len(self.quantities), WALL)
-        for key, model in zip(todo, self.ev.batch(mats, self.tests)):
+        for key, model in zip(todo, self.ev.batch(mats, self.tests) if mats else []):
             if "failed" in model:
                 self.log(f"  {self.name}: a run failed ({model['failed']}); treated as a wall")
                 self.seen[key] = np.full(len(self.quantities), WALL)
@@ -241,7 +253,14 @@ class _Stage:
         return [self.seen[tuple(np.round(x, 12))] for x in points]
 
     def fun(self, logx):
-        return self.residuals([np.asarray(logx, float)])[0]
+        x = np.asarray(logx, float)
+        return self.residuals([x] + (self.steps(x)[1] if self.ahead else []))[0]
+
+    def steps(self, x):
+        """Forward steps of DIFF_STEP in every log knob, backwards from an upper
+        bound (e.g. a bonded fraction of 1): (step sizes, points)."""
+        h = np.where(x + DIFF_STEP <= self.hi, DIFF_STEP, -DIFF_STEP)
+        return h, [x + h[i] * np.eye(len(x))[i] for i in range(len(x))]
 
     def jac(self, logx):
         """Forward differences over steps of DIFF_STEP in every log knob, as
@@ -254,9 +273,7 @@ class _Stage:
         if self.fixed_jac is not None:
             return self.fixed_jac
         x = np.asarray(logx, float)
-        # step backwards from an upper bound (e.g. a bonded fraction of 1)
-        h = np.where(x + DIFF_STEP <= self.hi, DIFF_STEP, -DIFF_STEP)
-        pts = [x + h[i] * np.eye(len(x))[i] for i in range(len(x))]
+        h, pts = self.steps(x)
         r0 = self.residuals([x])[0]
         self.last_jac = np.column_stack([(r - r0) / hi for r, hi in
                                          zip(self.residuals(pts), h)])

@@ -158,3 +158,35 @@ def test_after_a_model_change_the_calibration_restarts_from_the_old_knobs(tmp_pa
     quick = study.with_resolution("quick")
     assert cal.load_saved(quick, folder) is None
     assert cal.warm_start(quick, folder)["knobs"] == dict(emod_scale=1.1)
+
+
+class _LinearRock:
+    """An evaluator whose E is linear in the modulus scale (E0 per unit of
+    mica-mica E*), recording the size of every batch it is given."""
+
+    def __init__(self, e0, slots):
+        self.e0, self.slots, self.batches = e0, slots, []
+
+    def fits_at_once(self, materials, tests):
+        return materials <= self.slots
+
+    def batch(self, materials, tests):
+        self.batches.append(len(materials))
+        return [dict(youngs_modulus=self.e0 * m["mica_mica"]["emod_gpa"]) for m in materials]
+
+
+@pytest.mark.parametrize("slots, batches", [(2, [2]), (1, [1, 1])])
+def test_a_one_knob_stage_sends_its_jacobian_step_with_the_point_when_workers_are_free(
+        tiny_study, slots, batches):
+    ev = _LinearRock(e0=2.0, slots=slots)
+    target = 100.0
+    stage = cal._Stage("deformability", ("emod_scale",), ("youngs_modulus",),
+                       {k: 1.0 for k in KNOBS}, dict(youngs_modulus=target), tiny_study, ev,
+                       [], lambda m: None)
+    x = np.log([1.3])
+    e = ev.e0 * tiny_study.material["mica_mica"]["emod_gpa"] * 1.3
+    assert stage.fun(x)[0] == pytest.approx(e / target - 1)
+    jac = stage.jac(x)
+    assert ev.batches == batches           # the Jacobian at the point cost no further round
+    h = cal.DIFF_STEP
+    assert jac[0, 0] == pytest.approx(e * (np.exp(h) - 1) / (target * h))
