@@ -212,7 +212,8 @@ class _Stage:
         # least_squares asks for the Jacobian at each accepted point after its
         # value: when the point and its steps fit on the workers together (the
         # one-knob, one-test deformability stage on 2 workers), submitting them
-        # as one batch halves the stage's wall time at no cost in runs
+        # as one batch halves the stage's wall time; the steps of a point it
+        # does not go on from (the last one) are runs of a worker that would idle
         self.ahead = jacobian is None and ev.fits_at_once(len(names) + 1, self.tests)
 
     def trial(self, logx):
