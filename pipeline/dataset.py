@@ -37,6 +37,9 @@ COMPRESSION = dict(
 BRAZILIAN = dict(
     tensile_strength=("MPa", "Brazilian tensile strength 2F/(pi D t)"),
     brazilian_steps=("1", "loading steps of the Brazilian test"),
+    brazilian_central_cracks=("1", "cracks within D/4 of the disc centre at the peak load "
+                              "(0: the disc broke from a platen contact, not by a "
+                              "central split)"),
     brazilian_status=("1", "0 ok, 1 failed, 2 missing"),
 )
 
@@ -93,6 +96,7 @@ def build_dataset(study, entries):
             if ok:
                 v2["tensile_strength"][a, p] = rec["tensile_strength_mpa"]
                 v2["brazilian_steps"][a, p] = rec["steps"]
+                v2["brazilian_central_cracks"][a, p] = rec["central_cracks_at_peak"]
                 cracks2[a, p] = [rec["cracks"][k] for k in CRACK_KINDS]
                 idx = _resample(arr["curve_axial_stress"])
                 curves2["axial_strain"][a, p, :len(idx)] = arr["curve_axial_strain"][idx]

@@ -10,10 +10,14 @@ PLATEN_FRICTION = 0.1
 SPLIT_ZONE = 0.25     # radius of the central zone, over the diameter
 
 
-def central_cracks(sim, centre, radius):
-    """Number of cracks within ``radius`` [m] of ``centre``."""
+def central_cracks(sim, centre, radius, until_step=None):
+    """Number of cracks within ``radius`` [m] of ``centre`` (formed by step
+    ``until_step``, if given)."""
     c = sim.cracks()
-    return int(np.count_nonzero(np.hypot(c["x"] - centre[0], c["y"] - centre[1]) < radius))
+    near = np.hypot(c["x"] - centre[0], c["y"] - centre[1]) < radius
+    if until_step is not None:
+        near &= c["step"] <= until_step
+    return int(np.count_nonzero(near))
 
 
 def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
@@ -31,7 +35,9 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
     SPLIT_ZONE x D of the centre, where the splitting crack starts: with
     finer particles the few discs under a platen crush at a small fraction of
     the splitting load, and the small drop that follows is not the disc's
-    failure.
+    failure. The result's ``info`` counts the central cracks at the peak: none
+    means the load peaked when the disc broke from a platen contact, so its
+    peak is a contact strength, not the splitting (tensile) strength.
     """
     loading.validate()
     lo, hi = bounds(sim)
@@ -45,5 +51,8 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
                                       lambda s: central_cracks(s, centre,
                                                                SPLIT_ZONE * diameter) > 0)
     geometry = dict(shape="disc", diameter=diameter, height=height0)
+    peak_step = int(hist["step"][int(np.argmax(hist["axial_stress"]))])
     return result(sim, "brazilian", angle_deg, 0.0, geometry, hist, reason, steps, wall, pos0,
-                  platen_speed=loading.platen_speed, platen_friction=platen_friction)
+                  platen_speed=loading.platen_speed, platen_friction=platen_friction,
+                  central_cracks_at_peak=central_cracks(sim, centre, SPLIT_ZONE * diameter,
+                                                        peak_step))

@@ -72,8 +72,9 @@ def test_brazilian_counts_only_central_cracks_as_the_split():
     class Log:
         def cracks(self):
             return dict(x=np.array([0.0, 0.01, 0.026, 0.0]),
-                        y=np.array([0.0, 0.0, 0.0, -0.026]))
+                        y=np.array([0.0, 0.0, 0.0, -0.026]), step=np.array([5, 9, 3, 4]))
     assert central_cracks(Log(), (0.0, 0.0), 0.25 * 0.054) == 2
+    assert central_cracks(Log(), (0.0, 0.0), 0.25 * 0.054, until_step=8) == 1
 
 
 def _peak(pk, angle, confinement, speed=0.02):

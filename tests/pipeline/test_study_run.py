@@ -36,6 +36,10 @@ def test_end_to_end_then_nothing_recomputed(tiny_study, local_run):
     with xr.open_dataset(first["output"]) as ds:
         assert (ds.status.values == 0).all() and (ds.brazilian_status.values == 0).all()
         assert np.isfinite(ds.peak_stress).all() and np.isfinite(ds.tensile_strength).all()
+        # the central cracks at the peak are some of the disc's cracks
+        central = ds.brazilian_central_cracks.values
+        total = ds.brazilian_crack_count.sum("crack_kind").values
+        assert (central >= 0).all() and (central <= total).all()
         # physics sanity: confinement raises strength at both angles
         assert (ds.peak_stress.sel(confinement=4.0) > ds.peak_stress.sel(confinement=0.0)).all()
     for name in ("anisotropy_figure", "stress_strain_figure", "failure_modes_figure"):
