@@ -105,6 +105,13 @@ def anisotropy_figure(ds, path):
         for p in range(v.shape[1]):
             ax.plot(a, v[:, p], ".", color="#3182bd", ms=4)
         ax.plot(a, mean, "-o", color="#08519c", ms=3, label="mean")
+        if name == "tensile_strength" and "brazilian_central_cracks" in ds:
+            # a peak without a central crack is a platen-contact strength
+            platen = ds.brazilian_central_cracks.transpose("angle", "packing").values == 0
+            if platen.any():
+                ax.plot(np.broadcast_to(a[:, None], v.shape)[platen], v[platen], "o",
+                        mfc="none", mec="#de2d26", ms=7, label="broke at a platen")
+                ax.legend(fontsize=6)
         ax.set_xlabel("layering angle [deg]")
         ax.set_ylabel(f"{label} [{units}]")
         ax.set_xticks(a)
