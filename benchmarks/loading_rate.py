@@ -1,7 +1,8 @@
-"""Is the loading quasi-static? The calibrated quartz schist's UCS, biaxial
-(6 MPa) and Brazilian results at several platen speeds, per packing and angle,
-with the steps each test took. A speed is quasi-static when slowing it down
-no longer moves the results beyond the packing scatter.
+"""Is the loading quasi-static? The quartz schist, calibrated at the chosen
+resolution: its UCS, biaxial (6 MPa) and Brazilian results at several platen
+speeds, per packing and angle, with the steps each test took. A speed is
+quasi-static when slowing it down no longer moves the results beyond the
+packing scatter.
 
 Usage: python benchmarks/loading_rate.py [--speeds 0.01 0.02 0.04] [--angles 0 60]
        [--packings 0 1 2] [--cases ucs:0 triaxial:2] [--resolution quick] [--json out.json]
@@ -23,7 +24,7 @@ def _material(resolution):
     from pipeline.materials import to_material
     from pipeline.study import load_study
     study = load_study(ROOT / "studies" / "quartz_schist.py", resolution)
-    saved = json.loads((ROOT / "results" / "quartz_schist" / "calibration_quick.json")
+    saved = json.loads((ROOT / "results" / "quartz_schist" / f"calibration_{resolution}.json")
                        .read_text())
     return study, to_material(scaled_material(study.material, saved["knobs"]))
 

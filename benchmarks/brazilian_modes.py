@@ -1,0 +1,63 @@
+"""How the calibrated quartz schist's Brazilian discs break: at every angle and
+packing, the Brazilian strength and the central cracks at the peak load (none:
+the disc broke from a platen contact, so the peak is a contact strength).
+
+Usage: python benchmarks/brazilian_modes.py [--resolution paper] [--angles 0 45 90]
+       [--packings 3] [--csv out.csv]
+"""
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = ROOT / "studies" / "quartz_schist.py"
+RESULTS = ROOT / "results" / "quartz_schist"
+
+
+def _one(job):
+    from pipeline.calibration import scaled_material
+    from pipeline.materials import to_material
+    from pipeline.study import load_study
+    from pipeline.virtual_test import run
+    resolution, angle, packing = job
+    study = load_study(STUDY, resolution)
+    knobs = json.loads((RESULTS / f"calibration_{resolution}.json").read_text())["knobs"]
+    rec, _ = run(study.spec("brazilian", angle, 0.0, packing),
+                 to_material(scaled_material(study.material, knobs)))
+    return dict(angle_deg=angle, packing=packing, tensile_strength_mpa=rec["tensile_strength_mpa"],
+                central_cracks_at_peak=rec["central_cracks_at_peak"],
+                cracks=rec["cracks"]["total"], steps=rec["steps"],
+                wall_time_s=rec["wall_time_s"])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--resolution", default="paper")
+    ap.add_argument("--angles", type=float, nargs="+",
+                    default=[0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0])
+    ap.add_argument("--packings", type=int, default=3)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--csv")
+    args = ap.parse_args()
+    jobs = [(args.resolution, a, p) for a in args.angles for p in range(args.packings)]
+    rows = []
+    with ProcessPoolExecutor(args.workers) as pool:
+        for row in pool.map(_one, jobs):
+            rows.append(row)
+            mode = "split" if row["central_cracks_at_peak"] else "broke at a platen"
+            print(f"{row['angle_deg']:4.0f} deg packing {row['packing']}: "
+                  f"{row['tensile_strength_mpa']:5.2f} MPa, {row['central_cracks_at_peak']:3d} "
+                  f"central cracks at the peak ({mode}), {row['steps']} steps, "
+                  f"{row['wall_time_s']:.0f} s", flush=True)
+    platen = [r for r in rows if r["central_cracks_at_peak"] == 0]
+    print(f"\n{len(platen)} of {len(rows)} discs broke at a platen before splitting")
+    if args.csv:
+        keys = list(rows[0])
+        Path(args.csv).write_text("\n".join([",".join(keys)] + [
+            ",".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys)
+            for r in rows]) + "\n")
+
+
+if __name__ == "__main__":
+    main()
