@@ -18,9 +18,11 @@ STUDY = dict(
     resolution="quick",
     mica_thickness_mm=6.0,
     quartz_thickness_mm=6.0,
-    # the confinement steadies the biaxial test: 4x the UCS speed moves its peak by
-    # +1.4 % (6 MPa) and +2.0 % (2 MPa), within the packing scatter (3-5 %), and
-    # quarters its steps; the UCS peak rises 5 % at 2x (benchmarks/loading_rate.py)
+    # the confinement steadies the biaxial test: at quick, 4x the UCS speed moves its
+    # peak by +1.4 % (6 MPa) and +2.0 % (2 MPa), within the packing scatter (3-5 %),
+    # and quarters its steps; the UCS peak rises 5 % at 2x. At paper resolution the
+    # finer model is more rate-sensitive: the 2 MPa peak moves +2.4 % at 2x and
+    # +4.3 % at 4x (2 packings; benchmarks/loading_rate.py --resolution paper)
     platen_speed=dict(ucs=0.01, triaxial=0.04, brazilian=0.01),
     calibration=dict(
         measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=1,
