@@ -7,24 +7,16 @@ Usage: python benchmarks/brazilian_modes.py [--resolution paper] [--angles 0 45 
 """
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-import json
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-STUDY = ROOT / "studies" / "quartz_schist.py"
-RESULTS = ROOT / "results" / "quartz_schist"
+from calibrated import require, study_and_material
 
 
 def _one(job):
-    from pipeline.calibration import scaled_material
-    from pipeline.materials import to_material
-    from pipeline.study import load_study
     from pipeline.virtual_test import run
     resolution, angle, packing = job
-    study = load_study(STUDY, resolution)
-    knobs = json.loads((RESULTS / f"calibration_{resolution}.json").read_text())["knobs"]
-    rec, _ = run(study.spec("brazilian", angle, 0.0, packing),
-                 to_material(scaled_material(study.material, knobs)))
+    study, material = study_and_material(resolution)
+    rec, _ = run(study.spec("brazilian", angle, 0.0, packing), material)
     return dict(angle_deg=angle, packing=packing, tensile_strength_mpa=rec["tensile_strength_mpa"],
                 central_cracks_at_peak=rec["central_cracks_at_peak"],
                 cracks=rec["cracks"]["total"], steps=rec["steps"],
@@ -40,6 +32,7 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--csv")
     args = ap.parse_args()
+    require(args.resolution)
     jobs = [(args.resolution, a, p) for a in args.angles for p in range(args.packings)]
     rows = []
     with ProcessPoolExecutor(args.workers) as pool:

@@ -15,24 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from calibrated import require, study_and_material
+
 CASES = ("ucs:0", "triaxial:6", "brazilian:0")
-
-
-def _material(resolution):
-    from pipeline.calibration import scaled_material
-    from pipeline.materials import to_material
-    from pipeline.study import load_study
-    study = load_study(ROOT / "studies" / "quartz_schist.py", resolution)
-    saved = json.loads((ROOT / "results" / "quartz_schist" / f"calibration_{resolution}.json")
-                       .read_text())
-    return study, to_material(scaled_material(study.material, saved["knobs"]))
 
 
 def _one(job):
     from pipeline.virtual_test import run
     resolution, test, conf, angle, packing, speed = job
-    study, material = _material(resolution)
+    study, material = study_and_material(resolution)
     spec = replace(study.spec(test, angle, conf, packing), platen_speed=speed)
     rec, _ = run(spec, material)
     value = rec.get("tensile_strength_mpa", rec.get("peak_stress_mpa"))
@@ -52,6 +43,7 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json")
     args = ap.parse_args()
+    require(args.resolution)
     cases = [(c.split(":")[0], float(c.split(":")[1])) for c in args.cases]
     jobs = [(args.resolution, t, c, a, p, s) for s in args.speeds for a in args.angles
             for p in args.packings for t, c in cases]

@@ -1,0 +1,32 @@
+"""The quartz schist with its saved calibration at a resolution, shared by the
+benchmark scripts."""
+from pathlib import Path
+import sys
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = ROOT / "studies" / "quartz_schist.py"
+RESULTS = ROOT / "results" / "quartz_schist"
+
+
+def study_and_material(resolution):
+    """(study at ``resolution``, its calibrated Material); ValueError when no
+    up-to-date calibration is saved."""
+    from pipeline.calibration import load_saved
+    from pipeline.materials import to_material
+    from pipeline.study import load_study
+    study = load_study(STUDY, resolution)
+    saved = load_saved(study, RESULTS)
+    if saved is None:
+        raise ValueError(f"no up-to-date '{resolution}' calibration of the quartz schist in "
+                         f"{RESULTS}: run python -m pipeline calibrate {STUDY.name} "
+                         f"--resolution {resolution}")
+    return study, to_material(saved["material"])
+
+
+def require(resolution):
+    """Exit 2 with one line when the calibration is missing (before any work)."""
+    try:
+        study_and_material(resolution)
+    except ValueError as err:
+        sys.stderr.write(f"error: {err}\n")
+        sys.exit(2)
