@@ -43,7 +43,7 @@ def main():
         cluster.close()
         with tempfile.TemporaryDirectory() as d:
             s = run_study(study, d, workers=n, progress=False)
-            cache = Path(s["output"]).parent / "tasks"
+            cache = Path(d) / study.name / "tasks"
             task_time = sum(read_cached(cache, f.stem)["record"]["task_time_s"]
                             for f in cache.glob("*.npz"))
         overhead = (s["wall_time_s"] * n - task_time) / task_time

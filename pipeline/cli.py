@@ -84,7 +84,7 @@ def _test_one(args):
 
 
 def _run(args):
-    from pipeline.runner import output_dir, run_study, study_tasks
+    from pipeline.runner import output_dir, run_study, study_tasks, sweep_dir
     from pipeline.study import load_study
     try:
         study = load_study(args.study, args.resolution)
@@ -94,7 +94,7 @@ def _run(args):
         raise InputError(str(err)) from None
     n = len(study_tasks(study))
     sys.stderr.write(f"study {study.name}: {n} virtual tests at '{study.resolution}' "
-                     f"resolution -> {output_dir(study, args.out)}\n")
+                     f"resolution -> {sweep_dir(study, output_dir(study, args.out))}\n")
     from pipeline.scheduler import SchedulerUnreachable
     try:
         summary = run_study(study, args.out, args.workers or 2, args.scheduler,

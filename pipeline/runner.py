@@ -8,6 +8,7 @@ import time
 from pipeline.calibration import calibration_table, ensure_calibrated
 from pipeline.dataset import build_dataset, write_netcdf
 from pipeline.report import write_report
+from pipeline.resolution import RESOLUTIONS
 from pipeline.scheduler import LazyClient, Progress, compute
 from pipeline.tasks import make_task, read_cached, task_id, write_cached
 
@@ -33,7 +34,16 @@ def study_tasks(study):
 
 
 def output_dir(study, out=None):
+    """The study's folder: its calibrations, task cache and results."""
     return Path(out or "results") / study.name
+
+
+def sweep_dir(study, folder):
+    """Where a sweep's netCDF and figures go: the study folder at the finest
+    resolution (the study's answer), a subfolder named after a coarser one, so
+    that a quick run never overwrites the paper results beside it."""
+    finest = min(RESOLUTIONS.values(), key=lambda r: r.radius_scale).name
+    return folder if study.resolution == finest else folder / study.resolution
 
 
 def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibrate=True,
@@ -92,8 +102,9 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
                         calibration_errors_pct=json.dumps(
                             {r["quantity"]: round(r["error_pct"], 2)
                              for r in calibration_table(calibration)}))
-    path = write_netcdf(ds, folder / f"{study.name}.nc")
-    figures = write_report(ds, folder)
+    results = sweep_dir(study, folder)
+    path = write_netcdf(ds, results / f"{study.name}.nc")
+    figures = write_report(ds, results)
     failures = [dict(test=t["spec"]["test"], angle_deg=t["spec"]["angle_deg"],
                      confinement_mpa=t["spec"]["confinement_mpa"],
                      packing=t["spec"]["packing"], reason=payloads[tid]["reason"])

@@ -10,9 +10,8 @@ NOTEBOOK = Path(__file__).parents[2] / "studies" / "quartz_schist" / "analysis.i
 def test_analysis_notebook_runs_on_a_tiny_dataset(local_run, tmp_path, monkeypatch):
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
-    out, _ = local_run
-    dataset = out / "tiny_study" / "tiny_study.nc"
-    monkeypatch.setenv("QS_DATASET", str(dataset))
+    _, summary = local_run
+    monkeypatch.setenv("QS_DATASET", summary["output"])
     monkeypatch.setenv("QS_FIGURES", str(tmp_path))
     nb = nbformat.read(NOTEBOOK, as_version=4)
     nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",

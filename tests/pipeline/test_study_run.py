@@ -102,7 +102,7 @@ def test_interrupted_cli_resumes_with_only_the_missing_tasks(tmp_path):
 
 def test_corrupt_task_file_is_detected_and_recomputed(tiny_study, local_run, tmp_path):
     out, first = local_run
-    cache = Path(first["output"]).parent / "tasks"
+    cache = out / tiny_study.name / "tasks"
     victim = sorted(cache.glob("*.npz"))[0]
     data = victim.read_bytes()
     victim.write_bytes(data[: len(data) // 2])        # truncated, as by a crash
