@@ -15,7 +15,7 @@ from pipeline.figures import draw_failure  # noqa: E402
 
 TABLE_COLUMNS = ("rank", "property", "units", "min", "angle_of_min", "max", "angle_of_max",
                  "anisotropy_ratio", "relative_range", "packing_spread", "angle_share",
-                 "packing_share", "residual_share", "p_angle", "p_packing")
+                 "packing_share", "residual_share", "p_angle", "p_packing", "tests_used", "tests")
 
 
 def write_table(rows, path):

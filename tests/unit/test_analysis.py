@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 import xarray as xr
+from scipy import stats
 
 from pipeline.analysis import anisotropy_table, variance_decomposition
 
@@ -46,3 +47,42 @@ def test_anisotropy_table_ranks_and_locates_extremes():
     assert [r["property"] for r in table] == ["ucs", "tensile_strength"]
     assert rows["ucs"]["angle_share"] > rows["tensile_strength"]["angle_share"]
     assert rows["tensile_strength"]["relative_range"] < rows["ucs"]["relative_range"]
+
+
+def test_variance_decomposition_with_a_missing_cell_by_hand():
+    """y = a_i + p_j, a = (0, 1, 2), p = (0, 10), cell (2, 1) missing. Without
+    packing the best fit leaves 50 + 50 + 0 = 100, without angle 2 + 0.5 = 2.5;
+    the additive model fits exactly; the total is 110.8 about the mean 4.8."""
+    y = np.array([[0.0, 10.0], [1.0, 11.0], [2.0, np.nan]])
+    out = variance_decomposition(y)
+    assert out["packing_share"] == pytest.approx(100 / 110.8)
+    assert out["angle_share"] == pytest.approx(2.5 / 110.8)
+    assert out["residual_share"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_variance_decomposition_of_a_full_table_is_the_classical_one():
+    rng = np.random.default_rng(3)
+    y = rng.normal(0, 1, (5, 3)) + np.arange(5)[:, None]
+    grand = y.mean()
+    ss_t = np.sum((y - grand) ** 2)
+    ss_a = 3 * np.sum((y.mean(1) - grand) ** 2)
+    ss_p = 5 * np.sum((y.mean(0) - grand) ** 2)
+    out = variance_decomposition(y)
+    assert out["angle_share"] == pytest.approx(ss_a / ss_t)
+    assert out["packing_share"] == pytest.approx(ss_p / ss_t)
+    assert out["residual_share"] == pytest.approx(1 - (ss_a + ss_p) / ss_t)
+    f_a = (ss_a / 4) / ((ss_t - ss_a - ss_p) / 8)
+    assert out["p_angle"] == pytest.approx(float(stats.f.sf(f_a, 4, 8)))
+
+
+def test_brazilian_discs_broken_at_a_platen_are_left_out_of_the_tensile_strength():
+    angles = np.array([0.0, 45.0, 90.0])
+    t = np.array([[6.0, 7.0, 3.0], [7.0, 8.0, 3.5], [8.0, 9.0, 9.5]])
+    central = np.array([[4, 6, 0], [3, 5, 0], [2, 7, 9]])
+    ds = xr.Dataset(dict(tensile_strength=(("angle", "packing"), t),
+                         brazilian_central_cracks=(("angle", "packing"), central)),
+                    coords=dict(angle=angles, packing=[0, 1, 2]))
+    (row,) = anisotropy_table(ds)
+    assert row["tests_used"] == 7 and row["tests"] == 9
+    assert row["min"] == pytest.approx(6.5) and row["angle_of_min"] == 0.0
+    assert row["max"] == pytest.approx(26.5 / 3) and row["angle_of_max"] == 90.0
