@@ -2,8 +2,9 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-# quick: calibrated on the 0 deg lab data (saved in results/quartz_schist/, reused),
-# then the 105-test sweep; paper: recalibrated from the quick result, then the sweep
+# each resolution has its own calibration on the 0 deg lab data, saved in
+# results/quartz_schist/ and reused (paper's warm-starts from quick's when redone),
+# then the 105-test sweep
 RESOLUTION ?= quick
 STAMP := $(VENV)/.installed
 
