@@ -44,6 +44,10 @@ def test_end_to_end_then_nothing_recomputed(tiny_study, local_run):
         assert (ds.peak_stress.sel(confinement=4.0) > ds.peak_stress.sel(confinement=0.0)).all()
     for name in ("anisotropy_figure", "stress_strain_figure", "failure_modes_figure"):
         assert Path(first["figures"][name]).read_bytes()[:4] == b"\x89PNG"
+    # a coarser resolution than the paper's writes beside the study folder's
+    # paper results, not over them; the cache stays shared
+    assert Path(first["output"]) == out / "tiny_study" / "tiny" / "tiny_study.nc"
+    assert (out / "tiny_study" / "tasks").is_dir()
     again = run_study(tiny_study, out, workers=2, progress=False)
     assert again["computed"] == 0 and again["cached"] == 6
     assert _same(_values(first["output"]), _values(again["output"]))
