@@ -347,10 +347,18 @@ def _improve(args):
 
 
 def _plot(args):
+    from pathlib import Path
+    from pipeline.analysis import anisotropy_comparison_figure
     from pipeline.report import write_report
     path, ds = _results(args.results)
+    others = [_results(name) for name in args.against or []]
+    out = Path(args.out or path.parent)
     try:
-        figures = write_report(ds, args.out or path.parent)
+        figures = write_report(ds, out)
+        if others:
+            tagged = [(d.attrs.get("resolution", p.stem), d) for p, d in [(path, ds), *others]]
+            figures["comparison_figure"] = str(anisotropy_comparison_figure(
+                tagged, out / "anisotropy_comparison.png"))
     except (OSError, ValueError) as err:
         raise InputError(f"{path.name} is not a study dataset: {err}") from None
     _emit(args, "\n".join(f"{k}: {v}" for k, v in figures.items()), figures)
@@ -422,6 +430,9 @@ def build_parser():
                           "of a study's netCDF")
     plot.add_argument("results")
     plot.add_argument("--out", help="folder for the figures (default: beside the file)")
+    plot.add_argument("--against", action="append", metavar="OTHER.nc",
+                      help="also draw anisotropy_comparison.png: this study's curves over "
+                           "the other's (e.g. another resolution); repeatable")
     plot.add_argument("--json", action="store_true")
     plot.set_defaults(func=_plot)
     eff = sub.add_parser("effects", help="list the effects library: physics, parameters "

@@ -142,6 +142,16 @@ def test_plot_command_redraws_the_figures(local_run, tmp_path):
         header = f.readline()
     assert header.startswith("rank,property,units,min,angle_of_min")
     assert Path(figures["anisotropy_figure"]).stat().st_size > 10_000
+    both = subprocess.run([sys.executable, "-m", "pipeline", "plot", local_run[1]["output"],
+                           "--against", local_run[1]["output"], "--out", str(tmp_path),
+                           "--json"], capture_output=True, text=True, timeout=300)
+    assert both.returncode == 0, both.stderr
+    drawn = json.loads(both.stdout.strip().splitlines()[-1])
+    assert Path(drawn["comparison_figure"]).read_bytes()[:4] == b"\x89PNG"
+    missing = subprocess.run([sys.executable, "-m", "pipeline", "plot", local_run[1]["output"],
+                              "--against", str(tmp_path / "other.nc")],
+                             capture_output=True, text=True, timeout=120)
+    assert missing.returncode == 2 and "other.nc" in missing.stderr
     bad = subprocess.run([sys.executable, "-m", "pipeline", "plot", str(tmp_path / "no.nc")],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
