@@ -72,6 +72,9 @@ WALL = 10.0          # misfit reported for a point outside the knobs' ranges
 DIFF_STEP = 0.1      # finite-difference step in log knob (10 %)
 GOAL = 0.035         # a stage stops once every misfit is within 3.5 %: one packing's
                      # peak stress moves by about that between neighbouring parameters
+# a disc that peaked with no central crack broke at a loading point: the ISRM
+# method rejects the test, and its peak is a contact strength
+PLATEN_NOTE = "a Brazilian disc broke at a platen: its peak is not the tensile strength"
 # quantity -> (unit, paper's Table 4 PFC2D value at 0 deg)
 QUANTITIES = {"ucs": ("MPa", 57.5), "youngs_modulus": ("GPa", 32.3),
               "cohesion": ("MPa", 10.54), "friction_angle": ("deg", 53.8),
@@ -176,6 +179,8 @@ class Evaluator:
         braz = [r for r in recs if r["test"] == "brazilian"]
         if braz:
             out["tensile_strength"] = float(np.mean([r["tensile_strength_mpa"] for r in braz]))
+            out["brazilian_platen_failures"] = sum(r.get("central_cracks_at_peak", 1) == 0
+                                                   for r in braz)
         tri = [r for r in recs if r["test"] == "triaxial"]
         if tri and ucs:
             s3 = [0.0] + list(self.confs)
@@ -248,7 +253,8 @@ class _Stage:
                                      residual=dict(zip(self.quantities, r.tolist()))))
             self.log(f"  {self.name}: " + ", ".join(f"{n} {trial[n]:.4g}" for n in self.names)
                      + " -> " + ", ".join(f"{q} {model[q]:.4g} ({100 * e:+.1f} %)"
-                                          for q, e in zip(self.quantities, r)))
+                                          for q, e in zip(self.quantities, r))
+                     + (f" [{PLATEN_NOTE}]" if model.get("brazilian_platen_failures") else ""))
         if any(np.max(np.abs(self.seen[k])) <= self.goal for k in todo):
             raise _Converged        # any point of the batch, a Jacobian step included
         return [self.seen[tuple(np.round(x, 12))] for x in points]
@@ -337,12 +343,15 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
 
 def calibration_table(result):
     """Rows of the paper's Table 4 comparison: quantity, lab, paper_pfc2d,
-    model, error_pct (model versus lab)."""
+    model, error_pct (model versus lab), and a ``note`` on a tensile strength
+    from a disc that broke at a platen."""
     rows = []
     for q, (unit, paper) in QUANTITIES.items():
         lab, model = result["lab"][q], result["model"][q]
         rows.append(dict(quantity=q, units=unit, lab=lab, paper_pfc2d=paper, model=model,
                          error_pct=100.0 * (model - lab) / lab))
+        if q == "tensile_strength" and result["model"].get("brazilian_platen_failures"):
+            rows[-1]["note"] = PLATEN_NOTE
     return rows
 
 

@@ -123,7 +123,8 @@ def _calibration_text(cal):
              f"  {'quantity':<22}{'lab':>9}{'paper PFC2D':>13}{'model':>9}{'error':>9}"]
     for r in cal["table"]:
         lines.append(f"  {r['quantity'] + ' [' + r['units'] + ']':<22}{r['lab']:>9.2f}"
-                     f"{r['paper_pfc2d']:>13.2f}{r['model']:>9.2f}{r['error_pct']:>8.1f}%")
+                     f"{r['paper_pfc2d']:>13.2f}{r['model']:>9.2f}{r['error_pct']:>8.1f}%"
+                     + (f"  ({r['note']})" if r.get("note") else ""))
     lines.append("  knobs: " + ", ".join(f"{k} {v:.4g}" for k, v in cal["knobs"].items()))
     return "\n".join(lines) + "\n"
 

@@ -190,3 +190,26 @@ def test_a_one_knob_stage_sends_its_jacobian_step_with_the_point_when_workers_ar
     assert ev.batches == batches           # the Jacobian at the point cost no further round
     h = cal.DIFF_STEP
     assert jac[0, 0] == pytest.approx(e * (np.exp(h) - 1) / (target * h))
+
+
+def test_a_brazilian_disc_broken_at_a_platen_is_flagged_in_the_calibration_table():
+    def payload(test, central=None, **rec):
+        rec = dict(test=test, **rec)
+        if central is not None:
+            rec["central_cracks_at_peak"] = central
+        return dict(status="ok", record=rec)
+
+    ev = cal.Evaluator.__new__(cal.Evaluator)     # _properties needs no cluster
+    ev.confs = ()
+    ucs = payload("ucs", peak_stress_mpa=60.0, youngs_modulus_gpa=33.0)
+    split = payload("brazilian", 5, tensile_strength_mpa=7.0)
+    platen = payload("brazilian", 0, tensile_strength_mpa=4.0)
+    assert ev._properties([ucs, split])["brazilian_platen_failures"] == 0
+    model = ev._properties([ucs, split, platen])
+    assert model["brazilian_platen_failures"] == 1 and model["tensile_strength"] == 5.5
+    lab = dict(ucs=60.0, youngs_modulus=33.0, cohesion=11.0, friction_angle=53.0,
+               tensile_strength=6.65)
+    model.update(cohesion=11.0, friction_angle=53.0)
+    rows = {r["quantity"]: r for r in calibration_table(dict(lab=lab, model=model))}
+    assert rows["tensile_strength"]["note"] == cal.PLATEN_NOTE
+    assert all("note" not in r for q, r in rows.items() if q != "tensile_strength")
