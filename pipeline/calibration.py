@@ -25,6 +25,7 @@ from dem_core import MODEL_VERSION
 from dem_core.material import FAMILIES
 from pipeline.measurements import load_measurements
 from pipeline.properties import mohr_coulomb
+from pipeline.resolution import RESOLUTIONS
 from pipeline.scheduler import run_cached
 from pipeline.tasks import make_task, task_id
 
@@ -363,6 +364,11 @@ def _table_csv(result):
     return "\n".join(lines) + "\n"
 
 
+def finest_first():
+    """The resolution names, finest particles first."""
+    return sorted(RESOLUTIONS, key=lambda name: RESOLUTIONS[name].radius_scale)
+
+
 def save(result, folder):
     """calibration_<resolution>.json (knobs, material, history) and .csv (the
     Table 4 layout) in ``folder``; calibration.csv is the table of the finest
@@ -372,7 +378,7 @@ def save(result, folder):
     json_path = saved_path(folder, result["resolution"])
     json_path.write_text(json.dumps(result, indent=1, sort_keys=True, default=_plain))
     json_path.with_suffix(".csv").write_text(_table_csv(result))
-    for res in ("paper", "quick", "tiny"):
+    for res in finest_first():
         path = saved_path(folder, res)
         if path.is_file():
             (folder / "calibration.csv").write_text(_table_csv(json.loads(path.read_text())))

@@ -5,10 +5,9 @@ import signal
 import sys
 import time
 
-from pipeline.calibration import calibration_table, ensure_calibrated
+from pipeline.calibration import calibration_table, ensure_calibrated, finest_first
 from pipeline.dataset import build_dataset, write_netcdf
 from pipeline.report import write_report
-from pipeline.resolution import RESOLUTIONS
 from pipeline.scheduler import LazyClient, Progress, compute
 from pipeline.tasks import make_task, read_cached, task_id, write_cached
 
@@ -42,8 +41,7 @@ def sweep_dir(study, folder):
     """Where a sweep's netCDF and figures go: the study folder at the finest
     resolution (the study's answer), a subfolder named after a coarser one, so
     that a quick run never overwrites the paper results beside it."""
-    finest = min(RESOLUTIONS.values(), key=lambda r: r.radius_scale).name
-    return folder if study.resolution == finest else folder / study.resolution
+    return folder if study.resolution == finest_first()[0] else folder / study.resolution
 
 
 def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibrate=True,
