@@ -3,9 +3,13 @@ packing, the Brazilian strength and the central cracks at the peak load (none:
 the disc broke from a platen contact, so the peak is a contact strength).
 
 Usage: python benchmarks/brazilian_modes.py [--resolution paper] [--angles 0 45 90]
-       [--packings 3] [--csv out.csv]
+       [--packings 3] [--jaws flat|curved] [--csv out.csv]
+
+--jaws runs the calibrated material with other platens than the study's, to
+measure what the ISRM curved jaws change.
 """
 import argparse
+import dataclasses
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -14,9 +18,10 @@ from calibrated import require, study_and_material
 
 def _one(job):
     from pipeline.virtual_test import run
-    resolution, angle, packing = job
+    resolution, angle, packing, jaws = job
     study, material = study_and_material(resolution)
-    rec, _ = run(study.spec("brazilian", angle, 0.0, packing), material)
+    spec = study.spec("brazilian", angle, 0.0, packing)
+    rec, _ = run(dataclasses.replace(spec, brazilian_jaws=jaws or spec.brazilian_jaws), material)
     return dict(angle_deg=angle, packing=packing, tensile_strength_mpa=rec["tensile_strength_mpa"],
                 central_cracks_at_peak=rec["central_cracks_at_peak"],
                 cracks=rec["cracks"]["total"], steps=rec["steps"],
@@ -30,10 +35,11 @@ def main():
                     default=[0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0])
     ap.add_argument("--packings", type=int, default=3)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--jaws", choices=("flat", "curved"), help="default: the study's")
     ap.add_argument("--csv")
     args = ap.parse_args()
     require(args.resolution)
-    jobs = [(args.resolution, a, p) for a in args.angles for p in range(args.packings)]
+    jobs = [(args.resolution, a, p, args.jaws) for a in args.angles for p in range(args.packings)]
     rows = []
     with ProcessPoolExecutor(args.workers) as pool:
         for row in pool.map(_one, jobs):

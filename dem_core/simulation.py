@@ -58,8 +58,8 @@ class Simulation:
         self.time = 0.0
         self._walls = {}
         self._wall = {k: np.zeros((0, 2)) for k in ("p", "n", "v", "force")}
-        self._wall.update({k: np.zeros(0) for k in ("kn", "ks", "mu", "target", "len_fixed", "vmax",
-                                                   "ierr")})
+        self._wall.update({k: np.zeros(0) for k in ("kn", "ks", "mu", "r", "target", "len_fixed",
+                                                   "vmax", "ierr")})
         self._wall.update({k: np.zeros(0, np.int64) for k in ("ncontact", "mode", "len_a", "len_b")})
         self._wall_fs = np.zeros((0, n))
         cap = max(4096, 2 * self._crack_margin())
@@ -94,9 +94,14 @@ class Simulation:
         self._ref_pos = self.pos.copy()
 
     # ----------------------------------------------------------------- walls
-    def add_wall(self, name, point, normal, emod=None, kratio=1.0, friction=0.0):
+    def add_wall(self, name, point, normal, emod=None, kratio=1.0, friction=0.0, radius=0.0):
         """A rigid line through ``point`` with unit ``normal`` pointing into the
-        specimen. Disc-wall stiffness k_n = 2 E* (A = 2R, L = R, unit thickness)."""
+        specimen, or, with ``radius`` [m] > 0, a concave circular jaw of that
+        radius whose apex is ``point`` (kernels.linear_contact.wall_forces).
+        Disc-wall stiffness k_n = 2 E* (A = 2R, L = R, unit thickness)."""
+        if not radius >= 0:
+            raise ValueError(f"wall {name!r}: radius = {radius!r} m is outside the allowed "
+                             "range [0, inf) (0 is a flat wall)")
         nrm = np.asarray(normal, float)
         nrm = nrm / np.hypot(*nrm)
         kn = 2.0 * (self.material.platen_emod() if emod is None else emod)
@@ -105,7 +110,8 @@ class Simulation:
         for key, val in (("p", [point]), ("n", [nrm]), ("v", [[0.0, 0.0]]),
                          ("force", [[0.0, 0.0]])):
             w[key] = np.concatenate([w[key], np.asarray(val, float)])
-        for key, val in (("kn", kn), ("ks", kn / kratio), ("mu", friction), ("target", 0.0),
+        for key, val in (("kn", kn), ("ks", kn / kratio), ("mu", friction), ("r", radius),
+                         ("target", 0.0),
                          ("len_fixed", 1.0), ("vmax", 0.0), ("ierr", 0.0)):
             w[key] = np.append(w[key], float(val))
         for key, val in (("ncontact", 0), ("mode", ck.VELOCITY), ("len_a", -1), ("len_b", -1)):
@@ -140,6 +146,10 @@ class Simulation:
         """Force the discs exert on the wall at the last step [N per m thickness]."""
         return self._wall["force"][self._walls[name]].copy()
 
+    def wall_contacts(self, name):
+        """Number of discs touching the wall at the last step."""
+        return int(self._wall["ncontact"][self._walls[name]])
+
     # --------------------------------------------------------------- running
     def critical_timestep(self):
         sets = []
@@ -153,9 +163,16 @@ class Simulation:
         extra = np.zeros(self.pos.shape[0])
         w = self._wall
         for k in range(len(w["kn"])):
-            dist = (self.pos - w["p"][k]) @ w["n"][k]
+            dist = self._wall_distance(k)
             extra += np.where(dist - self.rad < self.skin, w["kn"][k] + w["ks"][k], 0.0)
         return critical_timestep(self.mass, self.inertia, self.rad, sets, extra)
+
+    def _wall_distance(self, k):
+        """Distance of every disc centre from wall k's surface (into the specimen)."""
+        w = self._wall
+        if w["r"][k] == 0.0:
+            return (self.pos - w["p"][k]) @ w["n"][k]
+        return w["r"][k] - np.hypot(*(w["p"][k] + w["r"][k] * w["n"][k] - self.pos).T)
 
     def contact_forces(self, dt=None):
         """Evaluate every contact once at the current state without moving
@@ -174,7 +191,7 @@ class Simulation:
         linear_forces(self.pos, self.vel, self.spin, self.rad, self.force, self.moment,
                       li, lj, lkn, lks, lmu, lfs, dt)
         wall_forces(self.pos, self.vel, self.spin, self.rad, self.force, self.moment,
-                    w["p"], w["n"], w["v"], w["kn"], w["ks"], w["mu"], self._wall_fs,
+                    w["p"], w["n"], w["v"], w["r"], w["kn"], w["ks"], w["mu"], self._wall_fs,
                     w["force"], w["ncontact"], dt)
         return self.force.copy(), self.moment.copy()
 
@@ -194,7 +211,7 @@ class Simulation:
                 fj.i, fj.j, fj.g0, fj.th0, fj.rbar, fj.kn, fj.ks, fj.sigb, fj.cb,
                 fj.tanphi, fj.mu, fj.family, fj.state, fj.fs, fj.active, fj.kind, fj.jn,
                 self.delete_gap_ratio, li, lj, lkn, lks, lmu, lfs,
-                w["p"], w["n"], w["v"], w["kn"], w["ks"], w["mu"], self._wall_fs,
+                w["p"], w["n"], w["v"], w["r"], w["kn"], w["ks"], w["mu"], self._wall_fs,
                 w["force"], w["ncontact"], w["mode"], w["target"], w["len_a"],
                 w["len_b"], w["len_fixed"], w["vmax"], w["ierr"], self.servo_gain,
                 self.servo_integral_steps, self._crack_f, self._crack_i, self._n_cracks, self._crack_margin())

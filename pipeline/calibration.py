@@ -407,6 +407,8 @@ def calibration_key(study):
         stages=STAGES, model=MODEL_VERSION)
     if study.effects:
         inputs["effects"] = study.effects
+    if study.brazilian_jaws != "flat":
+        inputs["jaws"] = study.brazilian_jaws
     blob = json.dumps(inputs, sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 

@@ -12,7 +12,8 @@ left out keep the default), seed [0], calibration [none]: a mapping
 ``packings`` [1] naming the lab data the material is calibrated on before the
 sweep, and ``start`` [all 1]: a first guess of the calibration knobs (see
 pipeline.calibration); effects [none]: {effect: {parameter: value}} switched on
-(see dem_core.effects and ``python -m pipeline effects``).
+(see dem_core.effects and ``python -m pipeline effects``); brazilian_jaws [flat]:
+the Brazilian test's platens, flat or the ISRM's curved jaws ("curved").
 """
 from dataclasses import dataclass
 import json
@@ -22,13 +23,14 @@ import runpy
 
 from dem_core.effects import check_effects
 from dem_core.lab import Loading
+from dem_core.lab.brazilian import JAWS
 from pipeline.materials import Field, check_value, to_material
 from pipeline.resolution import RESOLUTIONS
 from pipeline.virtual_test import TESTS, TestSpec
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
-          "platen_speed", "seed", "description", "calibration", "effects")
+          "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws")
 CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "start")
 
 
@@ -50,6 +52,7 @@ class Study:
     description: str = ""
     calibration: dict = None
     effects: dict = None
+    brazilian_jaws: str = "flat"
 
     def to_json(self):
         return json.dumps(self.__dict__, sort_keys=True)
@@ -65,7 +68,9 @@ class Study:
                         mica_thickness_mm=self.mica_thickness_mm,
                         quartz_thickness_mm=self.quartz_thickness_mm,
                         platen_speed=self.platen_speed[test], seed_base=self.seed,
-                        radii_mm=self.radii_mm)
+                        radii_mm=self.radii_mm,
+                        # the other tests do not depend on it: their task ids should not
+                        brazilian_jaws=self.brazilian_jaws if test == "brazilian" else "flat")
 
     def subset(self, angles_deg=None, confinements_mpa=None, tests=None, packings=None):
         """The same study on part of its grid (e.g. the points a lab would
@@ -209,13 +214,16 @@ def validate_study(d, base_dir=None):
     if not isinstance(desc, str):
         raise ValueError("study.description must be text")
     effects = check_effects(d.get("effects") or {})
+    jaws = d.get("brazilian_jaws", "flat")
+    if jaws not in JAWS:
+        raise ValueError(f"brazilian_jaws = {jaws!r} is not one of {', '.join(JAWS)}")
     calibration = _calibration(d.get("calibration"), base_dir)
     if calibration:
         from pipeline.calibration import scaled_material
         scaled_material(d["material"], calibration["start"])   # names the bad knob
     return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
                  tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,
-                 speed, seed, desc, calibration, effects)
+                 speed, seed, desc, calibration, effects, jaws)
 
 
 def _speeds(value):

@@ -6,6 +6,7 @@ import math
 
 from dem_core import genesis
 from dem_core.lab import Loading, biaxial, brazilian, ucs
+from dem_core.lab.brazilian import JAWS
 from dem_core.model import Model
 from dem_core.simulation import SimulationUnstable
 from dem_core.specimen import Layering, build_specimen
@@ -38,6 +39,7 @@ class TestSpec:
     seed_base: int = 0
     radii_mm: tuple = PAPER_RADII_MM
     timestep_scale: float = 1.0
+    brazilian_jaws: str = "flat"
 
     def validate(self):
         if self.test not in TESTS:
@@ -61,6 +63,12 @@ class TestSpec:
                              f"(allowed range (0, inf)), got {c!r}")
         if not isinstance(self.packing, int) or self.packing < 0:
             raise ValueError(f"packing = {self.packing!r} must be a whole number >= 0")
+        if self.brazilian_jaws not in JAWS:
+            raise ValueError(f"brazilian_jaws = {self.brazilian_jaws!r} is not one of "
+                             f"{', '.join(JAWS)}")
+        if self.test != "brazilian" and self.brazilian_jaws != "flat":
+            raise ValueError(f"brazilian_jaws applies to the brazilian test only, got "
+                             f"{self.brazilian_jaws!r} for {self.test}")
         get_resolution(self.resolution)
         for name in ("mica_thickness_mm", "quartz_thickness_mm"):
             if not getattr(self, name) > 0:
@@ -115,7 +123,8 @@ def run(spec, material, packing=None, effects=None):
     else:
         res = brazilian(sim, spec.angle_deg, packing.width,
                         Loading(platen_speed=spec.platen_speed, strain_limit=0.05,
-                                timestep_scale=spec.timestep_scale))
+                                timestep_scale=spec.timestep_scale),
+                        jaws=spec.brazilian_jaws)
     return record(spec, res, packing), res
 
 

@@ -57,7 +57,7 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
               fj_tanphi, fj_mu, fj_family, fj_state, fj_fs, fj_active, fj_kind,
               fj_jn, delete_gap_ratio,
               lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs,
-              wall_p, wall_n, wall_v, wall_kn, wall_ks, wall_mu, wall_fs,
+              wall_p, wall_n, wall_v, wall_r, wall_kn, wall_ks, wall_mu, wall_fs,
               wall_force, wall_ncontact, wall_mode, wall_target, wall_len_a,
               wall_len_b, wall_len_fixed, wall_vmax, wall_ierr, servo_gain,
               servo_integral_steps, crack_f, crack_i, n_cracks, crack_margin):
@@ -78,7 +78,7 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
         linear_forces(pos, vel, spin, rad, force, moment,
                       lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs, dt)
         wall_forces(pos, vel, spin, rad, force, moment, wall_p, wall_n, wall_v,
-                    wall_kn, wall_ks, wall_mu, wall_fs, wall_force,
+                    wall_r, wall_kn, wall_ks, wall_mu, wall_fs, wall_force,
                     wall_ncontact, dt)
         _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
                wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,

@@ -55,9 +55,14 @@ def linear_forces(pos, vel, spin, rad, force, moment,
 
 @jit
 def wall_forces(pos, vel, spin, rad, force, moment,
-                wall_p, wall_n, wall_v, wall_kn, wall_ks, wall_mu,
+                wall_p, wall_n, wall_v, wall_r, wall_kn, wall_ks, wall_mu,
                 wall_fs, wall_force, wall_ncontact, dt):
-    """Rigid infinite-line walls; ``wall_n`` is the unit normal into the specimen.
+    """Rigid walls; ``wall_n`` is the unit normal into the specimen at the
+    point ``wall_p``. A wall with ``wall_r[w] == 0`` is an infinite line; one
+    with ``wall_r[w] > 0`` is a concave circular jaw of that radius whose apex
+    is ``wall_p`` (centre ``wall_p + wall_r wall_n``): the contact normal of
+    each disc then points from its contact point to the jaw's centre. A jaw
+    acts only on the discs on its apex side of the centre.
 
     Each disc-wall pair keeps its own shear history ``wall_fs[w, i]``.
     ``wall_force[w]`` receives the total force the discs exert on wall w.
@@ -69,21 +74,35 @@ def wall_forces(pos, vel, spin, rad, force, moment,
         wall_ncontact[w] = 0
         if wall_kn[w] <= 0.0:
             continue
-        nx = wall_n[w, 0]
-        ny = wall_n[w, 1]
-        tx = -ny
-        ty = nx
         px = wall_p[w, 0]
         py = wall_p[w, 1]
+        radius = wall_r[w]
+        cx = px + radius * wall_n[w, 0]
+        cy = py + radius * wall_n[w, 1]
         kn = wall_kn[w]
         ks = wall_ks[w]
         mu = wall_mu[w]
         for i in range(pos.shape[0]):
-            dist = (pos[i, 0] - px) * nx + (pos[i, 1] - py) * ny
+            nx = wall_n[w, 0]
+            ny = wall_n[w, 1]
+            if radius > 0.0:
+                ux = cx - pos[i, 0]
+                uy = cy - pos[i, 1]
+                if ux * nx + uy * ny <= 0.0:
+                    wall_fs[w, i] = 0.0
+                    continue
+                d = math.sqrt(ux * ux + uy * uy)
+                nx = ux / d
+                ny = uy / d
+                dist = radius - d
+            else:
+                dist = (pos[i, 0] - px) * nx + (pos[i, 1] - py) * ny
             gap = dist - rad[i]
             if gap >= 0.0:
                 wall_fs[w, i] = 0.0
                 continue
+            tx = -ny
+            ty = nx
             rx = -dist * nx
             ry = -dist * ny
             vrx = vel[i, 0] - spin[i] * ry - wall_v[w, 0]

@@ -1,4 +1,4 @@
-"""Brazilian disc between flat rigid platens (reference 7.3)."""
+"""Brazilian disc between rigid platens, flat or ISRM curved jaws (reference 7.3)."""
 import math
 
 import numpy as np
@@ -8,6 +8,10 @@ from dem_core.lab.loading import Loading, add_platens, bounds, drive, result
 
 PLATEN_FRICTION = 0.1
 SPLIT_ZONE = 0.25     # radius of the central zone, over the diameter
+JAWS = ("flat", "curved")
+# ISRM (1978): the jaws' radius of curvature is 1.5 times the specimen's, so the
+# load spreads over an arc of about 10 deg at failure instead of a point
+ISRM_JAW_RADIUS = 1.5
 
 
 def central_cracks(sim, centre, radius, until_step=None):
@@ -21,7 +25,7 @@ def central_cracks(sim, centre, radius, until_step=None):
 
 
 def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
-              platen_friction=PLATEN_FRICTION):
+              platen_friction=PLATEN_FRICTION, jaws="flat"):
     """Load a bonded disc of ``diameter`` [m] across its vertical diameter.
 
     The history's axial_stress is the platen force per unit length over
@@ -38,11 +42,20 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
     failure. The result's ``info`` counts the central cracks at the peak: none
     means the load peaked when the disc broke from a platen contact, so its
     peak is a contact strength, not the splitting (tensile) strength.
+
+    ``jaws`` "curved" replaces the flat platens by the ISRM jaws (radius
+    ISRM_JAW_RADIUS x D / 2): with particles much smaller than the disc, a
+    flat platen loads one or two of them, which crush first; a jaw seats on
+    the rim over a widening arc, as it does on a lab specimen.
     """
     loading.validate()
+    if jaws not in JAWS:
+        raise ValueError(f"brazilian jaws = {jaws!r} is not one of {', '.join(JAWS)}")
     lo, hi = bounds(sim)
     centre = 0.5 * (lo + hi)
-    height0 = add_platens(sim, friction=platen_friction)
+    jaw_radius = ISRM_JAW_RADIUS * 0.5 * diameter if jaws == "curved" else 0.0
+    height0 = add_platens(sim, friction=platen_friction, jaw_radius=jaw_radius,
+                          axis_x=centre[0])
     sim.dt = sim.critical_timestep() * loading.timestep_scale
     pos0 = sim.pos.copy()
     spread = 0.5 * math.pi * diameter
@@ -51,8 +64,11 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
                                       lambda s: central_cracks(s, centre,
                                                                SPLIT_ZONE * diameter) > 0)
     geometry = dict(shape="disc", diameter=diameter, height=height0)
-    peak_step = int(hist["step"][int(np.argmax(hist["axial_stress"]))])
+    k = int(np.argmax(hist["axial_stress"]))
+    peak_step = int(hist["step"][k])
+    half = int(np.argmax(hist["axial_stress"] >= 0.5 * hist["axial_stress"][k]))
     return result(sim, "brazilian", angle_deg, 0.0, geometry, hist, reason, steps, wall, pos0,
                   platen_speed=loading.platen_speed, platen_friction=platen_friction,
                   central_cracks_at_peak=central_cracks(sim, centre, SPLIT_ZONE * diameter,
-                                                        peak_step))
+                                                        peak_step),
+                  platen_contacts_at_half_peak=float(hist["platen_contacts"][half]))

@@ -64,7 +64,8 @@ class LabResult:
 
     ``history`` holds equal-length arrays: step, time [s], axial_strain,
     axial_stress [Pa], top_stress and bottom_stress [Pa], lateral_strain,
-    lateral_stress [Pa], cracks, kinetic_energy [J/m]. ``cracks`` is the
+    lateral_stress [Pa], cracks, kinetic_energy [J/m], platen_contacts (discs
+    touching the top and bottom platens, mean). ``cracks`` is the
     engine's crack log plus ``length`` [m]. ``final`` holds pos, rad, label
     at the end; ``initial_pos`` the positions before loading.
     """
@@ -99,12 +100,28 @@ def bounds(sim):
     return lo, hi
 
 
-def add_platens(sim, friction=0.0):
-    """Rigid platens touching the top and bottom of the specimen."""
+def add_platens(sim, friction=0.0, jaw_radius=0.0, axis_x=0.0):
+    """Rigid platens touching the top and bottom of the specimen: flat, or
+    with ``jaw_radius`` [m] > 0 concave jaws whose apexes lie on the vertical
+    line x = ``axis_x`` [m]. Returns the apexes' separation [m]."""
     lo, hi = bounds(sim)
-    sim.add_wall("bottom", (0.0, lo[1]), (0.0, 1.0), friction=friction)
-    sim.add_wall("top", (0.0, hi[1]), (0.0, -1.0), friction=friction)
+    if jaw_radius > 0:
+        lo[1], hi[1] = _jaw_apexes(sim, jaw_radius, axis_x)
+    sim.add_wall("bottom", (axis_x, lo[1]), (0.0, 1.0), friction=friction, radius=jaw_radius)
+    sim.add_wall("top", (axis_x, hi[1]), (0.0, -1.0), friction=friction, radius=jaw_radius)
     return hi[1] - lo[1]
+
+
+def _jaw_apexes(sim, radius, axis_x):
+    """Heights of the bottom and top jaw apexes at which each jaw just touches
+    its first disc: the jaw is wider than the specimen's own curvature, so the
+    disc it meets first need not be the highest (or lowest) one."""
+    reach = radius - sim.rad
+    dx = sim.pos[:, 0] - axis_x
+    near = np.abs(dx) < reach
+    rise = np.sqrt(reach[near] ** 2 - dx[near] ** 2)
+    y = sim.pos[near, 1]
+    return (y + rise).min() - radius, (y - rise).max() + radius
 
 
 def platen_gap(sim):
@@ -138,7 +155,7 @@ def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack):
     Returns (history dict, stop reason, loading steps, wall time).
     """
     keys = ("step", "time", "axial_strain", "axial_stress", "top_stress", "bottom_stress",
-            "lateral_strain", "lateral_stress", "cracks", "kinetic_energy")
+            "lateral_strain", "lateral_stress", "cracks", "kinetic_energy", "platen_contacts")
     hist = {k: [] for k in keys}
     peak = 0.0
     steps = 0
@@ -161,7 +178,9 @@ def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack):
         strain = (height0 - platen_gap(sim)) / height0
         lat_strain, lat_stress = lateral_fn(sim)
         for k, val in zip(keys, (sim.step, sim.time, strain, stress, top, bottom,
-                                 lat_strain, lat_stress, sim.n_cracks, sim.kinetic_energy())):
+                                 lat_strain, lat_stress, sim.n_cracks, sim.kinetic_energy(),
+                                 0.5 * (sim.wall_contacts("top")
+                                        + sim.wall_contacts("bottom")))):
             hist[k].append(val)
         peak = max(peak, stress)
         if peak > 0 and stress < loading.stop_fraction * peak and failing(sim):

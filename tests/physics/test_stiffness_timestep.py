@@ -31,6 +31,63 @@ def test_wall_contact_stiffness_is_2_emod():
     assert sim.wall_force("floor")[1] == pytest.approx(-2 * emod * delta, rel=1e-9)
 
 
+@pytest.mark.parametrize("theta_deg", [0.0, 20.0, -35.0])
+def test_curved_jaw_pushes_a_disc_towards_its_centre(theta_deg):
+    """A concave jaw of radius R_j: a disc of radius r at distance R_j - r + delta
+    from the jaw's centre feels 2 E* delta along the radius, inwards, wherever
+    it sits on the arc; the jaw feels the opposite."""
+    r, emod, delta, rj, apex = 0.5e-3, 20 * GPa, 1e-8, 0.04, 0.05
+    centre = np.array([0.0, apex - rj])
+    e = np.array([np.sin(np.radians(theta_deg)), np.cos(np.radians(theta_deg))])
+    sim = Simulation(np.array([centre + (rj - r + delta) * e]), np.array([r]),
+                     np.zeros(1, np.int8), material(emod=emod))
+    sim.add_wall("jaw", (0.0, apex), (0.0, -1.0), radius=rj)
+    f, _ = sim.contact_forces(1e-7)
+    np.testing.assert_allclose(f[0], -2 * emod * delta * e, rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(sim.wall_force("jaw"), 2 * emod * delta * e, rtol=1e-6,
+                               atol=1e-12)
+    sim.pos[0] = centre + (rj - r - delta) * e          # inside the arc: nothing
+    f, _ = sim.contact_forces(1e-7)
+    assert np.all(f == 0.0)
+
+
+def test_curved_jaw_ignores_discs_beyond_its_centre():
+    """The jaw is the half circle on its apex side: a disc across the full
+    circle from the apex is not touched."""
+    r, rj, apex = 0.5e-3, 0.04, 0.05
+    sim = Simulation(np.array([[0.0, apex - 2 * rj + r - 1e-6]]), np.array([r]),
+                     np.zeros(1, np.int8), material(emod=20 * GPa))
+    sim.add_wall("jaw", (0.0, apex), (0.0, -1.0), radius=rj)
+    f, _ = sim.contact_forces(1e-7)
+    assert np.all(f == 0.0)
+
+
+def test_a_negative_jaw_radius_is_refused():
+    sim = Simulation(np.zeros((1, 2)), np.array([1e-3]), np.zeros(1, np.int8), material())
+    with pytest.raises(ValueError, match="radius = -0.01 m is outside the allowed range"):
+        sim.add_wall("jaw", (0.0, 0.0), (0.0, 1.0), radius=-0.01)
+
+
+def test_isrm_jaws_start_touching_the_disc_without_overlap():
+    """The jaws are wider than the disc's curvature, so each must stop at the
+    first rim disc it meets, which need not be the highest: no overlap, and a
+    zero gap at one disc per jaw."""
+    from dem_core.lab.loading import add_platens
+    pk = genesis.disc(0.054, 0.8e-3, 1.2e-3, seed=3)
+    sim = Simulation(pk.pos, pk.rad, np.zeros(len(pk.rad), np.int8), material())
+    lo, hi = bounds(sim)
+    rj = 1.5 * 0.027
+    axis = 0.5 * (lo[0] + hi[0])
+    add_platens(sim, jaw_radius=rj, axis_x=axis)
+    for name, sign in (("bottom", 1.0), ("top", -1.0)):
+        centre = sim.wall_position(name) + np.array([0.0, sign * rj])
+        on_side = sign * (centre[1] - sim.pos[:, 1]) > 0
+        gap = rj - np.hypot(*(centre - sim.pos[on_side]).T) - sim.rad[on_side]
+        assert gap.min() == pytest.approx(0.0, abs=1e-12)
+    sim.contact_forces(1e-7)
+    assert sim.wall_contacts("bottom") == sim.wall_contacts("top") == 0
+
+
 def _stiffness_matrix(sim, h=1e-10, dt=1e-7):
     """K = -dF/dq by central differences (x, y, R theta per disc). Each DOF is
     displaced together with the matching velocity h / dt, so the incremental

@@ -66,6 +66,31 @@ def test_brazilian_strength_is_2f_over_pi_d(rectangle):
     assert np.mean(r.cracks["mode"] == 1) > 0.5
 
 
+def test_isrm_jaws_spread_the_load_over_more_rim_discs():
+    """Half-way to the peak, a flat platen rests on the one or two rim discs
+    that stand out; the ISRM jaw has seated on several. The Brazilian strength
+    is still 2 F / (pi D)."""
+    pk = genesis.disc(0.054, *TINY, seed=1)
+    touching = {}
+    for jaws in ("flat", "curved"):
+        r = brazilian(build_specimen(pk, strong_rock(), Layering(0.0)), 0.0, pk.width,
+                      jaws=jaws)
+        assert r.stop_reason == "post_peak"
+        force = (0.5 * (r.history["top_stress"] + r.history["bottom_stress"])
+                 * 0.5 * np.pi * pk.width)
+        assert r.peak_stress == pytest.approx(2 * force[r.peak_index] / (np.pi * pk.width),
+                                              rel=1e-12)
+        touching[jaws] = r.info["platen_contacts_at_half_peak"]
+    assert touching["curved"] > touching["flat"], touching
+
+
+def test_unknown_jaws_are_refused(rectangle):
+    pk = genesis.disc(0.054, *TINY, seed=1)
+    with pytest.raises(ValueError, match="jaws = 'round' is not one of flat, curved"):
+        brazilian(build_specimen(pk, strong_rock(), Layering(0.0)), 0.0, pk.width,
+                  jaws="round")
+
+
 def test_brazilian_counts_only_central_cracks_as_the_split():
     from dem_core.lab.brazilian import central_cracks
 

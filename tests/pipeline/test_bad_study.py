@@ -34,6 +34,7 @@ CASES = [
     (dict(effects={"weak_bedding": {"strength_ratio": 3.0}}), "strength_ratio = 3"),
     (dict(effects={"gravity": {}}), "unknown effect 'gravity'"),
     (dict(calibration=dict(measurements="missing.csv")), "missing.csv"),
+    (dict(brazilian_jaws="round"), "brazilian_jaws = 'round' is not one of flat, curved"),
 ]
 
 

@@ -160,6 +160,21 @@ def test_after_a_model_change_the_calibration_restarts_from_the_old_knobs(tmp_pa
     assert cal.warm_start(quick, folder)["knobs"] == dict(emod_scale=1.1)
 
 
+def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
+    """The jaws change the Brazilian strength the knobs were fitted to; flat
+    jaws, the default, keep the key of a study that never named them."""
+    from conftest import copy_study
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    calibration = dict(measurements="lab.csv")
+    plain = load_study(copy_study(tmp_path, calibration=calibration))
+    flat = load_study(copy_study(tmp_path, calibration=calibration, brazilian_jaws="flat"))
+    curved = load_study(copy_study(tmp_path, calibration=calibration, brazilian_jaws="curved"))
+    assert cal.calibration_key(flat) == cal.calibration_key(plain)
+    assert cal.calibration_key(curved) != cal.calibration_key(plain)
+
+
 class _LinearRock:
     """An evaluator whose E is linear in the modulus scale (E0 per unit of
     mica-mica E*), recording the size of every batch it is given."""

@@ -1,4 +1,5 @@
 """The platen speed of a study: one for every test, or one per test."""
+import dataclasses
 import runpy
 from pathlib import Path
 
@@ -37,3 +38,17 @@ def test_a_bad_speed_is_named(speed, needle):
     with pytest.raises(ValueError) as err:
         _study(platen_speed=speed)
     assert needle in str(err.value)
+
+
+def test_the_jaws_reach_the_brazilian_test_only():
+    """The other tests' task ids must not depend on the Brazilian platens, so
+    switching the jaws recomputes the discs alone."""
+    from pipeline.tasks import make_task, task_id
+    flat, curved = _study(), _study(brazilian_jaws="curved")
+    assert curved.spec("brazilian", 0.0).brazilian_jaws == "curved"
+    for test, conf in (("ucs", 0.0), ("triaxial", 2.0)):
+        assert curved.spec(test, 0.0, conf).brazilian_jaws == "flat"
+        assert (task_id(make_task(curved.spec(test, 0.0, conf), curved.material))
+                == task_id(make_task(flat.spec(test, 0.0, conf), flat.material)))
+    with pytest.raises(ValueError, match="brazilian_jaws applies to the brazilian test only"):
+        dataclasses.replace(curved.spec("ucs", 0.0), brazilian_jaws="curved").validate()
