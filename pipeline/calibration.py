@@ -130,13 +130,17 @@ def lab_targets(path, angle):
 class Evaluator:
     """Model properties at one angle for a batch of materials: per material the
     mean over the packings of UCS, E_t50 and Brazilian strength, and the
-    Mohr-Coulomb fit of the mean peak stresses. A batch is submitted at once,
+    Mohr-Coulomb fit of the mean peak stresses. The Brazilian strength may
+    average more packings (``brazilian_packings``) than the rest: it scatters
+    most between packings and costs least. A batch is submitted at once,
     so the workers stay busy (a finite-difference Jacobian is one batch); runs
     go through the task cache."""
 
-    def __init__(self, study, client, cache_dir, angle, confinements, packings):
+    def __init__(self, study, client, cache_dir, angle, confinements, packings,
+                 brazilian_packings=None):
         self.study, self.client, self.cache = study, client, Path(cache_dir)
         self.angle, self.confs, self.packings = angle, tuple(confinements), packings
+        self.brazilian_packings = brazilian_packings or packings
         self.computed = 0
         self.cached = 0
 
@@ -148,8 +152,8 @@ class Evaluator:
     def tasks(self, material, tests):
         s = self.study
         out = {}
-        for k in range(self.packings):
-            for test, c in self.specs(tests):
+        for test, c in self.specs(tests):
+            for k in range(self.brazilian_packings if test == "brazilian" else self.packings):
                 task = make_task(s.spec(test, self.angle, c, k), material, s.effects)
                 out[task_id(task)] = task
         return out
@@ -157,7 +161,9 @@ class Evaluator:
     def fits_at_once(self, materials, tests):
         """Whether a batch of ``materials`` runs in one round of the workers."""
         slots = sum(self.client.nthreads().values())
-        return materials * self.packings * len(self.specs(tests)) <= slots
+        per = sum(self.brazilian_packings if t == "brazilian" else self.packings
+                  for t, _ in self.specs(tests))
+        return materials * per <= slots
 
     def batch(self, materials, tests=ALL_TESTS):
         per = [self.tasks(m, tests) for m in materials]
@@ -294,17 +300,19 @@ class _Stage:
 
 
 def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
-              start=None, jacobians=None, rounds=2, tolerance=0.05, max_evals=8,
-              stages=STAGES, log=print):
+              brazilian_packings=None, start=None, jacobians=None, rounds=2, tolerance=0.05,
+              max_evals=8, stages=STAGES, log=print):
     """Fit the KNOBS to the lab values at ``angle``, stage by stage, repeating the
     stages (at most ``rounds`` times) until every quantity is within
-    ``tolerance``. Returns a result dict with the knobs, the calibrated material,
-    the model and lab values, and the run counts. ``start`` (knob values) is the
+    ``tolerance``. The model values are means over ``packings`` packings, the
+    Brazilian strength over ``brazilian_packings`` [packings]. Returns a result
+    dict with the knobs, the calibrated material, the model and lab values, and
+    the run counts. ``start`` (knob values) is the
     first guess and ``jacobians`` ({stage: matrix in log knobs}) the
     sensitivities, both e.g. from a calibration at a coarser resolution."""
     t0 = time.perf_counter()
     targets, confs = lab_targets(measurements, angle)
-    ev = Evaluator(study, client, cache_dir, angle, confs, packings)
+    ev = Evaluator(study, client, cache_dir, angle, confs, packings, brazilian_packings)
     knobs = {k: 1.0 for k in KNOBS}
     knobs.update(start or {})
     history = []
@@ -336,9 +344,9 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
         raise ValueError(f"calibration: the virtual test at the calibrated knobs failed "
                          f"({model['failed']})")
     return dict(study=study.name, resolution=study.resolution, angle_deg=angle,
-                packings=packings, knobs=knobs, material=material, model=model,
-                lab=targets, confinements_mpa=confs, runs_computed=ev.computed,
-                runs_cached=ev.cached, evaluations=len(history), jacobians=found,
+                packings=packings, brazilian_packings=ev.brazilian_packings, knobs=knobs,
+                material=material, model=model, lab=targets, confinements_mpa=confs,
+                runs_computed=ev.computed, runs_cached=ev.cached, evaluations=len(history), jacobians=found,
                 history=history, wall_time_s=time.perf_counter() - t0)
 
 
@@ -409,6 +417,8 @@ def calibration_key(study):
         inputs["effects"] = study.effects
     if study.brazilian_jaws != "flat":
         inputs["jaws"] = study.brazilian_jaws
+    if cal["brazilian_packings"] != cal["packings"]:
+        inputs["brazilian_packings"] = cal["brazilian_packings"]
     blob = json.dumps(inputs, sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -465,9 +475,12 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
     warm = warm_start(study, folder)
     log(f"calibration on {Path(cal['measurements']).name} at {cal['angle_deg']:g} deg, "
         f"'{study.resolution}' resolution, {cal['packings']} packing(s)"
+        + (f" ({cal['brazilian_packings']} for the Brazilian strength)"
+           if cal["brazilian_packings"] != cal["packings"] else "")
         + (f", starting from the '{warm['resolution']}' calibration" if warm else ""))
     result = calibrate(study, cal["measurements"], client_factory(), Path(folder) / "tasks",
                        angle=cal["angle_deg"], packings=cal["packings"],
+                       brazilian_packings=cal["brazilian_packings"],
                        start=warm["knobs"] if warm else cal.get("start"),
                        jacobians=warm["jacobians"] if warm else None, log=log)
     result["key"] = calibration_key(study)

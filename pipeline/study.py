@@ -10,7 +10,8 @@ resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
 left out keep the default), seed [0], calibration [none]: a mapping
 ``measurements`` (CSV path, relative to the study file), ``angle_deg`` [0] and
 ``packings`` [1] naming the lab data the material is calibrated on before the
-sweep, and ``start`` [all 1]: a first guess of the calibration knobs (see
+sweep, ``brazilian_packings`` [packings]: the packings whose mean Brazilian
+strength it fits, and ``start`` [all 1]: a first guess of the calibration knobs (see
 pipeline.calibration); effects [none]: {effect: {parameter: value}} switched on
 (see dem_core.effects and ``python -m pipeline effects``); brazilian_jaws [flat]:
 the Brazilian test's platens, flat or the ISRM's curved jaws ("curved").
@@ -31,7 +32,7 @@ from pipeline.virtual_test import TESTS, TestSpec
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
           "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws")
-CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "start")
+CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "brazilian_packings", "start")
 
 
 @dataclass(frozen=True)
@@ -151,6 +152,8 @@ def _calibration(value, base_dir):
     angle = _num("calibration.angle_deg", value.get("angle_deg", 0.0), 0.0, 90.0,
                  units="deg")
     packings = _num("calibration.packings", value.get("packings", 1), 1, 100, integer=True)
+    braz = _num("calibration.brazilian_packings", value.get("brazilian_packings", packings),
+                1, 100, integer=True)
     from pipeline.calibration import lab_targets
     lab_targets(path, angle)         # a bad file fails here, before anything runs
     start = value.get("start", {})
@@ -159,7 +162,7 @@ def _calibration(value, base_dir):
     for k, v in start.items():
         _num(f"calibration.start.{k}", v, 0.0, 1e6, lo_open=True)
     return dict(measurements=str(path.resolve()), angle_deg=angle, packings=packings,
-                start=dict(start))
+                brazilian_packings=braz, start=dict(start))
 
 
 def validate_study(d, base_dir=None):

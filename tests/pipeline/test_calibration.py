@@ -175,6 +175,26 @@ def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
     assert cal.calibration_key(curved) != cal.calibration_key(plain)
 
 
+def test_the_brazilian_strength_may_average_more_packings(tmp_path):
+    """calibration.brazilian_packings adds discs, not rectangles, and is part
+    of the calibration's key only when it differs from packings."""
+    from conftest import copy_study
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    plain = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
+    same = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv",
+                                                            brazilian_packings=1)))
+    more = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv",
+                                                            brazilian_packings=3)))
+    assert cal.calibration_key(same) == cal.calibration_key(plain)
+    assert cal.calibration_key(more) != cal.calibration_key(plain)
+    ev = cal.Evaluator(more, None, tmp_path, 0.0, (4.0,), packings=1, brazilian_packings=3)
+    tasks = list(ev.tasks(more.material, cal.ALL_TESTS).values())
+    assert sorted((t["spec"]["test"], t["spec"]["packing"]) for t in tasks) == [
+        ("brazilian", 0), ("brazilian", 1), ("brazilian", 2), ("triaxial", 0), ("ucs", 0)]
+
+
 class _LinearRock:
     """An evaluator whose E is linear in the modulus scale (E0 per unit of
     mica-mica E*), recording the size of every batch it is given."""
