@@ -24,8 +24,13 @@ STUDY = dict(
     # finer model is more rate-sensitive: the 2 MPa peak moves +2.4 % at 2x and
     # +4.3 % at 4x (2 packings; benchmarks/loading_rate.py --resolution paper)
     platen_speed=dict(ucs=0.01, triaxial=0.04, brazilian=0.01),
+    # flat platens on 0.4-0.6 mm discs rest on one or two of them, which crush
+    # first: 12 of the 21 paper-size discs broke at a platen, 3 with the ISRM jaws
+    brazilian_jaws="curved",
     calibration=dict(
         measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=1,
+        # one disc's strength scatters by a third between packings; discs are cheap
+        brazilian_packings=3,
         # a first guess from the optimiser's earlier runs: Table 3's moduli give E
         # near 1 GPa, its low residual friction a UCS only 7 times the Brazilian
         # strength (the lab's is 9), and bond friction angles above about 30 deg
