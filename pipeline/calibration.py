@@ -450,10 +450,18 @@ def warm_start(study, folder):
     """Where to start a calibration: the saved one at this resolution made from
     other inputs (after a model change, the old knobs are the best guess), else
     the saved one of the same study at another resolution (a finer resolution
-    starts where the coarse one ended, with its sensitivities), or None."""
+    starts where the coarse one ended, with its sensitivities), or None.
+
+    A stale calibration that recorded the other resolutions' knobs when it was
+    made (``reference_knobs``) is shifted by how much an up-to-date calibration
+    there has moved since: the coarse recalibration is cheap, and what an input
+    change does to the knobs carries over between resolutions far better than
+    the old fine knobs do (the quartz schist's switch to curved Brazilian jaws:
+    6 paper evaluations from the shifted knobs, against 27 from the quick ones
+    before)."""
     stale = _read_saved(folder, study.resolution)
     if stale and stale.get("knobs"):
-        return stale
+        return _shifted(stale, study, folder)
     for res in ("quick", "paper", "tiny"):
         if res == study.resolution:
             continue
@@ -461,6 +469,29 @@ def warm_start(study, folder):
         if other is not None:
             return other
     return None
+
+
+def _shifted(stale, study, folder):
+    for res, then in sorted(stale.get("reference_knobs", {}).items()):
+        now = load_saved(study.with_resolution(res), folder) if res in RESOLUTIONS else None
+        if now is None or now["knobs"] == then:
+            continue
+        knobs = {k: v * now["knobs"].get(k, 1.0) / then.get(k, 1.0)
+                 for k, v in stale["knobs"].items()}
+        return dict(stale, knobs=knobs, shifted_by=res)
+    return stale
+
+
+def reference_knobs(study, folder):
+    """{resolution: knobs} of the up-to-date calibrations at the other
+    resolutions, recorded with a new calibration for warm_start."""
+    out = {}
+    for res in RESOLUTIONS:
+        if res != study.resolution:
+            saved = load_saved(study.with_resolution(res), folder)
+            if saved is not None:
+                out[res] = saved["knobs"]
+    return out
 
 
 def ensure_calibrated(study, folder, client_factory, log=print, force=False):
@@ -477,12 +508,15 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
         f"'{study.resolution}' resolution, {cal['packings']} packing(s)"
         + (f" ({cal['brazilian_packings']} for the Brazilian strength)"
            if cal["brazilian_packings"] != cal["packings"] else "")
-        + (f", starting from the '{warm['resolution']}' calibration" if warm else ""))
+        + (f", starting from the '{warm['resolution']}' calibration" if warm else "")
+        + (f" shifted by the '{warm['shifted_by']}' one's change since"
+           if warm and warm.get("shifted_by") else ""))
     result = calibrate(study, cal["measurements"], client_factory(), Path(folder) / "tasks",
                        angle=cal["angle_deg"], packings=cal["packings"],
                        brazilian_packings=cal["brazilian_packings"],
                        start=warm["knobs"] if warm else cal.get("start"),
                        jacobians=warm["jacobians"] if warm else None, log=log)
     result["key"] = calibration_key(study)
+    result["reference_knobs"] = reference_knobs(study, folder)
     save(result, folder)
     return result

@@ -195,6 +195,35 @@ def test_the_brazilian_strength_may_average_more_packings(tmp_path):
         ("brazilian", 0), ("brazilian", 1), ("brazilian", 2), ("triaxial", 0), ("ucs", 0)]
 
 
+def test_a_stale_calibration_moves_with_the_coarse_one_since_it_was_made(tmp_path):
+    """A paper calibration made when quick's strength knob was 2.0 restarts,
+    after an input change that moved quick's to 1.5, from its own value x 0.75;
+    without a recorded reference it restarts from its own knobs."""
+    from conftest import copy_study
+    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
+                                                 tensile_strength=6, cohesion=11,
+                                                 friction_angle=53))
+    study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
+    folder = tmp_path / "results"
+    quantities = {q: 1.0 for q in cal.QUANTITIES}
+    quick = study.with_resolution("quick")
+    cal.save(dict(resolution="quick", knobs=dict(strength_scale=1.5, emod_scale=3.0),
+                  jacobians={}, key=cal.calibration_key(quick), lab=quantities,
+                  model=quantities), folder)
+    assert cal.reference_knobs(study.with_resolution("paper"), folder) == dict(
+        quick=dict(strength_scale=1.5, emod_scale=3.0))
+    stale = dict(resolution="paper", knobs=dict(strength_scale=2.4, emod_scale=2.0),
+                 jacobians=dict(strength=[[0.9]]), key="made-before-the-change",
+                 lab=quantities, model=quantities,
+                 reference_knobs=dict(quick=dict(strength_scale=2.0, emod_scale=3.0)))
+    cal.save(stale, folder)
+    warm = cal.warm_start(study.with_resolution("paper"), folder)
+    assert warm["knobs"] == pytest.approx(dict(strength_scale=1.8, emod_scale=2.0))
+    assert warm["shifted_by"] == "quick" and warm["jacobians"] == dict(strength=[[0.9]])
+    cal.save(dict(stale, reference_knobs={}), folder)
+    assert cal.warm_start(study.with_resolution("paper"), folder)["knobs"] == stale["knobs"]
+
+
 class _LinearRock:
     """An evaluator whose E is linear in the modulus scale (E0 per unit of
     mica-mica E*), recording the size of every batch it is given."""
