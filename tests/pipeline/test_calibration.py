@@ -22,6 +22,13 @@ envelope,0,,friction_angle,{friction_angle},
 """
 
 
+def _write_lab(folder, ucs=60):
+    """lab.csv in ``folder``, the quartz schist's 0 deg values rounded."""
+    (folder / "lab.csv").write_text(LAB.format(ucs=ucs, youngs_modulus=33, p4=100,
+                                               tensile_strength=6, cohesion=11,
+                                               friction_angle=53))
+
+
 def test_knobs_scale_every_family_and_keep_the_ratios(tiny_study):
     m = scaled_material(tiny_study.material, dict(emod_scale=2.0, strength_scale=0.5,
                                                   cohesion_scale=3.0))
@@ -75,9 +82,7 @@ def test_a_bad_calibration_block_is_refused_before_anything_runs(tmp_path):
     path = copy_study(tmp_path, calibration=dict(measurements="nowhere.csv"))
     with pytest.raises(ValueError, match="nowhere.csv"):
         load_study(path)
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path)
     path = copy_study(tmp_path, calibration=dict(measurements="lab.csv",
                                                  start=dict(emod_scale=-1)))
     with pytest.raises(ValueError, match="calibration.start.emod_scale"):
@@ -119,9 +124,7 @@ def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
     same inputs (knobs and Jacobians) to the next one, and nothing once the
     lab data changed."""
     from conftest import copy_study
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path)
     study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     folder = tmp_path / "results"
     saved = dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians=dict(
@@ -133,9 +136,7 @@ def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
     warm = cal.warm_start(finer, folder)
     assert warm["knobs"] == dict(emod_scale=1.3)
     assert warm["jacobians"] == dict(deformability=[[0.9]])
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=61, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path, ucs=61)
     changed = load_study(tmp_path / "study.py").with_resolution("quick")
     assert cal.warm_start(changed, folder) is None
 
@@ -145,9 +146,7 @@ def test_after_a_model_change_the_calibration_restarts_from_the_old_knobs(tmp_pa
     model version, say) is not used as the result but is where the new one
     starts; the coarser calibration of the same inputs comes second."""
     from conftest import copy_study
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path)
     study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     folder = tmp_path / "results"
     quantities = {q: 1.0 for q in cal.QUANTITIES}
@@ -164,9 +163,7 @@ def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
     """The jaws change the Brazilian strength the knobs were fitted to; flat
     jaws, the default, keep the key of a study that never named them."""
     from conftest import copy_study
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path)
     calibration = dict(measurements="lab.csv")
     plain = load_study(copy_study(tmp_path, calibration=calibration))
     flat = load_study(copy_study(tmp_path, calibration=calibration, brazilian_jaws="flat"))
@@ -179,9 +176,7 @@ def test_the_brazilian_strength_may_average_more_packings(tmp_path):
     """calibration.brazilian_packings adds discs, not rectangles, and is part
     of the calibration's key only when it differs from packings."""
     from conftest import copy_study
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path)
     plain = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     same = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv",
                                                             brazilian_packings=1)))
@@ -200,9 +195,7 @@ def test_a_stale_calibration_moves_with_the_coarse_one_since_it_was_made(tmp_pat
     after an input change that moved quick's to 1.5, from its own value x 0.75;
     without a recorded reference it restarts from its own knobs."""
     from conftest import copy_study
-    (tmp_path / "lab.csv").write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100,
-                                                 tensile_strength=6, cohesion=11,
-                                                 friction_angle=53))
+    _write_lab(tmp_path)
     study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     folder = tmp_path / "results"
     quantities = {q: 1.0 for q in cal.QUANTITIES}
