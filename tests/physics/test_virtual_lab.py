@@ -154,24 +154,27 @@ def test_platen_speed_schedule():
 
 @pytest.mark.slow
 def test_a_crushed_platen_contact_does_not_end_the_paper_size_brazilian():
-    """Regression: with 0.4-0.6 mm discs the particle under a platen crushed at
-    a few percent of the splitting load and that small drop ended the test
-    (sigma_t 0.25 MPa against 6.6 at quick); with the central-crack rule the
-    disc is loaded on to its split (4.4 MPa for this packing)."""
-    import json
+    """Regression: with 0.4-0.6 mm discs the particle under a flat platen
+    crushed at a few percent of the splitting load and that small drop ended
+    the test (sigma_t 0.25 MPa against 6.6 at quick); with the central-crack
+    rule the disc is loaded on to its split. Flat platens, where the guard
+    matters most (the study's ISRM jaws spread the contact as well), on the
+    saved quick calibration."""
+    import dataclasses
     from pathlib import Path
-    from pipeline.calibration import scaled_material
+    from pipeline.calibration import load_saved
     from pipeline.materials import to_material
     from pipeline.study import load_study
     from pipeline.virtual_test import run
     root = Path(__file__).resolve().parents[2]
     study = load_study(root / "studies" / "quartz_schist.py", "quick")
-    saved = json.loads((root / "results" / "quartz_schist" / "calibration_quick.json")
-                       .read_text())
-    mat = to_material(scaled_material(study.material, saved["knobs"]))
+    saved = load_saved(study, root / "results" / "quartz_schist")
+    assert saved is not None, "the saved quick calibration is missing or stale"
+    mat = to_material(saved["material"])
     strengths = {}
     for res in ("quick", "paper"):
-        rec, r = run(study.with_resolution(res).spec("brazilian", 0.0, 0.0, 0), mat)
+        spec = study.with_resolution(res).spec("brazilian", 0.0, 0.0, 0)
+        rec, r = run(dataclasses.replace(spec, brazilian_jaws="flat"), mat)
         assert rec["stop_reason"] == "post_peak"
         strengths[res] = rec["tensile_strength_mpa"]
     assert strengths["paper"] > 0.5 * strengths["quick"], strengths
