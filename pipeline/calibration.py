@@ -149,11 +149,14 @@ class Evaluator:
         out += [("triaxial", c) for c in self.confs] if "triaxial" in tests else []
         return out + ([("brazilian", 0.0)] if "brazilian" in tests else [])
 
+    def packings_of(self, test):
+        return self.brazilian_packings if test == "brazilian" else self.packings
+
     def tasks(self, material, tests):
         s = self.study
         out = {}
         for test, c in self.specs(tests):
-            for k in range(self.brazilian_packings if test == "brazilian" else self.packings):
+            for k in range(self.packings_of(test)):
                 task = make_task(s.spec(test, self.angle, c, k), material, s.effects)
                 out[task_id(task)] = task
         return out
@@ -161,9 +164,7 @@ class Evaluator:
     def fits_at_once(self, materials, tests):
         """Whether a batch of ``materials`` runs in one round of the workers."""
         slots = sum(self.client.nthreads().values())
-        per = sum(self.brazilian_packings if t == "brazilian" else self.packings
-                  for t, _ in self.specs(tests))
-        return materials * per <= slots
+        return materials * sum(self.packings_of(t) for t, _ in self.specs(tests)) <= slots
 
     def batch(self, materials, tests=ALL_TESTS):
         per = [self.tasks(m, tests) for m in materials]
@@ -307,9 +308,9 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     ``tolerance``. The model values are means over ``packings`` packings, the
     Brazilian strength over ``brazilian_packings`` [packings]. Returns a result
     dict with the knobs, the calibrated material, the model and lab values, and
-    the run counts. ``start`` (knob values) is the
-    first guess and ``jacobians`` ({stage: matrix in log knobs}) the
-    sensitivities, both e.g. from a calibration at a coarser resolution."""
+    the run counts. ``start`` (knob values) is the first guess and
+    ``jacobians`` ({stage: matrix in log knobs}) the sensitivities, both e.g.
+    from a calibration at a coarser resolution."""
     t0 = time.perf_counter()
     targets, confs = lab_targets(measurements, angle)
     ev = Evaluator(study, client, cache_dir, angle, confs, packings, brazilian_packings)
@@ -346,8 +347,8 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     return dict(study=study.name, resolution=study.resolution, angle_deg=angle,
                 packings=packings, brazilian_packings=ev.brazilian_packings, knobs=knobs,
                 material=material, model=model, lab=targets, confinements_mpa=confs,
-                runs_computed=ev.computed, runs_cached=ev.cached, evaluations=len(history), jacobians=found,
-                history=history, wall_time_s=time.perf_counter() - t0)
+                runs_computed=ev.computed, runs_cached=ev.cached, evaluations=len(history),
+                jacobians=found, history=history, wall_time_s=time.perf_counter() - t0)
 
 
 def calibration_table(result):
