@@ -1,7 +1,7 @@
 """Stable timestep from masses and contact stiffnesses (reference section 5.3)."""
 import numpy as np
 
-SAFETY_FACTOR = 0.8
+SAFETY_FACTOR = 1.0
 
 
 def critical_timestep(mass, inertia, rad, pairs_stiff, extra_translational=None,
@@ -14,8 +14,11 @@ def critical_timestep(mass, inertia, rad, pairs_stiff, extra_translational=None,
     The sqrt(2): by Gershgorin the largest eigenfrequency satisfies
     omega^2 <= 2 sum(K) / m, so leapfrog (stable for dt < 2 / omega) is stable
     below sqrt(2) x the per-body bound. Reference 5.3 applies 0.8 to the
-    per-body bound alone; measured on bonded packings that is 0.41 of the true
-    limit, while this choice is 0.58 of it (tests/physics).
+    per-body bound alone; measured on bonded clusters that is 0.39-0.43 of the
+    true limit, while this choice is 0.69-0.76 of it (tests/physics). A step a
+    quarter longer than 0.8 x sqrt(2) left the quick UCS peak unchanged
+    (+0.4 +- 1.9 % over 12 tests, the scatter of chaotic crack paths) and cut
+    every test's steps by a fifth.
     """
     n = mass.shape[0]
     kt = np.zeros(n)

@@ -24,7 +24,7 @@ import runpy
 
 from dem_core.effects import check_effects
 from dem_core.lab import Loading
-from dem_core.lab.brazilian import JAWS
+from dem_core.lab.brazilian import check_jaws
 from pipeline.materials import Field, check_value, to_material
 from pipeline.resolution import RESOLUTIONS
 from pipeline.virtual_test import TESTS, TestSpec
@@ -218,8 +218,7 @@ def validate_study(d, base_dir=None):
         raise ValueError("study.description must be text")
     effects = check_effects(d.get("effects") or {})
     jaws = d.get("brazilian_jaws", "flat")
-    if jaws not in JAWS:
-        raise ValueError(f"brazilian_jaws = {jaws!r} is not one of {', '.join(JAWS)}")
+    check_jaws(jaws, "brazilian_jaws")
     calibration = _calibration(d.get("calibration"), base_dir)
     if calibration:
         from pipeline.calibration import scaled_material

@@ -6,7 +6,7 @@ import math
 
 from dem_core import genesis
 from dem_core.lab import Loading, biaxial, brazilian, ucs
-from dem_core.lab.brazilian import JAWS
+from dem_core.lab.brazilian import check_jaws
 from dem_core.model import Model
 from dem_core.simulation import SimulationUnstable
 from dem_core.specimen import Layering, build_specimen
@@ -63,9 +63,7 @@ class TestSpec:
                              f"(allowed range (0, inf)), got {c!r}")
         if not isinstance(self.packing, int) or self.packing < 0:
             raise ValueError(f"packing = {self.packing!r} must be a whole number >= 0")
-        if self.brazilian_jaws not in JAWS:
-            raise ValueError(f"brazilian_jaws = {self.brazilian_jaws!r} is not one of "
-                             f"{', '.join(JAWS)}")
+        check_jaws(self.brazilian_jaws, "brazilian_jaws")
         if self.test != "brazilian" and self.brazilian_jaws != "flat":
             raise ValueError(f"brazilian_jaws applies to the brazilian test only, got "
                              f"{self.brazilian_jaws!r} for {self.test}")

@@ -82,9 +82,11 @@ def wall_forces(pos, vel, spin, rad, force, moment,
         kn = wall_kn[w]
         ks = wall_ks[w]
         mu = wall_mu[w]
+        wnx = wall_n[w, 0]
+        wny = wall_n[w, 1]
         for i in range(pos.shape[0]):
-            nx = wall_n[w, 0]
-            ny = wall_n[w, 1]
+            nx = wnx
+            ny = wny
             if radius > 0.0:
                 ux = cx - pos[i, 0]
                 uy = cy - pos[i, 1]

@@ -14,6 +14,12 @@ JAWS = ("flat", "curved")
 ISRM_JAW_RADIUS = 1.5
 
 
+def check_jaws(jaws, field="brazilian jaws"):
+    """ValueError naming ``field`` unless ``jaws`` is one of JAWS."""
+    if jaws not in JAWS:
+        raise ValueError(f"{field} = {jaws!r} is not one of {', '.join(JAWS)}")
+
+
 def central_cracks(sim, centre, radius, until_step=None):
     """Number of cracks within ``radius`` [m] of ``centre`` (formed by step
     ``until_step``, if given)."""
@@ -49,8 +55,7 @@ def brazilian(sim, angle_deg, diameter, loading=Loading(strain_limit=0.05),
     the rim over a widening arc, as it does on a lab specimen.
     """
     loading.validate()
-    if jaws not in JAWS:
-        raise ValueError(f"brazilian jaws = {jaws!r} is not one of {', '.join(JAWS)}")
+    check_jaws(jaws)
     lo, hi = bounds(sim)
     centre = 0.5 * (lo + hi)
     jaw_radius = ISRM_JAW_RADIUS * 0.5 * diameter if jaws == "curved" else 0.0

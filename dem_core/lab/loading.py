@@ -17,7 +17,7 @@ class Loading:
         (after cracking has begun).
     strain_limit : stop at this axial strain (platen travel / height) [-].
     max_steps : hard cap on loading steps.
-    timestep_scale : multiplies the stable timestep; above about 1.7 the
+    timestep_scale : multiplies the stable timestep; above about 1.3 the
         integration is unstable (kept for robustness checks).
     elastic_speedup : the platens run this many times faster until cracking
         starts (``onset_share`` of the flat joints have a broken element), then

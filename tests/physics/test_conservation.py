@@ -53,7 +53,10 @@ def test_energy_drift_below_1e3_over_10000_steps():
     e0 = energy[:500].mean()
     drift = abs(energy[-500:].mean() - e0) / e0
     assert drift < 1e-3
-    assert np.ptp(energy) / e0 < 0.1           # bounded shadow-energy oscillation
+    # leapfrog conserves a shadow energy; the measured one oscillates by
+    # O((omega dt)^2), about 10 % at 0.7 of the stability limit, and must not grow
+    assert np.ptp(energy) / e0 < 0.15
+    assert np.ptp(energy[-2000:]) < 1.5 * np.ptp(energy[:2000])
 
 
 def test_local_damping_rebound_speed():
