@@ -18,12 +18,16 @@ STUDY = dict(
     resolution="quick",
     mica_thickness_mm=6.0,
     quartz_thickness_mm=6.0,
-    # the confinement steadies the biaxial test: at quick, 4x the UCS speed moves its
-    # peak by +1.4 % (6 MPa) and +2.0 % (2 MPa), within the packing scatter (3-5 %),
-    # and quarters its steps; the UCS peak rises 5 % at 2x. At paper resolution the
-    # finer model is more rate-sensitive: the 2 MPa peak moves +2.4 % at 2x and
-    # +4.3 % at 4x (2 packings; benchmarks/loading_rate.py --resolution paper)
-    platen_speed=dict(ucs=0.01, triaxial=0.04, brazilian=0.01),
+    # One virtual test's strength is chaotic: any small change (speed, timestep)
+    # moves it by about 6 % (std over tests) as the crack paths change, more for a
+    # Brazilian disc. Against that, twice the speeds the study used before (UCS and
+    # Brazilian 0.01, biaxial 0.04 m/s), with the engine's timestep made a quarter
+    # longer at the same time (model fj2d-3), shifts the quick model's strengths by
+    # +3.4 +- 2.0 % (UCS), +4.7 +- 0.9 % (2 MPa), +2.0 +- 1.0 % (6 MPa) and
+    # +5 +- 7 % (Brazilian), 12 tests each (4 angles x 3 packings), no angle trend
+    # beyond the scatter; the calibration absorbs the shift, and every test takes
+    # under half the steps (results/quartz_schist/loading_rate_quick.csv)
+    platen_speed=dict(ucs=0.02, triaxial=0.08, brazilian=0.02),
     # flat platens on 0.4-0.6 mm discs rest on one or two of them, which crush
     # first: 12 of the 21 paper-size discs broke at a platen, 3 with the ISRM jaws
     brazilian_jaws="curved",
