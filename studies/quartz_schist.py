@@ -32,9 +32,11 @@ STUDY = dict(
     # first: 12 of the 21 paper-size discs broke at a platen, 3 with the ISRM jaws
     brazilian_jaws="curved",
     calibration=dict(
-        measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=1,
-        # one disc's strength scatters by a third between packings; discs are cheap
-        brazilian_packings=3,
+        # the sweep's 0 deg values are means over its three packings, and one test
+        # is chaotic: at knobs 0.1 % apart one packing's UCS moved by 8 %, which no
+        # optimiser fits within 5 % (one packing ended at +8.0 %); the mean of three
+        # moves about 1 / sqrt(3) as much
+        measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=3,
         # a first guess from the optimiser's earlier runs: Table 3's moduli give E
         # near 1 GPa, its low residual friction a UCS only 7 times the Brazilian
         # strength (the lab's is 9), and bond friction angles above about 30 deg
