@@ -420,6 +420,8 @@ def calibration_key(study):
         inputs["jaws"] = study.brazilian_jaws
     if cal["brazilian_packings"] != cal["packings"]:
         inputs["brazilian_packings"] = cal["brazilian_packings"]
+    if cal["rounds"] != 2:
+        inputs["rounds"] = cal["rounds"]
     blob = json.dumps(inputs, sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -514,7 +516,7 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
            if warm and warm.get("shifted_by") else ""))
     result = calibrate(study, cal["measurements"], client_factory(), Path(folder) / "tasks",
                        angle=cal["angle_deg"], packings=cal["packings"],
-                       brazilian_packings=cal["brazilian_packings"],
+                       brazilian_packings=cal["brazilian_packings"], rounds=cal["rounds"],
                        start=warm["knobs"] if warm else cal.get("start"),
                        jacobians=warm["jacobians"] if warm else None, log=log)
     result["key"] = calibration_key(study)

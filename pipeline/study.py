@@ -11,7 +11,8 @@ left out keep the default), seed [0], calibration [none]: a mapping
 ``measurements`` (CSV path, relative to the study file), ``angle_deg`` [0] and
 ``packings`` [1] naming the lab data the material is calibrated on before the
 sweep, ``brazilian_packings`` [packings]: the packings whose mean Brazilian
-strength it fits, and ``start`` [all 1]: a first guess of the calibration knobs (see
+strength it fits, ``rounds`` [2]: how many times the stages repeat at most while a
+quantity is outside 5 %, and ``start`` [all 1]: a first guess of the calibration knobs (see
 pipeline.calibration); effects [none]: {effect: {parameter: value}} switched on
 (see dem_core.effects and ``python -m pipeline effects``); brazilian_jaws [flat]:
 the Brazilian test's platens, flat or the ISRM's curved jaws ("curved").
@@ -32,7 +33,8 @@ from pipeline.virtual_test import TESTS, TestSpec
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
           "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws")
-CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "brazilian_packings", "start")
+CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "brazilian_packings", "rounds",
+                      "start")
 
 
 @dataclass(frozen=True)
@@ -154,6 +156,7 @@ def _calibration(value, base_dir):
     packings = _num("calibration.packings", value.get("packings", 1), 1, 100, integer=True)
     braz = _num("calibration.brazilian_packings", value.get("brazilian_packings", packings),
                 1, 100, integer=True)
+    rounds = _num("calibration.rounds", value.get("rounds", 2), 1, 10, integer=True)
     from pipeline.calibration import lab_targets
     lab_targets(path, angle)         # a bad file fails here, before anything runs
     start = value.get("start", {})
@@ -162,7 +165,7 @@ def _calibration(value, base_dir):
     for k, v in start.items():
         _num(f"calibration.start.{k}", v, 0.0, 1e6, lo_open=True)
     return dict(measurements=str(path.resolve()), angle_deg=angle, packings=packings,
-                brazilian_packings=braz, start=dict(start))
+                brazilian_packings=braz, rounds=rounds, start=dict(start))
 
 
 def validate_study(d, base_dir=None):

@@ -90,6 +90,9 @@ def test_a_bad_calibration_block_is_refused_before_anything_runs(tmp_path):
     path = copy_study(tmp_path, calibration=dict(measurements="lab.csv", packing=2))
     with pytest.raises(ValueError, match="unknown field 'packing'"):
         load_study(path)
+    path = copy_study(tmp_path, calibration=dict(measurements="lab.csv", rounds=0))
+    with pytest.raises(ValueError, match=r"calibration.rounds = 0 .*\[1, 10\]"):
+        load_study(path)
 
 
 def test_calibration_recovers_knobs_that_made_the_data(tiny_study, tmp_path):
@@ -174,7 +177,8 @@ def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
 
 def test_the_brazilian_strength_may_average_more_packings(tmp_path):
     """calibration.brazilian_packings adds discs, not rectangles, and is part
-    of the calibration's key only when it differs from packings."""
+    of the calibration's key only when it differs from packings; rounds only
+    when it differs from its default."""
     from conftest import copy_study
     _write_lab(tmp_path)
     plain = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
@@ -184,6 +188,10 @@ def test_the_brazilian_strength_may_average_more_packings(tmp_path):
                                                             brazilian_packings=3)))
     assert cal.calibration_key(same) == cal.calibration_key(plain)
     assert cal.calibration_key(more) != cal.calibration_key(plain)
+    two = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv", rounds=2)))
+    one = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv", rounds=1)))
+    assert cal.calibration_key(two) == cal.calibration_key(plain)
+    assert cal.calibration_key(one) != cal.calibration_key(plain)
     ev = cal.Evaluator(more, None, tmp_path, 0.0, (4.0,), packings=1, brazilian_packings=3)
     tasks = list(ev.tasks(more.material, cal.ALL_TESTS).values())
     assert sorted((t["spec"]["test"], t["spec"]["packing"]) for t in tasks) == [
