@@ -71,6 +71,7 @@ STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
                "friction_angle": ALL_TESTS}
 WALL = 10.0          # misfit reported for a point outside the knobs' ranges
 DIFF_STEP = 0.1      # finite-difference step in log knob (10 %)
+ROUNDS = 2           # default number of times the stages repeat
 GOAL = 0.035         # a stage stops once every misfit is within 3.5 %: one packing's
                      # peak stress moves by about that between neighbouring parameters
 # a disc that peaked with no central crack broke at a loading point: the ISRM
@@ -301,8 +302,8 @@ class _Stage:
 
 
 def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
-              brazilian_packings=None, start=None, jacobians=None, rounds=2, tolerance=0.05,
-              max_evals=8, stages=STAGES, log=print):
+              brazilian_packings=None, start=None, jacobians=None, rounds=ROUNDS,
+              tolerance=0.05, max_evals=8, stages=STAGES, log=print):
     """Fit the KNOBS to the lab values at ``angle``, stage by stage, repeating the
     stages (at most ``rounds`` times) until every quantity is within
     ``tolerance``. The model values are means over ``packings`` packings, the
@@ -420,7 +421,7 @@ def calibration_key(study):
         inputs["jaws"] = study.brazilian_jaws
     if cal["brazilian_packings"] != cal["packings"]:
         inputs["brazilian_packings"] = cal["brazilian_packings"]
-    if cal["rounds"] != 2:
+    if cal["rounds"] != ROUNDS:
         inputs["rounds"] = cal["rounds"]
     blob = json.dumps(inputs, sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]

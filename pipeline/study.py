@@ -156,8 +156,8 @@ def _calibration(value, base_dir):
     packings = _num("calibration.packings", value.get("packings", 1), 1, 100, integer=True)
     braz = _num("calibration.brazilian_packings", value.get("brazilian_packings", packings),
                 1, 100, integer=True)
-    rounds = _num("calibration.rounds", value.get("rounds", 2), 1, 10, integer=True)
-    from pipeline.calibration import lab_targets
+    from pipeline.calibration import ROUNDS, lab_targets
+    rounds = _num("calibration.rounds", value.get("rounds", ROUNDS), 1, 10, integer=True)
     lab_targets(path, angle)         # a bad file fails here, before anything runs
     start = value.get("start", {})
     if not isinstance(start, dict):

@@ -11,6 +11,10 @@ from pipeline.scheduler import open_client
 from pipeline.study import load_study
 
 STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
+# not platen_friction: on these 400-disc specimens it is a threshold (one packing
+# stops failing at a platen, +23-40 %, the other gains 3-6 %), which two packings
+# cannot rank; test_loop and the quick proof cover it
+HIDDEN = ("foliation_microcracks", "weak_bedding")
 
 
 @pytest.fixture(scope="module")
@@ -20,12 +24,7 @@ def proof(tmp_path_factory):
     client, cluster = open_client(2)
     try:
         yield design, base, prove(design, base, client, client.scheduler.address,
-                                  null_seeds=1,
-                                  # not platen_friction: on these 400-disc specimens it is
-                                  # a threshold (one packing stops failing at a platen,
-                                  # +23-40 %, the other gains 3-6 %), which two packings
-                                  # cannot rank; test_loop and the quick proof cover it
-                                  effects=["foliation_microcracks", "weak_bedding"],
+                                  null_seeds=1, effects=list(HIDDEN),
                                   log=lambda m: None)
     finally:
         client.close()
@@ -53,7 +52,7 @@ def test_no_hidden_effect_is_no_false_alarm_even_on_unseen_packings(proof):
 def test_the_proof_leaves_its_data_reports_and_summary(proof):
     design, base, res = proof
     folder = base / "diagnosis_proof"
-    for name in ("foliation_microcracks", "weak_bedding"):
+    for name in HIDDEN:
         assert (folder / f"hidden_{name}.csv").is_file()
         assert "**Verdict:" in (folder / name / "report.md").read_text()
     page = summary_markdown(res, design)
