@@ -4,6 +4,7 @@ Per step: flat joints, linear contacts, walls, wall motion (velocity or servo),
 law of motion. The cycle returns early when the Python side has work to do:
 rebuild the candidate list, grow the crack buffer, or record an instability.
 """
+import numpy as np
 
 from dem_core.jit import jit
 from dem_core.kernels.flat_joint import flat_joint_forces
@@ -66,7 +67,7 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
     for s in range(nsteps):
         step = step0 + s
         time = time0 + s * dt
-        for i in range(n):
+        for i in range(np.uint32(n)):
             force[i, 0] = 0.0
             force[i, 1] = 0.0
             moment[i] = 0.0

@@ -12,6 +12,8 @@ normal, and it has no bending: the discs slide past each other along the plane.
 """
 import math
 
+import numpy as np
+
 from dem_core.jit import jit, jit_inline
 
 UNBONDED = 0        # slit at genesis
@@ -61,11 +63,12 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
     nr = fj_state.shape[1]
     cap = crack_f.shape[0]
     n_deleted = 0
-    for c in range(fj_i.shape[0]):
+    # unsigned indices spare numba's negative-index wraparound on every access
+    for c in range(np.uint32(fj_i.shape[0])):
         if fj_active[c] == 0:
             continue
-        i = fj_i[c]
-        j = fj_j[c]
+        i = np.uint32(fj_i[c])
+        j = np.uint32(fj_j[c])
         dx = pos[j, 0] - pos[i, 0]
         dy = pos[j, 1] - pos[i, 1]
         d = math.sqrt(dx * dx + dy * dy)

@@ -2,6 +2,8 @@
 without a flat joint, and for disc-wall contacts."""
 import math
 
+import numpy as np
+
 from dem_core.jit import jit
 
 
@@ -13,9 +15,10 @@ def linear_forces(pos, vel, spin, rad, force, moment,
     ``lin_kn``/``lin_ks`` are whole-contact stiffnesses [N/m]; ``lin_fs`` is the
     shear force history on disc j along t = (-n_y, n_x).
     """
-    for c in range(lin_i.shape[0]):
-        i = lin_i[c]
-        j = lin_j[c]
+    # unsigned indices spare numba's negative-index wraparound on every access
+    for c in range(np.uint32(lin_i.shape[0])):
+        i = np.uint32(lin_i[c])
+        j = np.uint32(lin_j[c])
         dx = pos[j, 0] - pos[i, 0]
         dy = pos[j, 1] - pos[i, 1]
         d = math.sqrt(dx * dx + dy * dy)
@@ -84,7 +87,7 @@ def wall_forces(pos, vel, spin, rad, force, moment,
         mu = wall_mu[w]
         wnx = wall_n[w, 0]
         wny = wall_n[w, 1]
-        for i in range(pos.shape[0]):
+        for i in range(np.uint32(pos.shape[0])):
             nx = wnx
             ny = wny
             if radius > 0.0:

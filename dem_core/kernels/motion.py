@@ -1,19 +1,18 @@
 """Leapfrog (velocity-Verlet with half-step velocities) and local damping."""
 import math
 
+import numpy as np
+
 from dem_core.jit import jit, jit_inline
 
 
 @jit_inline
 def _damped(f, v, a, damping, dt):
     # Cundall's non-viscous damping, sign taken on the mid-step velocity (Yade form)
-    vm = v + 0.5 * dt * a
-    p = f * vm
-    if p > 0.0:
-        return a * (1.0 - damping)
-    if p < 0.0:
-        return a * (1.0 + damping)
-    return a
+    # The sign of the power is random from disc to disc, so a branch on it is
+    # mispredicted half the time: select the factor arithmetically instead.
+    # 1 - d * (+1, -1, 0) is exactly 1 - d, 1 + d, 1.
+    return a * (1.0 - damping * np.sign(f * (v + 0.5 * dt * a)))
 
 
 @jit
@@ -24,7 +23,8 @@ def leapfrog(pos, vel, rot, spin, force, moment, mass, inertia, damping, dt,
     step length (for the stability check)."""
     max_d2 = 0.0
     max_step2 = 0.0
-    for i in range(pos.shape[0]):
+    # an unsigned index spares numba's negative-index wraparound on every access
+    for i in range(np.uint32(pos.shape[0])):
         inv_m = 1.0 / mass[i]
         for k in range(2):
             f = force[i, k]
