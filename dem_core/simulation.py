@@ -62,6 +62,9 @@ class Simulation:
                                                    "vmax", "ierr")})
         self._wall.update({k: np.zeros(0, np.int64) for k in ("ncontact", "mode", "len_a", "len_b")})
         self._wall_fs = np.zeros((0, n))
+        self._wall_start = np.zeros(1, np.int64)
+        self._wall_disc = np.zeros(0, np.int32)
+        self._wall_ref = np.zeros((0, 2))
         cap = max(4096, 2 * self._crack_margin())
         self._crack_f = np.zeros((cap, len(CRACK_FIELDS_F)))
         self._crack_i = np.zeros((cap, len(CRACK_FIELDS_I)), np.int64)
@@ -80,6 +83,7 @@ class Simulation:
         """Change radii (genesis only); mass and inertia follow."""
         self.rad[:] = rad
         self._set_mass()
+        self._rebuild_walls()
 
     def _crack_margin(self):
         return int(min(max(len(self.fj) * self.material.n_elements, 1), 4096))
@@ -92,6 +96,25 @@ class Simulation:
             self.fj.active, li, lj, lfs, self._fam["emod"], self._fam["kratio"],
             self._fam["friction"])
         self._ref_pos = self.pos.copy()
+        self._rebuild_walls()
+
+    def _rebuild_walls(self):
+        """Each wall's candidate discs: those within two skins of it. Until the
+        next build a disc moves at most a skin (half a skin since the disc
+        list's reference positions, which are at most half a skin from the
+        positions now) and the cycle rebuilds once a wall has moved half a skin,
+        so no other disc can reach a wall."""
+        w = self._wall
+        lists = []
+        for k in range(len(w["kn"])):
+            near = self._wall_distance(k) - self.rad <= 2.0 * self.skin
+            lists.append(np.flatnonzero(near).astype(np.int32))
+            # a disc this far has not touched the wall in the last step
+            self._wall_fs[k, ~near] = 0.0
+        counts = [len(a) for a in lists]
+        self._wall_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        self._wall_disc = np.concatenate(lists) if lists else np.zeros(0, np.int32)
+        self._wall_ref = w["p"].copy()
 
     # ----------------------------------------------------------------- walls
     def add_wall(self, name, point, normal, emod=None, kratio=1.0, friction=0.0, radius=0.0):
@@ -117,6 +140,7 @@ class Simulation:
         for key, val in (("ncontact", 0), ("mode", ck.VELOCITY), ("len_a", -1), ("len_b", -1)):
             w[key] = np.append(w[key], val).astype(np.int64)
         self._wall_fs = np.vstack([self._wall_fs, np.zeros((1, self.pos.shape[0]))])
+        self._rebuild_walls()
 
     def set_wall_velocity(self, name, velocity):
         k = self._walls[name]
@@ -179,6 +203,7 @@ class Simulation:
         anything: shear histories advance by velocity x ``dt`` and bonds may
         break, exactly as in a cycle step. Returns (force, moment) copies."""
         dt = self.dt if dt is None else dt
+        self._rebuild_walls()               # the caller may have moved discs
         fj, (li, lj, lkn, lks, lmu, lfs), w = self.fj, self._lin, self._wall
         self.force[:] = 0.0
         self.moment[:] = 0.0
@@ -192,7 +217,7 @@ class Simulation:
                       li, lj, lkn, lks, lmu, lfs, dt)
         wall_forces(self.pos, self.vel, self.spin, self.rad, self.force, self.moment,
                     w["p"], w["n"], w["v"], w["r"], w["kn"], w["ks"], w["mu"], self._wall_fs,
-                    w["force"], w["ncontact"], dt)
+                    self._wall_start, self._wall_disc, w["force"], w["ncontact"], dt)
         return self.force.copy(), self.moment.copy()
 
     def run(self, nsteps):
@@ -202,6 +227,7 @@ class Simulation:
         fj, (li, lj, lkn, lks, lmu, lfs), w = self.fj, self._lin, self._wall
         half_skin2 = (0.5 * self.skin) ** 2
         max_step2 = (0.05 * float(self.rad.min())) ** 2
+        self._rebuild_walls()               # the caller may have moved discs or walls
         done = 0
         while done < nsteps:
             status, k = ck.run_cycle(
@@ -212,6 +238,7 @@ class Simulation:
                 fj.tanphi, fj.mu, fj.family, fj.state, fj.fs, fj.active, fj.kind, fj.jn,
                 self.delete_gap_ratio, li, lj, lkn, lks, lmu, lfs,
                 w["p"], w["n"], w["v"], w["r"], w["kn"], w["ks"], w["mu"], self._wall_fs,
+                self._wall_start, self._wall_disc, self._wall_ref,
                 w["force"], w["ncontact"], w["mode"], w["target"], w["len_a"],
                 w["len_b"], w["len_fixed"], w["vmax"], w["ierr"], self.servo_gain,
                 self.servo_integral_steps, self._crack_f, self._crack_i, self._n_cracks, self._crack_margin())
@@ -225,6 +252,8 @@ class Simulation:
             if status == ck.REBUILD:
                 self.rebuild()
                 li, lj, lkn, lks, lmu, lfs = self._lin
+            elif status == ck.REBUILD_WALLS:
+                self._rebuild_walls()
             elif status == ck.CRACKS_FULL:
                 self._grow_crack_buffer()
         return self

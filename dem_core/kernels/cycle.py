@@ -2,7 +2,8 @@
 
 Per step: flat joints, linear contacts, walls, wall motion (velocity or servo),
 law of motion. The cycle returns early when the Python side has work to do:
-rebuild the candidate list, grow the crack buffer, or record an instability.
+rebuild the candidate lists (discs', or walls' alone after a wall moved far),
+grow the crack buffer, or record an instability.
 """
 import numpy as np
 
@@ -15,6 +16,7 @@ DONE = 0
 REBUILD = 1
 CRACKS_FULL = 2
 UNSTABLE = 3
+REBUILD_WALLS = 4
 
 VELOCITY = 0
 SERVO = 1
@@ -59,6 +61,7 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
               fj_jn, delete_gap_ratio,
               lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs,
               wall_p, wall_n, wall_v, wall_r, wall_kn, wall_ks, wall_mu, wall_fs,
+              wall_start, wall_disc, wall_ref,
               wall_force, wall_ncontact, wall_mode, wall_target, wall_len_a,
               wall_len_b, wall_len_fixed, wall_vmax, wall_ierr, servo_gain,
               servo_integral_steps, crack_f, crack_i, n_cracks, crack_margin):
@@ -79,14 +82,18 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
         linear_forces(pos, vel, spin, rad, force, moment,
                       lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs, dt)
         wall_forces(pos, vel, spin, rad, force, moment, wall_p, wall_n, wall_v,
-                    wall_r, wall_kn, wall_ks, wall_mu, wall_fs, wall_force,
-                    wall_ncontact, dt)
+                    wall_r, wall_kn, wall_ks, wall_mu, wall_fs, wall_start, wall_disc,
+                    wall_force, wall_ncontact, dt)
         _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
                wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
                wall_vmax, wall_ierr, servo_gain, servo_integral_steps, dt)
+        walls_far = False
         for w in range(wall_p.shape[0]):
             wall_p[w, 0] += wall_v[w, 0] * dt
             wall_p[w, 1] += wall_v[w, 1] * dt
+            ux = wall_p[w, 0] - wall_ref[w, 0]
+            uy = wall_p[w, 1] - wall_ref[w, 1]
+            walls_far = walls_far or ux * ux + uy * uy > half_skin2
         d2, s2 = leapfrog(pos, vel, rot, spin, force, moment, mass, inertia,
                           damping, dt, ref_pos)
         if not s2 <= max_step2:
@@ -95,4 +102,6 @@ def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
             return REBUILD, s + 1
         if n_cracks[0] > crack_f.shape[0] - crack_margin:
             return CRACKS_FULL, s + 1
+        if walls_far:
+            return REBUILD_WALLS, s + 1
     return DONE, nsteps

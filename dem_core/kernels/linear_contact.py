@@ -59,7 +59,7 @@ def linear_forces(pos, vel, spin, rad, force, moment,
 @jit
 def wall_forces(pos, vel, spin, rad, force, moment,
                 wall_p, wall_n, wall_v, wall_r, wall_kn, wall_ks, wall_mu,
-                wall_fs, wall_force, wall_ncontact, dt):
+                wall_fs, wall_start, wall_disc, wall_force, wall_ncontact, dt):
     """Rigid walls; ``wall_n`` is the unit normal into the specimen at the
     point ``wall_p``. A wall with ``wall_r[w] == 0`` is an infinite line; one
     with ``wall_r[w] > 0`` is a concave circular jaw of that radius whose apex
@@ -67,6 +67,9 @@ def wall_forces(pos, vel, spin, rad, force, moment,
     each disc then points from its contact point to the jaw's centre. A jaw
     acts only on the discs on its apex side of the centre.
 
+    Only the candidate discs ``wall_disc[wall_start[w]:wall_start[w + 1]]``
+    (ascending) are checked against wall w; the others are too far to touch it
+    (dem_core.simulation keeps the lists valid).
     Each disc-wall pair keeps its own shear history ``wall_fs[w, i]``.
     ``wall_force[w]`` receives the total force the discs exert on wall w.
     """
@@ -87,7 +90,8 @@ def wall_forces(pos, vel, spin, rad, force, moment,
         mu = wall_mu[w]
         wnx = wall_n[w, 0]
         wny = wall_n[w, 1]
-        for i in range(np.uint32(pos.shape[0])):
+        for q in range(wall_start[w], wall_start[w + 1]):
+            i = np.uint32(wall_disc[q])
             nx = wnx
             ny = wny
             if radius > 0.0:

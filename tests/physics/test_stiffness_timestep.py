@@ -142,3 +142,22 @@ def test_servo_walls_hold_the_target_stress():
     width = sim.wall_position("right")[0] - sim.wall_position("left")[0]
     assert sim.wall_force("left")[0] / height == pytest.approx(-target, rel=0.02)
     assert sim.wall_force("top")[1] / width == pytest.approx(target, rel=0.02)
+
+
+def test_a_wall_from_afar_meets_a_disc_at_rest():
+    """Walls check only the discs near them and refresh that list as they move:
+    a platen starting 80 skins below a resting disc must still push it, exactly
+    as when every disc is a candidate (a skin as large as the whole model)."""
+    r, v, dt = 0.5e-3, 10.0, 2e-8         # dt: a tenth of sqrt(m / k_n)
+    outcomes = []
+    for skin in (None, 1.0):
+        sim = Simulation(np.array([[0.0, 0.0105]]), np.array([r]), np.zeros(1, np.int8),
+                         material(emod=20 * GPa), skin=skin)
+        sim.add_wall("floor", (0.0, 0.0), (0.0, 1.0))
+        sim.set_wall_velocity("floor", (0.0, v))
+        sim.dt = dt
+        sim.run(int(0.0105 / (v * dt)))                   # one call: the kernel refreshes
+        outcomes.append((sim.pos.copy(), sim.vel.copy()))
+    assert outcomes[0][1][0, 1] > 0.5 * v                 # pushed up by the platen
+    np.testing.assert_array_equal(outcomes[0][0], outcomes[1][0])
+    np.testing.assert_array_equal(outcomes[0][1], outcomes[1][1])
