@@ -54,18 +54,25 @@ KNOBS = {
     "friction_scale": Knob(("friction",), 0.1, 100.0,
                            "multiplies every family's residual friction coefficient"),
 }
-# Each stage is small and well conditioned, because one packing's peak stress
-# is a rough function of the microparameters (a different crack path is a jump
-# of a few %). The strength scale moves UCS and Brazilian strength together;
-# the residual friction of the slits and broken elements raises UCS (interlock
-# in compression) and leaves the Brazilian strength alone, so it sets their
-# ratio without the costly biaxial tests. Then the bond friction angle and
-# cohesion set the envelope; UCS, being tension-controlled, barely moves. The
-# stages repeat until all five quantities agree.
+# Deformability first: E* sets E_t50 and nothing else moves it. Then strength,
+# all four quantities together, because no knob moves one alone. Measured on
+# the quick quartz schist (d log quantity / d log knob, steps of +22 %, means of
+# three packings):
+#                    UCS    sigma_t    c      phi
+#   strength_scale   +0.82  +0.54   +0.61  +0.13
+#   friction_scale   +0.52  -0.13   +0.48  -0.08
+#   cohesion_scale   +0.32  +0.18   -0.02  +0.25
+#   friction_angle   +0.10  -0.01   +0.04  +0.03   (saturated: not fitted)
+# The residual friction of the slits and broken elements sets the ratio of UCS
+# to Brazilian strength; the Mohr-Coulomb cohesion follows UCS unless the bond
+# cohesion trades against the bond strength, which tilts the envelope (less
+# bond cohesion, more strength: higher c, lower phi). A stage that fits the
+# envelope with the bond cohesion and friction angle alone cannot raise c (the
+# paper calibration stalled there at c -5.1 %). The stages repeat until all
+# five quantities agree.
 STAGES = (("deformability", ("emod_scale",), ("youngs_modulus",)),
-          ("strength", ("strength_scale", "friction_scale"), ("ucs", "tensile_strength")),
-          ("envelope", ("friction_angle_scale", "cohesion_scale"),
-           ("cohesion", "friction_angle")))
+          ("strength", ("strength_scale", "friction_scale", "cohesion_scale"),
+           ("ucs", "tensile_strength", "cohesion", "friction_angle")))
 STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
                "tensile_strength": ("brazilian",), "cohesion": ALL_TESTS,
                "friction_angle": ALL_TESTS}
@@ -322,7 +329,7 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     for _ in range(rounds):
         for name, names, quantities in stages:
             stage = _Stage(name, names, quantities, knobs, targets, study, ev, history, log,
-                           (jacobians or {}).get(name))
+                           _fitting((jacobians or {}).get(name), names, quantities))
             x0 = np.log([knobs[n] for n in names])
             lo = np.log([KNOBS[n].lo for n in names])
             hi = np.log([KNOBS[n].hi for n in names])
@@ -350,6 +357,14 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
                 material=material, model=model, lab=targets, confinements_mpa=confs,
                 runs_computed=ev.computed, runs_cached=ev.cached, evaluations=len(history),
                 jacobians=found, history=history, wall_time_s=time.perf_counter() - t0)
+
+
+def _fitting(jacobian, names, quantities):
+    """A handed-over Jacobian, or None when it belongs to another form of the
+    stage (other knobs or quantities, e.g. from before a change of STAGES)."""
+    if jacobian is None or np.shape(jacobian) != (len(quantities), len(names)):
+        return None
+    return jacobian
 
 
 def calibration_table(result):

@@ -18,6 +18,10 @@ from pipeline.scheduler import run_cached
 from pipeline.tasks import make_task, task_id
 
 LOG_STEP = 0.1           # calibration knob step for the sensitivities (10 %)
+# what a diagnosis lets re-adjust by default: the calibration's knobs and the
+# bond friction angle, which tilts the envelope where it is not saturated
+REFIT_KNOBS = ("emod_scale", "strength_scale", "friction_scale", "friction_angle_scale",
+               "cohesion_scale")
 DIRECT = {("ucs", "peak_stress"): "peak_stress_mpa",
           ("ucs", "youngs_modulus"): "youngs_modulus_gpa",
           ("ucs", "poisson_ratio"): "poisson_ratio",
@@ -88,14 +92,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
              default_rel_std=0.05):
     """Rank the candidate effects (default: the whole library) as explanations
     of the misfit between the study's model and the measurements, with the
-    calibration knobs (default: all of pipeline.calibration's stages) allowed to
+    calibration knobs (default: REFIT_KNOBS) allowed to
     re-adjust. Returns a dict: verdict, ranking rows, the runs made."""
-    from pipeline.calibration import STAGES
     rows = direct_rows(measurements)
     if not rows:
         raise ValueError("the measurements have no ucs, triaxial or brazilian rows to "
                          "diagnose (envelope rows are fits of the peak stresses)")
-    knobs = knobs or [k for _, names, _ in STAGES for k in names]
+    knobs = knobs or list(REFIT_KNOBS)
     names = candidates or list(EFFECTS)
     effects = {n: get(n) for n in names}
     base_effects = dict(study.effects or {})
@@ -186,11 +189,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     as the Jacobian), re-run, and return the points before and after with the
     weighted RMSE of each."""
     from scipy import optimize
-    from pipeline.calibration import STAGES
     rows = direct_rows(measurements)
     e = get(effect)
     p = e.parameters[0]
-    knobs = knobs or [k for _, names, _ in STAGES for k in names]
+    knobs = knobs or list(REFIT_KNOBS)
     diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
                                       knobs, default_rel_std)
     row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)

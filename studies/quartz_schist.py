@@ -37,11 +37,6 @@ STUDY = dict(
         # optimiser fits within 5 % (one packing ended at +8.0 %); the mean of three
         # moves about 1 / sqrt(3) as much
         measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=3,
-        # one round: at paper resolution the first round's eight envelope
-        # evaluations (4-7 min each) moved the cohesion by under 1.5 % (it ends at
-        # -5.1 %), as the stage's finite differences are within the chaotic scatter
-        # of one evaluation; a second would cost up to eight more
-        rounds=1,
         # a first guess from the optimiser's earlier runs: Table 3's moduli give E
         # near 1 GPa, its low residual friction a UCS only 7 times the Brazilian
         # strength (the lab's is 9), and bond friction angles above about 30 deg

@@ -278,3 +278,13 @@ def test_a_brazilian_disc_broken_at_a_platen_is_flagged_in_the_calibration_table
     rows = {r["quantity"]: r for r in calibration_table(dict(lab=lab, model=model))}
     assert rows["tensile_strength"]["note"] == cal.PLATEN_NOTE
     assert all("note" not in r for q, r in rows.items() if q != "tensile_strength")
+
+
+def test_a_jacobian_of_another_form_of_the_stage_is_not_reused():
+    """A saved calibration's sensitivities from before a change of STAGES
+    (other knobs or quantities) would be a matrix of the wrong shape."""
+    names, quantities = ("a", "b", "c"), ("p", "q", "r", "s")
+    assert cal._fitting([[1.0, 2.0], [3.0, 4.0]], names, quantities) is None
+    assert cal._fitting(None, names, quantities) is None
+    fits = np.ones((4, 3)).tolist()
+    assert cal._fitting(fits, names, quantities) is fits
