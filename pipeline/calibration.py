@@ -2,8 +2,8 @@
 
 Staged as the seed paper does it: deformability first (one modulus scale for
 all three contact families, fitted to Young's modulus), then strength (scales of
-the bond tensile strength, bond cohesion and bond friction angle, fitted together
-to UCS, Brazilian strength and the Mohr-Coulomb cohesion and friction angle).
+the bond strength, residual friction and bond cohesion, fitted together to UCS,
+Brazilian strength and the Mohr-Coulomb cohesion and friction angle).
 The knobs multiply the study's starting microparameters, so the ratios between
 mica, quartz and mica-quartz contacts stay as the study gives them.
 
