@@ -54,10 +54,11 @@ KNOBS = {
     "friction_scale": Knob(("friction",), 0.1, 100.0,
                            "multiplies every family's residual friction coefficient"),
 }
-# Deformability first: E* sets E_t50 and nothing else moves it. Then strength,
-# all four quantities together, because no knob moves one alone. Measured on
-# the quick quartz schist (d log quantity / d log knob, steps of +22 %, means of
-# three packings):
+# Deformability first: E* sets E_t50, which the strength knobs barely move (the
+# bond cohesion most, -0.14 per log unit). Then strength, all four quantities
+# together, because no knob moves one alone. Measured on the quick quartz
+# schist (d log quantity / d log knob, steps of +22 %, means of three packings;
+# the paper resolution's are in results/quartz_schist/README.md):
 #                    UCS    sigma_t    c      phi
 #   strength_scale   +0.82  +0.54   +0.61  +0.13
 #   friction_scale   +0.52  -0.13   +0.48  -0.08
