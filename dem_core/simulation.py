@@ -83,7 +83,6 @@ class Simulation:
         """Change radii (genesis only); mass and inertia follow."""
         self.rad[:] = rad
         self._set_mass()
-        self._rebuild_walls()
 
     def _crack_margin(self):
         return int(min(max(len(self.fj) * self.material.n_elements, 1), 4096))
@@ -99,11 +98,13 @@ class Simulation:
         self._rebuild_walls()
 
     def _rebuild_walls(self):
-        """Each wall's candidate discs: those within two skins of it. Until the
-        next build a disc moves at most a skin (half a skin since the disc
-        list's reference positions, which are at most half a skin from the
-        positions now) and the cycle rebuilds once a wall has moved half a skin,
-        so no other disc can reach a wall."""
+        """Each wall's candidate discs: those within two skins of it. Built on
+        entry to run and contact_forces (so whatever the caller changed, walls,
+        radii or positions, is seen) and with the disc list. Until the next
+        build a disc moves at most a skin (half a skin since the disc list's
+        reference positions, which are at most half a skin from the positions
+        now) and the cycle rebuilds once a wall has moved half a skin, so no
+        other disc can reach a wall."""
         w = self._wall
         lists = []
         for k in range(len(w["kn"])):
@@ -140,7 +141,6 @@ class Simulation:
         for key, val in (("ncontact", 0), ("mode", ck.VELOCITY), ("len_a", -1), ("len_b", -1)):
             w[key] = np.append(w[key], val).astype(np.int64)
         self._wall_fs = np.vstack([self._wall_fs, np.zeros((1, self.pos.shape[0]))])
-        self._rebuild_walls()
 
     def set_wall_velocity(self, name, velocity):
         k = self._walls[name]
