@@ -326,11 +326,15 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     knobs = {k: 1.0 for k in KNOBS}
     knobs.update(start or {})
     history = []
-    found = dict(jacobians or {})
+    # only the handed-over Jacobians that fit a stage as it is now are used, and
+    # only they are passed on with the result
+    handed = {name: jac for name, names, quantities in stages
+              if (jac := _fitting((jacobians or {}).get(name), names, quantities)) is not None}
+    found = dict(handed)
     for _ in range(rounds):
         for name, names, quantities in stages:
             stage = _Stage(name, names, quantities, knobs, targets, study, ev, history, log,
-                           _fitting((jacobians or {}).get(name), names, quantities))
+                           handed.get(name))
             x0 = np.log([knobs[n] for n in names])
             lo = np.log([KNOBS[n].lo for n in names])
             hi = np.log([KNOBS[n].hi for n in names])

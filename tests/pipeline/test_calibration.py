@@ -109,8 +109,10 @@ the hidden knobs."""
             q: truth[q] for q in cal.QUANTITIES}))
         stages = (("deformability", ("emod_scale",), ("youngs_modulus",)),
                   ("strength", ("strength_scale",), ("tensile_strength",)))
+        # sensitivities saved before a change of stages: neither is used nor kept
+        stale = {"envelope": [[1.0, 2.0], [3.0, 4.0]], "strength": [[1.0, 2.0], [3.0, 4.0]]}
         result = calibrate(tiny_study, lab, client, tmp_path / "tasks", stages=stages,
-                           log=lambda m: None)
+                           jacobians=stale, log=lambda m: None)
     finally:
         client.close()
         cluster.close()
@@ -119,6 +121,8 @@ the hidden knobs."""
     assert abs(result["knobs"]["emod_scale"] / 1.4 - 1) < 0.1
     assert abs(result["knobs"]["strength_scale"] / 0.75 - 1) < 0.1
     assert result["runs_computed"] > 0 and result["evaluations"] >= 3
+    assert set(result["jacobians"]) <= {"deformability", "strength"}
+    assert all(np.shape(j) == (1, 1) for j in result["jacobians"].values())
     json.dumps(result, default=cal._plain)       # saveable as it is
 
 
