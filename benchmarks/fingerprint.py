@@ -11,6 +11,7 @@ Exit 1 when --against finds a fingerprint that differs.
 import argparse
 import hashlib
 import json
+import os
 import sys
 
 from calibrated import require, study_and_material
@@ -49,6 +50,9 @@ def main():
     group.add_argument("--save", help="write the fingerprints to this JSON file")
     group.add_argument("--against", help="compare with fingerprints saved earlier")
     args = ap.parse_args()
+    if args.against and not os.path.isfile(args.against):
+        sys.stderr.write(f"error: --against {args.against}: no such file (make one with --save)\n")
+        sys.exit(2)
     require("quick")
     now = fingerprints()
     if args.save:
