@@ -62,6 +62,7 @@ def _memory_probe(scale, steps, queue):
     peak = _status_bytes("VmHWM")
     state = sum(v.nbytes for v in vars(sim).values() if hasattr(v, "nbytes"))
     state += sum(v.nbytes for v in vars(sim.fj).values())
+    state += sum(v.nbytes for v in vars(sim.walls).values() if hasattr(v, "nbytes"))
     queue.put(((peak - base) / packing.n, state / packing.n))
 
 

@@ -4,6 +4,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dem_core.kernels.flat_joint import BONDED, UNBONDED
+from dem_core.kernels.groups import Bonds
 from dem_core.kernels.neighbors import contact_family, find_pairs
 from dem_core.material import family_arrays
 
@@ -49,6 +50,10 @@ class FlatJoints:
 
     def __len__(self):
         return self.i.shape[0]
+
+    def arrays(self):
+        """The kernels' view (shared arrays, no copies)."""
+        return Bonds(**{k: getattr(self, k) for k in Bonds._fields})
 
 
 def installation_pairs(pos, rad, gap):

@@ -7,10 +7,12 @@ from dem_core.energy import kinetic_energy
 from dem_core.flat_joints import FlatJoints, interface_stiffness
 from dem_core.kernels import cycle as ck
 from dem_core.kernels.flat_joint import flat_joint_forces
+from dem_core.kernels.groups import Controls, Cracks, Discs, Linear
 from dem_core.kernels.linear_contact import linear_forces, wall_forces
 from dem_core.kernels.neighbors import linear_candidates, row_starts
 from dem_core.material import family_arrays
 from dem_core.timestep import critical_timestep
+from dem_core.walls import Walls
 
 CRACK_FIELDS_F = ("time", "x", "y", "orientation")
 CRACK_FIELDS_I = ("step", "contact", "element", "mode", "family")
@@ -56,21 +58,13 @@ class Simulation:
         self.servo_integral_steps = 500.0
         self.step = 0
         self.time = 0.0
-        self._walls = {}
-        self._wall = {k: np.zeros((0, 2)) for k in ("p", "n", "v", "force")}
-        self._wall.update({k: np.zeros(0) for k in ("kn", "ks", "mu", "r", "target", "len_fixed",
-                                                   "vmax", "ierr")})
-        self._wall.update({k: np.zeros(0, np.int64) for k in ("ncontact", "mode", "len_a", "len_b")})
-        self._wall_fs = np.zeros((0, n))
-        self._wall_start = np.zeros(1, np.int64)
-        self._wall_disc = np.zeros(0, np.int32)
-        self._wall_ref = np.zeros((0, 2))
+        self.walls = Walls.none(n)
         cap = max(4096, 2 * self._crack_margin())
         self._crack_f = np.zeros((cap, len(CRACK_FIELDS_F)))
         self._crack_i = np.zeros((cap, len(CRACK_FIELDS_I)), np.int64)
         self._n_cracks = np.zeros(1, np.int64)
-        self._lin = (np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0), np.zeros(0),
-                     np.zeros(0), np.zeros(0))
+        self._lin = Linear(np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0),
+                           np.zeros(0), np.zeros(0), np.zeros(0))
         self.rebuild()
         self.dt = None
 
@@ -89,11 +83,11 @@ class Simulation:
 
     def rebuild(self):
         """Rebuild the linear-contact candidate list, keeping shear histories."""
-        li, lj, _, _, _, lfs = self._lin
-        self._lin = linear_candidates(
+        lin = self._lin
+        self._lin = Linear(*linear_candidates(
             self.pos, self.rad, self.label, self.skin, self._fj_start, self.fj.j,
-            self.fj.active, li, lj, lfs, self._fam["emod"], self._fam["kratio"],
-            self._fam["friction"])
+            self.fj.active, lin.i, lin.j, lin.fs, self._fam["emod"], self._fam["kratio"],
+            self._fam["friction"]))
         self._ref_pos = self.pos.copy()
         self._rebuild_walls()
 
@@ -105,17 +99,7 @@ class Simulation:
         reference positions, which are at most half a skin from the positions
         now) and the cycle rebuilds once a wall has moved half a skin, so no
         other disc can reach a wall."""
-        w = self._wall
-        lists = []
-        for k in range(len(w["kn"])):
-            near = self._wall_distance(k) - self.rad <= 2.0 * self.skin
-            lists.append(np.flatnonzero(near).astype(np.int32))
-            # a disc this far has not touched the wall in the last step
-            self._wall_fs[k, ~near] = 0.0
-        counts = [len(a) for a in lists]
-        self._wall_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
-        self._wall_disc = np.concatenate(lists) if lists else np.zeros(0, np.int32)
-        self._wall_ref = w["p"].copy()
+        self.walls.rebuild_candidates(self.pos, self.rad, 2.0 * self.skin)
 
     # ----------------------------------------------------------------- walls
     def add_wall(self, name, point, normal, emod=None, kratio=1.0, friction=0.0, radius=0.0):
@@ -129,50 +113,39 @@ class Simulation:
         nrm = np.asarray(normal, float)
         nrm = nrm / np.hypot(*nrm)
         kn = 2.0 * (self.material.platen_emod() if emod is None else emod)
-        w = self._wall
-        self._walls[name] = len(w["kn"])
-        for key, val in (("p", [point]), ("n", [nrm]), ("v", [[0.0, 0.0]]),
-                         ("force", [[0.0, 0.0]])):
-            w[key] = np.concatenate([w[key], np.asarray(val, float)])
-        for key, val in (("kn", kn), ("ks", kn / kratio), ("mu", friction), ("r", radius),
-                         ("target", 0.0),
-                         ("len_fixed", 1.0), ("vmax", 0.0), ("ierr", 0.0)):
-            w[key] = np.append(w[key], float(val))
-        for key, val in (("ncontact", 0), ("mode", ck.VELOCITY), ("len_a", -1), ("len_b", -1)):
-            w[key] = np.append(w[key], val).astype(np.int64)
-        self._wall_fs = np.vstack([self._wall_fs, np.zeros((1, self.pos.shape[0]))])
+        self.walls.add(name, point, nrm, kn, kn / kratio, friction, radius)
 
     def set_wall_velocity(self, name, velocity):
-        k = self._walls[name]
-        self._wall["mode"][k] = ck.VELOCITY
-        self._wall["v"][k] = velocity
+        k = self.walls.names[name]
+        self.walls.mode[k] = ck.VELOCITY
+        self.walls.v[k] = velocity
 
     def set_wall_servo(self, name, stress, between=None, length=None, vmax=1.0):
         """Hold the wall's normal stress at ``stress`` [Pa, compression positive]
         over a length equal to the separation of the two walls named in
         ``between`` (updated every step) or the fixed ``length`` [m]."""
-        k = self._walls[name]
-        w = self._wall
-        w["mode"][k] = ck.SERVO
-        w["target"][k] = stress
-        w["ierr"][k] = 0.0
-        w["vmax"][k] = vmax
+        w = self.walls
+        k = w.names[name]
+        w.mode[k] = ck.SERVO
+        w.target[k] = stress
+        w.ierr[k] = 0.0
+        w.vmax[k] = vmax
         if between is not None:
-            w["len_a"][k], w["len_b"][k] = (self._walls[b] for b in between)
+            w.len_a[k], w.len_b[k] = (w.names[b] for b in between)
         else:
-            w["len_a"][k] = w["len_b"][k] = -1
-            w["len_fixed"][k] = length
+            w.len_a[k] = w.len_b[k] = -1
+            w.len_fixed[k] = length
 
     def wall_position(self, name):
-        return self._wall["p"][self._walls[name]].copy()
+        return self.walls.p[self.walls.names[name]].copy()
 
     def wall_force(self, name):
         """Force the discs exert on the wall at the last step [N per m thickness]."""
-        return self._wall["force"][self._walls[name]].copy()
+        return self.walls.force[self.walls.names[name]].copy()
 
     def wall_contacts(self, name):
         """Number of discs touching the wall at the last step."""
-        return int(self._wall["ncontact"][self._walls[name]])
+        return int(self.walls.ncontact[self.walls.names[name]])
 
     # --------------------------------------------------------------- running
     def critical_timestep(self):
@@ -181,22 +154,22 @@ class Simulation:
             kn, ks, kth = interface_stiffness(self.fj)
             a = self.fj.active.astype(bool)
             sets.append((self.fj.i[a], self.fj.j[a], kn[a], ks[a], kth[a]))
-        li, lj, lkn, lks, _, _ = self._lin
-        if len(li):
-            sets.append((li, lj, lkn, lks, np.zeros_like(lkn)))
+        lin = self._lin
+        if len(lin.i):
+            sets.append((lin.i, lin.j, lin.kn, lin.ks, np.zeros_like(lin.kn)))
         extra = np.zeros(self.pos.shape[0])
-        w = self._wall
-        for k in range(len(w["kn"])):
-            dist = self._wall_distance(k)
-            extra += np.where(dist - self.rad < self.skin, w["kn"][k] + w["ks"][k], 0.0)
+        w = self.walls
+        for k in range(len(w)):
+            dist = w.distance(k, self.pos)
+            extra += np.where(dist - self.rad < self.skin, w.kn[k] + w.ks[k], 0.0)
         return critical_timestep(self.mass, self.inertia, self.rad, sets, extra)
 
-    def _wall_distance(self, k):
-        """Distance of every disc centre from wall k's surface (into the specimen)."""
-        w = self._wall
-        if w["r"][k] == 0.0:
-            return (self.pos - w["p"][k]) @ w["n"][k]
-        return w["r"][k] - np.hypot(*(w["p"][k] + w["r"][k] * w["n"][k] - self.pos).T)
+    def _discs(self):
+        return Discs(self.pos, self.vel, self.rot, self.spin, self.rad, self.mass,
+                     self.inertia, self.force, self.moment, self._ref_pos)
+
+    def _cracks(self):
+        return Cracks(self._crack_f, self._crack_i, self._n_cracks)
 
     def contact_forces(self, dt=None):
         """Evaluate every contact once at the current state without moving
@@ -204,44 +177,32 @@ class Simulation:
         break, exactly as in a cycle step. Returns (force, moment) copies."""
         dt = self.dt if dt is None else dt
         self._rebuild_walls()               # the caller may have moved discs
-        fj, (li, lj, lkn, lks, lmu, lfs), w = self.fj, self._lin, self._wall
+        discs = self._discs()
         self.force[:] = 0.0
         self.moment[:] = 0.0
-        flat_joint_forces(self.pos, self.vel, self.rot, self.spin, self.rad, self.force,
-                          self.moment, fj.i, fj.j, fj.g0, fj.th0, fj.rbar, fj.kn, fj.ks,
-                          fj.sigb, fj.cb, fj.tanphi, fj.mu, fj.family, fj.state, fj.fs,
-                          fj.active, fj.kind, fj.jn, self.delete_gap_ratio, dt, self.step,
-                          self.time,
-                          self._crack_f, self._crack_i, self._n_cracks)
-        linear_forces(self.pos, self.vel, self.spin, self.rad, self.force, self.moment,
-                      li, lj, lkn, lks, lmu, lfs, dt)
-        wall_forces(self.pos, self.vel, self.spin, self.rad, self.force, self.moment,
-                    w["p"], w["n"], w["v"], w["r"], w["kn"], w["ks"], w["mu"], self._wall_fs,
-                    self._wall_start, self._wall_disc, w["force"], w["ncontact"], dt)
+        flat_joint_forces(discs, self.fj.arrays(), self._cracks(), self.delete_gap_ratio, dt,
+                          self.step, self.time)
+        linear_forces(discs, self._lin, dt)
+        wall_forces(discs, self.walls.arrays(), dt)
         return self.force.copy(), self.moment.copy()
 
     def run(self, nsteps):
         """Advance ``nsteps`` steps; raise SimulationUnstable on blow-up."""
         if self.dt is None:
             self.dt = self.critical_timestep()
-        fj, (li, lj, lkn, lks, lmu, lfs), w = self.fj, self._lin, self._wall
         half_skin2 = (0.5 * self.skin) ** 2
         max_step2 = (0.05 * float(self.rad.min())) ** 2
         self._rebuild_walls()               # the caller may have moved discs or walls
+        bonds = self.fj.arrays()
         done = 0
         while done < nsteps:
-            status, k = ck.run_cycle(
-                nsteps - done, self.step, self.time, self.dt, self.damping, half_skin2,
-                max_step2, self.pos, self.vel, self.rot, self.spin, self.rad, self.mass,
-                self.inertia, self.force, self.moment, self._ref_pos,
-                fj.i, fj.j, fj.g0, fj.th0, fj.rbar, fj.kn, fj.ks, fj.sigb, fj.cb,
-                fj.tanphi, fj.mu, fj.family, fj.state, fj.fs, fj.active, fj.kind, fj.jn,
-                self.delete_gap_ratio, li, lj, lkn, lks, lmu, lfs,
-                w["p"], w["n"], w["v"], w["r"], w["kn"], w["ks"], w["mu"], self._wall_fs,
-                self._wall_start, self._wall_disc, self._wall_ref,
-                w["force"], w["ncontact"], w["mode"], w["target"], w["len_a"],
-                w["len_b"], w["len_fixed"], w["vmax"], w["ierr"], self.servo_gain,
-                self.servo_integral_steps, self._crack_f, self._crack_i, self._n_cracks, self._crack_margin())
+            # the groups are rebuilt each call: a rebuild or a grown buffer
+            # replaces arrays
+            ctl = Controls(self.step, self.time, self.dt, self.damping, half_skin2, max_step2,
+                           self.delete_gap_ratio, self.servo_gain, self.servo_integral_steps,
+                           self._crack_margin())
+            status, k = ck.run_cycle(nsteps - done, ctl, self._discs(), bonds, self._lin,
+                                     self.walls.arrays(), self._cracks())
             done += k
             self.step += k
             self.time += k * self.dt
@@ -251,7 +212,6 @@ class Simulation:
                     "5 % of the smallest radius in one step")
             if status == ck.REBUILD:
                 self.rebuild()
-                li, lj, lkn, lks, lmu, lfs = self._lin
             elif status == ck.REBUILD_WALLS:
                 self._rebuild_walls()
             elif status == ck.CRACKS_FULL:

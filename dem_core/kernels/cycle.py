@@ -23,12 +23,14 @@ SERVO = 1
 
 
 @jit
-def _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
-           wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
-           wall_vmax, wall_ierr, servo_gain, servo_integral_steps, dt):
+def _servo(walls, servo_gain, servo_integral_steps, dt):
     """PI wall speed: the proportional part removes ``servo_gain`` of the stress
     error per step (PFC's servo); the integral part, with a time constant of
     ``servo_integral_steps``, removes the lag a steadily moving wall needs."""
+    wall_p, wall_n, wall_v, wall_kn = walls.p, walls.n, walls.v, walls.kn
+    wall_force, wall_ncontact, wall_mode = walls.force, walls.ncontact, walls.mode
+    wall_target, wall_len_a, wall_len_b = walls.target, walls.len_a, walls.len_b
+    wall_len_fixed, wall_vmax, wall_ierr = walls.len_fixed, walls.vmax, walls.ierr
     for w in range(wall_p.shape[0]):
         if wall_mode[w] != SERVO:
             continue
@@ -54,53 +56,42 @@ def _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
 
 
 @jit
-def run_cycle(nsteps, step0, time0, dt, damping, half_skin2, max_step2,
-              pos, vel, rot, spin, rad, mass, inertia, force, moment, ref_pos,
-              fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks, fj_sigb, fj_cb,
-              fj_tanphi, fj_mu, fj_family, fj_state, fj_fs, fj_active, fj_kind,
-              fj_jn, delete_gap_ratio,
-              lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs,
-              wall_p, wall_n, wall_v, wall_r, wall_kn, wall_ks, wall_mu, wall_fs,
-              wall_start, wall_disc, wall_ref,
-              wall_force, wall_ncontact, wall_mode, wall_target, wall_len_a,
-              wall_len_b, wall_len_fixed, wall_vmax, wall_ierr, servo_gain,
-              servo_integral_steps, crack_f, crack_i, n_cracks, crack_margin):
-    """Run up to ``nsteps`` steps; return (status, steps done)."""
-    n = pos.shape[0]
+def run_cycle(nsteps, ctl, discs, bonds, lin, walls, cracks):
+    """Run up to ``nsteps`` steps; return (status, steps done).
+
+    The groups are the named tuples of dem_core.kernels.groups: ``ctl`` the
+    step, time and scalar settings, then the discs, flat joints, linear
+    contacts, walls and crack log, all updated in place.
+    """
+    force, moment = discs.force, discs.moment
+    wall_p, wall_v, wall_ref = walls.p, walls.v, walls.ref
+    dt = ctl.dt
+    n = discs.pos.shape[0]
     for s in range(nsteps):
-        step = step0 + s
-        time = time0 + s * dt
+        step = ctl.step0 + s
+        time = ctl.time0 + s * dt
         for i in range(np.uint32(n)):
             force[i, 0] = 0.0
             force[i, 1] = 0.0
             moment[i] = 0.0
-        n_deleted = flat_joint_forces(
-            pos, vel, rot, spin, rad, force, moment,
-            fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks, fj_sigb, fj_cb,
-            fj_tanphi, fj_mu, fj_family, fj_state, fj_fs, fj_active, fj_kind, fj_jn,
-            delete_gap_ratio, dt, step, time, crack_f, crack_i, n_cracks)
-        linear_forces(pos, vel, spin, rad, force, moment,
-                      lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs, dt)
-        wall_forces(pos, vel, spin, rad, force, moment, wall_p, wall_n, wall_v,
-                    wall_r, wall_kn, wall_ks, wall_mu, wall_fs, wall_start, wall_disc,
-                    wall_force, wall_ncontact, dt)
-        _servo(wall_p, wall_n, wall_v, wall_kn, wall_force, wall_ncontact,
-               wall_mode, wall_target, wall_len_a, wall_len_b, wall_len_fixed,
-               wall_vmax, wall_ierr, servo_gain, servo_integral_steps, dt)
+        n_deleted = flat_joint_forces(discs, bonds, cracks, ctl.delete_gap_ratio, dt, step,
+                                      time)
+        linear_forces(discs, lin, dt)
+        wall_forces(discs, walls, dt)
+        _servo(walls, ctl.servo_gain, ctl.servo_integral_steps, dt)
         walls_far = False
         for w in range(wall_p.shape[0]):
             wall_p[w, 0] += wall_v[w, 0] * dt
             wall_p[w, 1] += wall_v[w, 1] * dt
             ux = wall_p[w, 0] - wall_ref[w, 0]
             uy = wall_p[w, 1] - wall_ref[w, 1]
-            walls_far = walls_far or ux * ux + uy * uy > half_skin2
-        d2, s2 = leapfrog(pos, vel, rot, spin, force, moment, mass, inertia,
-                          damping, dt, ref_pos)
-        if not s2 <= max_step2:
+            walls_far = walls_far or ux * ux + uy * uy > ctl.half_skin2
+        d2, s2 = leapfrog(discs, ctl.damping, dt)
+        if not s2 <= ctl.max_step2:
             return UNSTABLE, s + 1
-        if d2 > half_skin2 or n_deleted > 0:
+        if d2 > ctl.half_skin2 or n_deleted > 0:
             return REBUILD, s + 1
-        if n_cracks[0] > crack_f.shape[0] - crack_margin:
+        if cracks.n[0] > cracks.f.shape[0] - ctl.crack_margin:
             return CRACKS_FULL, s + 1
         if walls_far:
             return REBUILD_WALLS, s + 1

@@ -1,4 +1,4 @@
-"""Flat-joint contact law in 2D (Potyondy 2012; reference sections 2.4-2.9).
+"""Flat-joint contact law in 2D (Potyondy 2012, ARMA 12-501).
 
 Bond stresses are tension-positive. The interface of half-width ``rbar`` is split
 into ``nr`` equal elements; the normal force and bending moment of each element are
@@ -48,11 +48,7 @@ def unbonded_element(g_e, theta_b, le, kn):
 
 
 @jit
-def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
-                      fj_i, fj_j, fj_g0, fj_th0, fj_rbar, fj_kn, fj_ks,
-                      fj_sigb, fj_cb, fj_tanphi, fj_mu, fj_family,
-                      fj_state, fj_fs, fj_active, fj_kind, fj_jn, delete_gap_ratio,
-                      dt, step, time, crack_f, crack_i, n_cracks):
+def flat_joint_forces(discs, bonds, cracks, delete_gap_ratio, dt, step, time):
     """Add every active flat joint's force and moment to both discs.
 
     Breaks elements (tension first, then Coulomb shear), logs each break in the
@@ -60,6 +56,13 @@ def flat_joint_forces(pos, vel, rot, spin, rad, force, moment,
     more than ``delete_gap_ratio * rbar``. Returns the number of interfaces
     deactivated this call (the caller then rebuilds the neighbour list).
     """
+    pos, vel, rot, spin, rad = discs.pos, discs.vel, discs.rot, discs.spin, discs.rad
+    force, moment = discs.force, discs.moment
+    fj_i, fj_j, fj_g0, fj_th0, fj_rbar = bonds.i, bonds.j, bonds.g0, bonds.th0, bonds.rbar
+    fj_kn, fj_ks, fj_sigb, fj_cb, fj_tanphi = bonds.kn, bonds.ks, bonds.sigb, bonds.cb, bonds.tanphi
+    fj_mu, fj_family, fj_state, fj_fs = bonds.mu, bonds.family, bonds.state, bonds.fs
+    fj_active, fj_kind, fj_jn = bonds.active, bonds.kind, bonds.jn
+    crack_f, crack_i, n_cracks = cracks.f, cracks.i, cracks.n
     nr = fj_state.shape[1]
     cap = crack_f.shape[0]
     n_deleted = 0

@@ -8,13 +8,15 @@ from dem_core.jit import jit
 
 
 @jit
-def linear_forces(pos, vel, spin, rad, force, moment,
-                  lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs, dt):
-    """Add the forces of the candidate pairs that currently overlap.
+def linear_forces(discs, lin, dt):
+    """Add the forces of the candidate pairs ``lin`` that currently overlap.
 
-    ``lin_kn``/``lin_ks`` are whole-contact stiffnesses [N/m]; ``lin_fs`` is the
+    ``lin.kn``/``lin.ks`` are whole-contact stiffnesses [N/m]; ``lin.fs`` is the
     shear force history on disc j along t = (-n_y, n_x).
     """
+    pos, vel, spin, rad = discs.pos, discs.vel, discs.spin, discs.rad
+    force, moment = discs.force, discs.moment
+    lin_i, lin_j, lin_kn, lin_ks, lin_mu, lin_fs = lin.i, lin.j, lin.kn, lin.ks, lin.mu, lin.fs
     # unsigned indices spare numba's negative-index wraparound on every access
     for c in range(np.uint32(lin_i.shape[0])):
         i = np.uint32(lin_i[c])
@@ -57,22 +59,26 @@ def linear_forces(pos, vel, spin, rad, force, moment,
 
 
 @jit
-def wall_forces(pos, vel, spin, rad, force, moment,
-                wall_p, wall_n, wall_v, wall_r, wall_kn, wall_ks, wall_mu,
-                wall_fs, wall_start, wall_disc, wall_force, wall_ncontact, dt):
-    """Rigid walls; ``wall_n`` is the unit normal into the specimen at the
-    point ``wall_p``. A wall with ``wall_r[w] == 0`` is an infinite line; one
-    with ``wall_r[w] > 0`` is a concave circular jaw of that radius whose apex
-    is ``wall_p`` (centre ``wall_p + wall_r wall_n``): the contact normal of
+def wall_forces(discs, walls, dt):
+    """Rigid walls; ``walls.n`` is the unit normal into the specimen at the
+    point ``walls.p``. A wall with ``walls.r[w] == 0`` is an infinite line; one
+    with ``walls.r[w] > 0`` is a concave circular jaw of that radius whose apex
+    is ``walls.p`` (centre ``walls.p + walls.r walls.n``): the contact normal of
     each disc then points from its contact point to the jaw's centre. A jaw
     acts only on the discs on its apex side of the centre.
 
-    Only the candidate discs ``wall_disc[wall_start[w]:wall_start[w + 1]]``
+    Only the candidate discs ``walls.disc[walls.start[w]:walls.start[w + 1]]``
     (ascending) are checked against wall w; the others are too far to touch it
     (dem_core.simulation keeps the lists valid).
-    Each disc-wall pair keeps its own shear history ``wall_fs[w, i]``.
-    ``wall_force[w]`` receives the total force the discs exert on wall w.
+    Each disc-wall pair keeps its own shear history ``walls.fs[w, i]``.
+    ``walls.force[w]`` receives the total force the discs exert on wall w.
     """
+    pos, vel, spin, rad = discs.pos, discs.vel, discs.spin, discs.rad
+    force, moment = discs.force, discs.moment
+    wall_p, wall_n, wall_v, wall_r = walls.p, walls.n, walls.v, walls.r
+    wall_kn, wall_ks, wall_mu, wall_fs = walls.kn, walls.ks, walls.mu, walls.fs
+    wall_start, wall_disc = walls.start, walls.disc
+    wall_force, wall_ncontact = walls.force, walls.ncontact
     nw = wall_p.shape[0]
     for w in range(nw):
         wall_force[w, 0] = 0.0

@@ -16,11 +16,13 @@ def _damped(f, v, a, damping, dt):
 
 
 @jit
-def leapfrog(pos, vel, rot, spin, force, moment, mass, inertia, damping, dt,
-             ref_pos):
+def leapfrog(discs, damping, dt):
     """Advance every disc one step; return the largest squared displacement
-    since ``ref_pos`` (the last neighbour-list build) and the largest squared
-    step length (for the stability check)."""
+    since ``discs.ref_pos`` (the last neighbour-list build) and the largest
+    squared step length (for the stability check)."""
+    pos, vel, rot, spin = discs.pos, discs.vel, discs.rot, discs.spin
+    force, moment, mass, inertia = discs.force, discs.moment, discs.mass, discs.inertia
+    ref_pos = discs.ref_pos
     max_d2 = 0.0
     max_step2 = 0.0
     # an unsigned index spares numba's negative-index wraparound on every access
