@@ -17,11 +17,13 @@ from calibrated import require, study_and_material
 
 
 def _one(job):
-    from pipeline.virtual_test import run
+    from dem_core.model import Model
+    from pipeline.run.experiment import run
     resolution, angle, packing, jaws = job
     study, material = study_and_material(resolution)
     spec = study.spec("brazilian", angle, 0.0, packing)
-    rec, _ = run(dataclasses.replace(spec, brazilian_jaws=jaws or spec.brazilian_jaws), material)
+    rec, _ = run(dataclasses.replace(spec, brazilian_jaws=jaws or spec.brazilian_jaws),
+                 Model.of(material))
     return dict(angle_deg=angle, packing=packing, tensile_strength_mpa=rec["tensile_strength_mpa"],
                 central_cracks_at_peak=rec["central_cracks_at_peak"],
                 cracks=rec["cracks"]["total"], steps=rec["steps"],

@@ -11,9 +11,9 @@ RESULTS = ROOT / "results" / "quartz_schist"
 def study_and_material(resolution):
     """(study at ``resolution``, its calibrated Material); ValueError when no
     up-to-date calibration is saved."""
-    from pipeline.calibration import load_saved
-    from pipeline.materials import to_material
-    from pipeline.study import load_study
+    from pipeline.calibrate.saved import load_saved
+    from pipeline.spec.microparameters import to_material
+    from pipeline.spec.study import load_study
     study = load_study(STUDY, resolution)
     saved = load_saved(study, RESULTS)
     if saved is None:

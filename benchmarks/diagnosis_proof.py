@@ -1,4 +1,4 @@
-"""The diagnosis loop on hidden-effect data (pipeline.proof), with its run
+"""The diagnosis loop on hidden-effect data (pipeline.workflow.proof), with its run
 counts and wall times: each effect hidden in turn, no hidden effect over
 several seeds and on unseen packings, each hidden effect left out.
 
@@ -15,10 +15,11 @@ import argparse
 import json
 import sys
 
-from pipeline.proof import prove, summary_markdown
-from pipeline.runner import output_dir
-from pipeline.scheduler import open_client
-from pipeline.study import load_study
+from pipeline.workflow.proof import prove
+from pipeline.workflow.proof_report import summary_markdown
+from pipeline.workflow.study import output_dir
+from pipeline.run.scheduler import open_client
+from pipeline.spec.study import load_study
 
 
 def _floats(text):

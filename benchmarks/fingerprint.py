@@ -25,11 +25,12 @@ CASES = (("ucs", 30.0, 0.0, None),
 
 
 def fingerprints():
-    from pipeline import virtual_test as vt
+    from dem_core.model import Model
+    from pipeline.run import experiment as vt
     study, material = study_and_material("quick")
     out = {}
     for test, angle, conf, effects in CASES:
-        rec, res = vt.run(study.spec(test, angle, conf), material, effects=effects)
+        rec, res = vt.run(study.spec(test, angle, conf), Model.of(material, effects))
         digest = hashlib.sha256(res.final["pos"].tobytes()
                                 + res.history["axial_stress"].tobytes()).hexdigest()[:16]
         name = f"{test} {angle:g} deg {conf:g} MPa" + (" + " + ", ".join(effects)

@@ -8,8 +8,10 @@ import argparse
 import json
 import statistics
 
-from pipeline import virtual_test as vt
-from pipeline.materials import to_material
+from dem_core.model import Model
+from pipeline.run import experiment as vt
+from pipeline.spec.points import TestSpec
+from pipeline.spec.microparameters import to_material
 
 ROCK = {fam: dict(emod_gpa=40.0, kratio=2.0, tensile_strength_mpa=12.0, cohesion_mpa=60.0,
                   friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9)
@@ -24,17 +26,17 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    material = to_material(ROCK)
-    vt.run(vt.TestSpec(args.test, 0.0, resolution="tiny",
-                       confinement_mpa=4.0 if args.test == "triaxial" else 0.0), material)
+    model = Model.of(to_material(ROCK))
+    vt.run(TestSpec(args.test, 0.0, resolution="tiny",
+                    confinement_mpa=4.0 if args.test == "triaxial" else 0.0), model)
     out = {}
     for res in args.resolutions:
         runs = []
         for k in range(args.repeats):
-            spec = vt.TestSpec(args.test, 0.0, packing=k, resolution=res,
-                               confinement_mpa=4.0 if args.test == "triaxial" else 0.0)
+            spec = TestSpec(args.test, 0.0, packing=k, resolution=res,
+                            confinement_mpa=4.0 if args.test == "triaxial" else 0.0)
             packing = vt.make_packing(spec)
-            rec, _ = vt.run(spec, material, packing)
+            rec, _ = vt.run(spec, model, packing)
             runs.append(rec)
             print(f"{res} packing {k}: {rec['n_particles']} discs, {rec['steps']} steps, "
                   f"{rec['wall_time_s']:.1f} s, peak {rec.get('peak_stress_mpa', 0):.1f} MPa",

@@ -21,11 +21,11 @@ CASES = ("ucs:0", "triaxial:6", "brazilian:0")
 
 
 def _one(job):
-    from pipeline.virtual_test import run
+    from pipeline.run.experiment import run
     resolution, test, conf, angle, packing, speed = job
     study, material = study_and_material(resolution)
     spec = replace(study.spec(test, angle, conf, packing), platen_speed=speed)
-    rec, _ = run(spec, material)
+    rec, _ = run(spec, Model.of(material))
     value = rec.get("tensile_strength_mpa", rec.get("peak_stress_mpa"))
     return dict(test=test, confinement=conf, angle=angle, packing=packing, speed=speed,
                 strength_mpa=value, modulus_gpa=rec.get("youngs_modulus_gpa"),

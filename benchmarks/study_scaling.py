@@ -13,10 +13,10 @@ from pathlib import Path
 import tempfile
 import time
 
-from pipeline.runner import run_study
-from pipeline.scheduler import open_client
-from pipeline.study import validate_study
-from pipeline.tasks import read_cached
+from pipeline.workflow.study import run_study
+from pipeline.run.scheduler import open_client
+from pipeline.spec.study import validate_study
+from pipeline.run.cache import read_cached
 
 ROCK = dict(emod_gpa=40.0, kratio=2.0, tensile_strength_mpa=12.0, cohesion_mpa=60.0,
             friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9)

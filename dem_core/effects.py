@@ -19,16 +19,7 @@ import zlib
 import numpy as np
 
 from dem_core.kernels.flat_joint import SMOOTH, UNBONDED
-
-
-@dataclass(frozen=True)
-class Parameter:
-    name: str
-    off: float           # the value at which the effect does nothing
-    lo: float
-    hi: float
-    units: str
-    doc: str
+from dem_core.parameters import Parameter
 
 
 @dataclass(frozen=True)
@@ -65,21 +56,11 @@ class Effect:
             if k not in known:
                 raise ValueError(f"effect {self.name}: unknown parameter {k!r}; allowed: "
                                  f"{', '.join(known)}")
-        out = {}
-        for p in self.parameters:
-            v = values.get(p.name, p.off)
-            units = "" if p.units == "1" else f" {p.units}"
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
-                raise ValueError(f"effect {self.name}: {p.name} must be a number"
-                                 f"{' in' + units if units else ''}, got {v!r}")
-            if not p.lo <= v <= p.hi:
-                raise ValueError(f"effect {self.name}: {p.name} = {v:g}{units} is outside "
-                                 f"the allowed range [{p.lo:g}, {p.hi:g}]")
-            out[p.name] = float(v)
-        return out
+        return {p.name: p.check(values.get(p.name, p.default), f"effect {self.name}: {p.name}")
+                for p in self.parameters}
 
     def is_off(self, values):
-        return all(values[p.name] == p.off for p in self.parameters)
+        return all(values[p.name] == p.default for p in self.parameters)
 
     def apply_joints(self, fj, ctx, values):
         """A new contact table (never a mutation of ``fj``)."""

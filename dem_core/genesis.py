@@ -1,5 +1,5 @@
 """Seeded radius-expansion genesis of rectangular and disc specimens
-(reference section 6.1).
+(Potyondy & Cundall 2004).
 
 Discs are placed at random at reduced radii in a box of frictionless walls,
 grown to their full size, then a radius-multiplier servo brings the isotropic

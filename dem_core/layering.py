@@ -1,4 +1,4 @@
-"""Mica / quartz bands at a layering angle (reference section 6.2).
+"""Mica / quartz bands at a layering angle.
 
 Angle convention: the dip of the layering planes from the horizontal, with the
 load vertical. 0 deg = horizontal bands (layers perpendicular to the load),

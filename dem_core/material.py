@@ -1,22 +1,39 @@
 """Microparameters of the three contact families (SI units)."""
 from dataclasses import dataclass, field, fields, replace
-import math
 
 import numpy as np
+
+from dem_core.parameters import Parameter
 
 FAMILIES = ("mica_mica", "quartz_quartz", "mica_quartz")
 MICA, QUARTZ = 0, 1
 BONDED_FRACTION_MODES = ("contact", "element")
 
 
-def _check_range(owner, name, value, lo, hi, lo_open=False):
-    if not isinstance(value, (int, float)) or isinstance(value, bool) or math.isnan(value):
-        raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
-    bad_lo = value <= lo if lo_open else value < lo
-    if bad_lo or value > hi:
-        left = "(" if lo_open else "["
-        raise ValueError(f"{owner}.{name} = {value!r} is outside the allowed range "
-                         f"{left}{lo:g}, {hi:g}]")
+# SI ranges: the engine checks every material it is given against them
+FAMILY_PARAMETERS = (
+    Parameter("emod", None, 0.0, 1e13, "Pa", "flat-joint effective modulus E*", lo_open=True),
+    Parameter("kratio", None, 0.0, 100.0, "1", "normal to shear stiffness ratio k_n/k_s",
+              lo_open=True),
+    Parameter("tensile_strength", None, 0.0, 1e12, "Pa", "bond tensile strength",
+              lo_open=True),
+    Parameter("cohesion", None, 0.0, 1e12, "Pa", "bond cohesion", lo_open=True),
+    Parameter("friction_angle_deg", None, 0.0, 89.0, "deg", "bond friction angle"),
+    Parameter("friction", None, 0.0, 10.0, "1",
+              "residual friction coefficient of slits and broken elements"),
+    Parameter("bonded_fraction", 0.86, 0.0, 1.0, "1", "share of bonded contacts or elements"),
+)
+GLOBAL_PARAMETERS = (
+    Parameter("density", 2900.0, 0.0, 1e5, "kg/m3", "disc density", lo_open=True),
+    Parameter("n_elements", 4, 1, 16, "1", "elements per flat joint", integer=True),
+    Parameter("radius_multiplier", 1.0, 0.0, 1.0, "1",
+              "flat-joint half-width as a share of the smaller radius", lo_open=True),
+    Parameter("installation_gap_ratio", 0.0, 0.0, 1.0, "1",
+              "largest gap bonded at installation, as a share of the packing's mean radius"),
+    Parameter("damping", 0.7, 0.0, 0.99, "1", "local damping coefficient"),
+    Parameter("wall_emod", 0.0, 0.0, 1e13, "Pa",
+              "platen-disc contact modulus (0: the stiffest family's E*)"),
+)
 
 
 @dataclass(frozen=True)
@@ -42,13 +59,8 @@ class FamilyParams:
     bonded_fraction: float = 0.86
 
     def validate(self, owner):
-        _check_range(owner, "emod", self.emod, 0.0, 1e13, lo_open=True)
-        _check_range(owner, "kratio", self.kratio, 0.0, 100.0, lo_open=True)
-        _check_range(owner, "tensile_strength", self.tensile_strength, 0.0, 1e12, lo_open=True)
-        _check_range(owner, "cohesion", self.cohesion, 0.0, 1e12, lo_open=True)
-        _check_range(owner, "friction_angle_deg", self.friction_angle_deg, 0.0, 89.0)
-        _check_range(owner, "friction", self.friction, 0.0, 10.0)
-        _check_range(owner, "bonded_fraction", self.bonded_fraction, 0.0, 1.0)
+        for p in FAMILY_PARAMETERS:
+            p.check(getattr(self, p.name), f"{owner}.{p.name}")
 
 
 @dataclass(frozen=True)
@@ -73,14 +85,12 @@ class Material:
     def validate(self):
         for name in FAMILIES:
             getattr(self, name).validate(f"material.{name}")
-        _check_range("material", "density", self.density, 0.0, 1e5, lo_open=True)
-        if not isinstance(self.n_elements, int) or not 1 <= self.n_elements <= 16:
+        for p in GLOBAL_PARAMETERS:
+            p.check(getattr(self, p.name), f"material.{p.name}")
+        # the engine sizes arrays with it: a float that is whole is still no count
+        if not isinstance(self.n_elements, int):
             raise ValueError(f"material.n_elements = {self.n_elements!r} must be an "
                              "integer in [1, 16]")
-        _check_range("material", "radius_multiplier", self.radius_multiplier, 0.0, 1.0, lo_open=True)
-        _check_range("material", "installation_gap_ratio", self.installation_gap_ratio, 0.0, 1.0)
-        _check_range("material", "damping", self.damping, 0.0, 0.99)
-        _check_range("material", "wall_emod", self.wall_emod, 0.0, 1e13)
         if self.bonded_fraction_mode not in BONDED_FRACTION_MODES:
             raise ValueError(f"material.bonded_fraction_mode = {self.bonded_fraction_mode!r}"
                              f" must be one of {BONDED_FRACTION_MODES}")

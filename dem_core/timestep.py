@@ -1,4 +1,5 @@
-"""Stable timestep from masses and contact stiffnesses (reference section 5.3)."""
+"""Stable timestep from masses and contact stiffnesses: a per-body Gershgorin
+bound of the stiffness matrix (docs/modelling.md, Time integration)."""
 import numpy as np
 
 SAFETY_FACTOR = 1.0

@@ -5,7 +5,7 @@ and Brazilian tests; three particle packings. The microparameters are the
 paper's Table 3 as published: the starting point for a calibration on the 0 deg
 lab tests (Tables 1-2), whose result the sweep uses.
 """
-from pipeline.materials import PAPER_TABLE3
+from pipeline.spec.microparameters import PAPER_TABLE3
 
 STUDY = dict(
     name="quartz_schist",
@@ -18,15 +18,9 @@ STUDY = dict(
     resolution="quick",
     mica_thickness_mm=6.0,
     quartz_thickness_mm=6.0,
-    # One virtual test's strength is chaotic: any small change (speed, timestep)
-    # moves it by about 6 % (std over tests) as the crack paths change, more for a
-    # Brazilian disc. Against that, twice the speeds the study used before (UCS and
-    # Brazilian 0.01, biaxial 0.04 m/s), with the engine's timestep made a quarter
-    # longer at the same time (model fj2d-3), shifts the quick model's strengths by
-    # +3.4 +- 2.0 % (UCS), +4.7 +- 0.9 % (2 MPa), +2.0 +- 1.0 % (6 MPa) and
-    # +5 +- 7 % (Brazilian), 12 tests each (4 angles x 3 packings), no angle trend
-    # beyond the scatter; the calibration absorbs the shift, and every test takes
-    # under half the steps (results/quartz_schist/loading_rate_quick.csv)
+    # quasi-static enough for a calibrated study: halving these speeds moves the
+    # quick strengths by +2 to +5 %, uniformly over angles within the scatter of
+    # one test (docs/modelling.md, Loading), at under half the steps
     platen_speed=dict(ucs=0.02, triaxial=0.08, brazilian=0.02),
     # flat platens on 0.4-0.6 mm discs rest on one or two of them, which crush
     # first: 12 of the 21 paper-size discs broke at a platen, 3 with the ISRM jaws
@@ -34,10 +28,9 @@ STUDY = dict(
     calibration=dict(
         # the sweep's 0 deg values are means over its three packings, and one test
         # is chaotic: at knobs 0.1 % apart one packing's UCS moved by 8 %, which no
-        # optimiser fits within 5 % (one packing ended at +8.0 %); the mean of three
-        # moves about 1 / sqrt(3) as much
+        # optimiser fits within 5 %; the mean of three moves about 1 / sqrt(3) as much
         measurements="quartz_schist/lab_0deg.csv", angle_deg=0, packings=3,
-        # a first guess from the optimiser's earlier runs: Table 3's moduli give E
+        # a first guess near the optimum: Table 3's moduli give E
         # near 1 GPa, its low residual friction a UCS only 7 times the Brazilian
         # strength (the lab's is 9), and bond friction angles above about 30 deg
         # saturate the envelope slope (phi near 57 deg, the lab's is 53)

@@ -1,5 +1,5 @@
 """Biaxial ("triaxial" in 2D) test: servo lateral walls hold sigma_3 while the
-platens load axially (reference 7.2)."""
+platens load axially."""
 import numpy as np
 
 from dem_core.lab.loading import Loading, add_platens, bounds, drive, result

@@ -1,4 +1,4 @@
-"""Brazilian disc between rigid platens, flat or ISRM curved jaws (reference 7.3)."""
+"""Brazilian disc between rigid platens, flat or ISRM curved jaws (ISRM 1978)."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Uniaxial compression between rigid frictionless platens (reference 7.1)."""
+"""Uniaxial compression between rigid frictionless platens (ISRM 1979)."""
 import numpy as np
 
 from dem_core.lab.loading import Loading, add_platens, bounds, drive, result

@@ -5,17 +5,19 @@ from functools import lru_cache
 
 import numpy as np
 
-from pipeline import virtual_test as vt
-from pipeline.materials import to_material
+from dem_core.model import Model
+from pipeline.run import experiment
+from pipeline.spec.microparameters import to_material
+from pipeline.spec.points import TestSpec
 from effects_material import MATERIAL
 
 
 @lru_cache(maxsize=None)
 def ucs(angle, effects=(), packing=0, test="ucs"):
-    spec = vt.TestSpec(test=test, angle_deg=angle, resolution="tiny", packing=packing,
-                       platen_speed=0.05, mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
-    rec, res = vt.run(spec, to_material(MATERIAL), None,
-                      {name: dict(values) for name, values in effects})
+    spec = TestSpec(test=test, angle_deg=angle, resolution="tiny", packing=packing,
+                    platen_speed=0.05, mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
+    model = Model.of(to_material(MATERIAL), {name: dict(values) for name, values in effects})
+    rec, res = experiment.run(spec, model)
     return rec, res
 
 

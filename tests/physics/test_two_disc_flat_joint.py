@@ -1,4 +1,4 @@
-"""Two bonded discs against the closed forms of reference section 2.3-2.10."""
+"""Two bonded discs against the closed forms of the flat-joint model (Potyondy 2012)."""
 import math
 
 import numpy as np

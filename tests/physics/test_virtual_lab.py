@@ -7,7 +7,7 @@ from dem_core import genesis
 from dem_core.lab import Loading, biaxial, brazilian, ucs
 from dem_core.specimen import Layering, build_specimen
 from helpers import GPa, MPa, UNBREAKABLE, material
-from pipeline.properties import poisson_ratio, tangent_modulus
+from pipeline.run.properties import poisson_ratio, tangent_modulus
 
 TINY = (1.6e-3, 2.4e-3)
 
@@ -27,7 +27,7 @@ def strong_rock(**kw):
 
 @pytest.mark.parametrize("kratio", [1.0, 2.0, 3.0])
 def test_elastic_modulus_and_poisson_in_the_packing_range(rectangle, kratio):
-    """Reference section 9: random disc packings give E = (0.6-1.1) E*, below the
+    """Random disc packings give E = (0.6-1.1) E* (Potyondy & Cundall 2004), below the
     affine hexagonal bound 2 sqrt(3) E* (k+1)/(3k+1); nu follows the affine
     (k-1)/(3k+1) and rises with k. Neither depends on the loading speed."""
     mat = material(kratio=kratio, installation_gap_ratio=0.1, **UNBREAKABLE)
@@ -162,10 +162,11 @@ def test_a_crushed_platen_contact_does_not_end_the_paper_size_brazilian():
     saved quick calibration."""
     import dataclasses
     from pathlib import Path
-    from pipeline.calibration import load_saved
-    from pipeline.materials import to_material
-    from pipeline.study import load_study
-    from pipeline.virtual_test import run
+    from pipeline.calibrate.saved import load_saved
+    from pipeline.spec.microparameters import to_material
+    from pipeline.spec.study import load_study
+    from dem_core.model import Model
+    from pipeline.run.experiment import run
     root = Path(__file__).resolve().parents[2]
     study = load_study(root / "studies" / "quartz_schist.py", "quick")
     saved = load_saved(study, root / "results" / "quartz_schist")
@@ -174,7 +175,7 @@ def test_a_crushed_platen_contact_does_not_end_the_paper_size_brazilian():
     strengths = {}
     for res in ("quick", "paper"):
         spec = study.with_resolution(res).spec("brazilian", 0.0, 0.0, 0)
-        rec, r = run(dataclasses.replace(spec, brazilian_jaws="flat"), mat)
+        rec, r = run(dataclasses.replace(spec, brazilian_jaws="flat"), Model.of(mat))
         assert rec["stop_reason"] == "post_peak"
         strengths[res] = rec["tensile_strength_mpa"]
     assert strengths["paper"] > 0.5 * strengths["quick"], strengths

@@ -13,14 +13,14 @@ BIN = Path(sys.executable).parent
 
 @pytest.fixture(scope="session")
 def tiny_study():
-    from pipeline.study import load_study
+    from pipeline.spec.study import load_study
     return load_study(STUDY)
 
 
 @pytest.fixture(scope="session")
 def local_run(tiny_study, tmp_path_factory):
     """The tiny study run once on the default LocalCluster."""
-    from pipeline.runner import run_study
+    from pipeline.workflow.study import run_study
     out = tmp_path_factory.mktemp("local")
     summary = run_study(tiny_study, out, workers=2, progress=False)
     return out, summary

@@ -5,11 +5,15 @@ import json
 import numpy as np
 import pytest
 
-from pipeline import calibration as cal
-from pipeline.calibration import (KNOBS, calibrate, calibration_table, lab_targets,
-                                  scaled_material)
-from pipeline.scheduler import open_client
-from pipeline.study import load_study
+from pipeline.calibrate import evaluation, saved, stages
+from pipeline.calibrate.saved import calibration_table
+from pipeline.calibrate.stages import calibrate
+from pipeline.spec.knobs import KNOBS, scaled_material
+from pipeline.spec.measurements import calibration_targets
+from pipeline.spec.points import TESTS, Point
+from pipeline.spec.quantities import PROPERTIES
+from pipeline.run.scheduler import open_client
+from pipeline.spec.study import load_study
 from conftest import STUDY
 
 LAB = """test,angle_deg,confinement_mpa,quantity,value,std
@@ -42,7 +46,7 @@ def test_knobs_scale_every_family_and_keep_the_ratios(tiny_study):
 
 
 @pytest.mark.parametrize("knobs, words", [
-    (dict(emod_scale=0.0), "emod_scale = 0 is outside the allowed range [0.01, 1000]"),
+    (dict(emod_scale=0.0), "emod_scale = 0.0 is outside the allowed range [0.01, 1000]"),
     (dict(stiffness=2.0), "knob 'stiffness' is unknown"),
     (dict(friction_angle_scale=3.0), "above the allowed 89"),
 ])
@@ -51,25 +55,25 @@ def test_bad_knobs_are_named(tiny_study, knobs, words):
         scaled_material(tiny_study.material, knobs)
 
 
-def test_lab_targets_need_every_quantity(tmp_path):
+def test_calibration_targets_need_every_quantity(tmp_path):
     path = tmp_path / "lab.csv"
     path.write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100, tensile_strength=6,
                                cohesion=11, friction_angle=53))
-    targets, confs = lab_targets(path, 0.0)
+    targets, confs = calibration_targets(path, 0.0)
     assert targets == dict(ucs=60, youngs_modulus=33, tensile_strength=6, cohesion=11,
                            friction_angle=53) and confs == [4.0]
     path.write_text("\n".join(LAB.splitlines()[:-1]).format(
         ucs=60, youngs_modulus=33, p4=100, tensile_strength=6, cohesion=11))
     with pytest.raises(ValueError, match="needs friction_angle"):
-        lab_targets(path, 0.0)
+        calibration_targets(path, 0.0)
     with pytest.raises(ValueError, match="at 15 deg needs"):
-        lab_targets(path, 15.0)
+        calibration_targets(path, 15.0)
 
 
 def test_the_quartz_schist_lab_file_gives_table_4():
     from pathlib import Path
     path = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
-    targets, confs = lab_targets(path, 0.0)
+    targets, confs = calibration_targets(path, 0.0)
     assert confs == [2.0, 4.0, 6.0]
     rows = calibration_table(dict(lab=targets, model=targets))
     assert [r["lab"] for r in rows] == [59.84, 33, 11.11, 53.17, 6.65]
@@ -102,11 +106,11 @@ the hidden knobs."""
     hidden = dict(emod_scale=1.4, strength_scale=0.75)
     client, cluster = open_client(2)
     try:
-        ev = cal.Evaluator(tiny_study, client, tmp_path / "tasks", 0.0, [4.0], 1)
+        ev = evaluation.AngleEvaluator(tiny_study, client, tmp_path / "tasks", 0.0, [4.0], 1)
         truth = ev.batch([scaled_material(tiny_study.material, hidden)])[0]
         lab = tmp_path / "lab.csv"
         lab.write_text(LAB.format(p4=truth["peak_stress"][4.0], **{
-            q: truth[q] for q in cal.QUANTITIES}))
+            q: truth[q] for q in PROPERTIES}))
         stages = (("deformability", ("emod_scale",), ("youngs_modulus",)),
                   ("strength", ("strength_scale",), ("tensile_strength",)))
         # sensitivities saved before a change of stages: neither is used nor kept
@@ -123,7 +127,7 @@ the hidden knobs."""
     assert result["runs_computed"] > 0 and result["evaluations"] >= 3
     assert set(result["jacobians"]) <= {"deformability", "strength"}
     assert all(np.shape(j) == (1, 1) for j in result["jacobians"].values())
-    json.dumps(result, default=cal._plain)       # saveable as it is
+    json.dumps(result, default=saved._plain)       # saveable as it is
 
 
 def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
@@ -134,18 +138,18 @@ def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
     _write_lab(tmp_path)
     study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     folder = tmp_path / "results"
-    saved = dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians=dict(
-        deformability=[[0.9]]), key=cal.calibration_key(study),
-        lab={q: 1.0 for q in cal.QUANTITIES}, model={q: 1.0 for q in cal.QUANTITIES})
-    cal.save(saved, folder)
+    earlier = dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians=dict(
+        deformability=[[0.9]]), key=saved.calibration_key(study),
+        lab={q: 1.0 for q in PROPERTIES}, model={q: 1.0 for q in PROPERTIES})
+    saved.save(earlier, folder)
     finer = study.with_resolution("quick")
-    assert cal.load_saved(finer, folder) is None           # not calibrated at quick yet
-    warm = cal.warm_start(finer, folder)
+    assert saved.load_saved(finer, folder) is None           # not calibrated at quick yet
+    warm = saved.warm_start(finer, folder)
     assert warm["knobs"] == dict(emod_scale=1.3)
     assert warm["jacobians"] == dict(deformability=[[0.9]])
     _write_lab(tmp_path, ucs=61)
     changed = load_study(tmp_path / "study.py").with_resolution("quick")
-    assert cal.warm_start(changed, folder) is None
+    assert saved.warm_start(changed, folder) is None
 
 
 def test_after_a_model_change_the_calibration_restarts_from_the_old_knobs(tmp_path):
@@ -156,14 +160,14 @@ def test_after_a_model_change_the_calibration_restarts_from_the_old_knobs(tmp_pa
     _write_lab(tmp_path)
     study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     folder = tmp_path / "results"
-    quantities = {q: 1.0 for q in cal.QUANTITIES}
-    cal.save(dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians={},
-                  key=cal.calibration_key(study), lab=quantities, model=quantities), folder)
-    cal.save(dict(resolution="quick", knobs=dict(emod_scale=1.1), jacobians={},
+    quantities = {q: 1.0 for q in PROPERTIES}
+    saved.save(dict(resolution="tiny", knobs=dict(emod_scale=1.3), jacobians={},
+                  key=saved.calibration_key(study), lab=quantities, model=quantities), folder)
+    saved.save(dict(resolution="quick", knobs=dict(emod_scale=1.1), jacobians={},
                   key="from-an-older-model", lab=quantities, model=quantities), folder)
     quick = study.with_resolution("quick")
-    assert cal.load_saved(quick, folder) is None
-    assert cal.warm_start(quick, folder)["knobs"] == dict(emod_scale=1.1)
+    assert saved.load_saved(quick, folder) is None
+    assert saved.warm_start(quick, folder)["knobs"] == dict(emod_scale=1.1)
 
 
 def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
@@ -175,8 +179,8 @@ def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
     plain = load_study(copy_study(tmp_path, calibration=calibration))
     flat = load_study(copy_study(tmp_path, calibration=calibration, brazilian_jaws="flat"))
     curved = load_study(copy_study(tmp_path, calibration=calibration, brazilian_jaws="curved"))
-    assert cal.calibration_key(flat) == cal.calibration_key(plain)
-    assert cal.calibration_key(curved) != cal.calibration_key(plain)
+    assert saved.calibration_key(flat) == saved.calibration_key(plain)
+    assert saved.calibration_key(curved) != saved.calibration_key(plain)
 
 
 def test_the_brazilian_strength_may_average_more_packings(tmp_path):
@@ -190,14 +194,15 @@ def test_the_brazilian_strength_may_average_more_packings(tmp_path):
                                                             brazilian_packings=1)))
     more = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv",
                                                             brazilian_packings=3)))
-    assert cal.calibration_key(same) == cal.calibration_key(plain)
-    assert cal.calibration_key(more) != cal.calibration_key(plain)
+    assert saved.calibration_key(same) == saved.calibration_key(plain)
+    assert saved.calibration_key(more) != saved.calibration_key(plain)
     two = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv", rounds=2)))
     one = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv", rounds=1)))
-    assert cal.calibration_key(two) == cal.calibration_key(plain)
-    assert cal.calibration_key(one) != cal.calibration_key(plain)
-    ev = cal.Evaluator(more, None, tmp_path, 0.0, (4.0,), packings=1, brazilian_packings=3)
-    tasks = list(ev.tasks(more.material, cal.ALL_TESTS).values())
+    assert saved.calibration_key(two) == saved.calibration_key(plain)
+    assert saved.calibration_key(one) != saved.calibration_key(plain)
+    ev = evaluation.AngleEvaluator(more, None, tmp_path, 0.0, (4.0,), packings=1,
+                                   brazilian_packings=3)
+    tasks = list(ev.evaluator.tasks(more.model(), ev.points(TESTS)).values())
     assert sorted((t["spec"]["test"], t["spec"]["packing"]) for t in tasks) == [
         ("brazilian", 0), ("brazilian", 1), ("brazilian", 2), ("triaxial", 0), ("ucs", 0)]
 
@@ -210,23 +215,23 @@ def test_a_stale_calibration_moves_with_the_coarse_one_since_it_was_made(tmp_pat
     _write_lab(tmp_path)
     study = load_study(copy_study(tmp_path, calibration=dict(measurements="lab.csv")))
     folder = tmp_path / "results"
-    quantities = {q: 1.0 for q in cal.QUANTITIES}
+    quantities = {q: 1.0 for q in PROPERTIES}
     quick = study.with_resolution("quick")
-    cal.save(dict(resolution="quick", knobs=dict(strength_scale=1.5, emod_scale=3.0),
-                  jacobians={}, key=cal.calibration_key(quick), lab=quantities,
+    saved.save(dict(resolution="quick", knobs=dict(strength_scale=1.5, emod_scale=3.0),
+                  jacobians={}, key=saved.calibration_key(quick), lab=quantities,
                   model=quantities), folder)
-    assert cal.reference_knobs(study.with_resolution("paper"), folder) == dict(
+    assert saved.reference_knobs(study.with_resolution("paper"), folder) == dict(
         quick=dict(strength_scale=1.5, emod_scale=3.0))
     stale = dict(resolution="paper", knobs=dict(strength_scale=2.4, emod_scale=2.0),
                  jacobians=dict(strength=[[0.9]]), key="made-before-the-change",
                  lab=quantities, model=quantities,
                  reference_knobs=dict(quick=dict(strength_scale=2.0, emod_scale=3.0)))
-    cal.save(stale, folder)
-    warm = cal.warm_start(study.with_resolution("paper"), folder)
+    saved.save(stale, folder)
+    warm = saved.warm_start(study.with_resolution("paper"), folder)
     assert warm["knobs"] == pytest.approx(dict(strength_scale=1.8, emod_scale=2.0))
     assert warm["shifted_by"] == "quick" and warm["jacobians"] == dict(strength=[[0.9]])
-    cal.save(dict(stale, reference_knobs={}), folder)
-    assert cal.warm_start(study.with_resolution("paper"), folder)["knobs"] == stale["knobs"]
+    saved.save(dict(stale, reference_knobs={}), folder)
+    assert saved.warm_start(study.with_resolution("paper"), folder)["knobs"] == stale["knobs"]
 
 
 class _LinearRock:
@@ -249,7 +254,7 @@ def test_a_one_knob_stage_sends_its_jacobian_step_with_the_point_when_workers_ar
         tiny_study, slots, batches):
     ev = _LinearRock(e0=2.0, slots=slots)
     target = 100.0
-    stage = cal._Stage("deformability", ("emod_scale",), ("youngs_modulus",),
+    stage = stages._Stage("deformability", ("emod_scale",), ("youngs_modulus",),
                        {k: 1.0 for k in KNOBS}, dict(youngs_modulus=target), tiny_study, ev,
                        [], lambda m: None)
     x = np.log([1.3])
@@ -257,7 +262,7 @@ def test_a_one_knob_stage_sends_its_jacobian_step_with_the_point_when_workers_ar
     assert stage.fun(x)[0] == pytest.approx(e / target - 1)
     jac = stage.jac(x)
     assert ev.batches == batches           # the Jacobian at the point cost no further round
-    h = cal.DIFF_STEP
+    h = stages.DIFF_STEP
     assert jac[0, 0] == pytest.approx(e * (np.exp(h) - 1) / (target * h))
 
 
@@ -268,19 +273,20 @@ def test_a_brazilian_disc_broken_at_a_platen_is_flagged_in_the_calibration_table
             rec["central_cracks_at_peak"] = central
         return dict(status="ok", record=rec)
 
-    ev = cal.Evaluator.__new__(cal.Evaluator)     # _properties needs no cluster
+    ev = evaluation.AngleEvaluator.__new__(evaluation.AngleEvaluator)  # needs no cluster
     ev.confs = ()
     ucs = payload("ucs", peak_stress_mpa=60.0, youngs_modulus_gpa=33.0)
     split = payload("brazilian", 5, tensile_strength_mpa=7.0)
     platen = payload("brazilian", 0, tensile_strength_mpa=4.0)
-    assert ev._properties([ucs, split])["brazilian_platen_failures"] == 0
-    model = ev._properties([ucs, split, platen])
+    u, b = Point("ucs", 0.0), Point("brazilian", 0.0)
+    assert ev._properties({u: [ucs], b: [split]})["brazilian_platen_failures"] == 0
+    model = ev._properties({u: [ucs], b: [split, platen]})
     assert model["brazilian_platen_failures"] == 1 and model["tensile_strength"] == 5.5
     lab = dict(ucs=60.0, youngs_modulus=33.0, cohesion=11.0, friction_angle=53.0,
                tensile_strength=6.65)
     model.update(cohesion=11.0, friction_angle=53.0)
     rows = {r["quantity"]: r for r in calibration_table(dict(lab=lab, model=model))}
-    assert rows["tensile_strength"]["note"] == cal.PLATEN_NOTE
+    assert rows["tensile_strength"]["note"] == stages.PLATEN_NOTE
     assert all("note" not in r for q, r in rows.items() if q != "tensile_strength")
 
 
@@ -288,7 +294,7 @@ def test_a_jacobian_of_another_form_of_the_stage_is_not_reused():
     """A saved calibration's sensitivities from before a change of STAGES
     (other knobs or quantities) would be a matrix of the wrong shape."""
     names, quantities = ("a", "b", "c"), ("p", "q", "r", "s")
-    assert cal._fitting([[1.0, 2.0], [3.0, 4.0]], names, quantities) is None
-    assert cal._fitting(None, names, quantities) is None
+    assert stages._fitting([[1.0, 2.0], [3.0, 4.0]], names, quantities) is None
+    assert stages._fitting(None, names, quantities) is None
     fits = np.ones((4, 3)).tolist()
-    assert cal._fitting(fits, names, quantities) is fits
+    assert stages._fitting(fits, names, quantities) is fits

@@ -8,9 +8,9 @@ import sys
 import pytest
 import xarray as xr
 
-from pipeline.compare import compare, metrics
-from pipeline.measurements import load_measurements
-from pipeline.synthesize import synthetic_rows, write_csv
+from pipeline.loop.compare import compare, metrics
+from pipeline.spec.measurements import load_measurements
+from pipeline.workflow.synthesize import synthetic_rows, write_csv
 from conftest import STUDY
 
 
@@ -74,7 +74,7 @@ def test_synthesize_and_compare_commands(local_run, tmp_path):
     bad = subprocess.run([sys.executable, "-m", "pipeline", "synthesize", str(STUDY),
                           "--effect", "platen_friction", "--param", "friction=2",
                           "--out", str(tmp_path / "x.csv")], capture_output=True, text=True)
-    assert bad.returncode == 2 and "friction = 2 is outside" in bad.stderr
+    assert bad.returncode == 2 and "friction = 2.0 is outside" in bad.stderr
     assert not (tmp_path / "x.csv").exists()
 
 

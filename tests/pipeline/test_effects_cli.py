@@ -4,9 +4,9 @@ import subprocess
 import sys
 
 from conftest import copy_study
-from pipeline.dataset import build_dataset
-from pipeline.runner import study_tasks
-from pipeline.study import load_study
+from pipeline.run.dataset import build_dataset
+from pipeline.run.sweep import study_tasks
+from pipeline.spec.study import load_study
 
 
 def test_effects_lists_parameters_units_and_references():
@@ -29,6 +29,7 @@ def test_a_study_with_effects_hashes_them_and_records_them(tmp_path):
     study = load_study(path)
     assert study.effects == {"platen_friction": {"friction": 0.2}}
     assert not set(study_tasks(study)) & set(study_tasks(plain))
-    assert all(t["effects"] == study.effects for t in study_tasks(study).values())
+    assert all(t["model"].effect_values() == study.effects
+               for t in study_tasks(study).values())
     ds = build_dataset(study, [])
     assert json.loads(ds.attrs["effects"]) == {"platen_friction": {"friction": 0.2}}

@@ -11,10 +11,10 @@ import sys
 
 import pytest
 
-from pipeline.loop import diagnose, trial_value
-from pipeline.measurements import load_measurements
-from pipeline.scheduler import open_client
-from pipeline.study import load_study
+from pipeline.loop.diagnose import diagnose, trial_value
+from pipeline.spec.measurements import load_measurements
+from pipeline.run.scheduler import open_client
+from pipeline.spec.study import load_study
 from dem_core.effects import EFFECTS
 
 STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
@@ -23,7 +23,7 @@ STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
 def test_trial_values_lie_inside_each_effects_range():
     for e in EFFECTS.values():
         p, value = trial_value(e)
-        assert p is e.parameters[0] and p.lo <= value <= p.hi and value != p.off
+        assert p is e.parameters[0] and p.lo <= value <= p.hi and value != p.default
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +59,7 @@ def test_the_diagnosis_sees_a_misfit_and_sizes_the_hidden_effect(hidden_friction
     assert row["p_value"] < 0.2
     # the size, too, is the quick proof's to assert within 25 %: here one packing's
     # UCS gains 23-40 % from the friction (it stops failing at a platen) and the
-    # other's 3-6 %, so the linearised size is 0.79 +- 0.19 (model fj2d-3); the
+    # other's 3-6 %, so the linearised size is 0.79 +- 0.19; the
     # hidden value must lie within the diagnosis' own uncertainty
     assert abs(row["implied_value"] - 0.4) <= 2.5 * row["implied_se"]
     assert 0 < row["implied_value"] < 1.0
@@ -94,7 +94,7 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
     """Switch the hidden effect on and fit it with the two knobs: the fitted
     friction agrees with the hidden 0.4 within its standard error and the
     weighted RMSE falls towards the noise level (1)."""
-    from pipeline.loop import improve
+    from pipeline.loop.improve import improve
     client, cluster = open_client(2)
     try:
         res = improve(load_study(STUDY), load_measurements(work / "hidden.csv"),

@@ -1,4 +1,4 @@
-"""The hidden-effect proof (pipeline.proof) reduced to tiny specimens: two
+"""The hidden-effect proof (pipeline.workflow.proof) reduced to tiny specimens: two
 effects hidden in turn on UCS and Brazilian tests at 0, 45 and 90 deg, two
 packings. The quick-resolution proof over the whole library is
 benchmarks/diagnosis_proof.py."""
@@ -6,9 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.proof import prove, summary_markdown
-from pipeline.scheduler import open_client
-from pipeline.study import load_study
+from pipeline.workflow.proof import prove
+from pipeline.workflow.proof_report import summary_markdown
+from pipeline.run.scheduler import open_client
+from pipeline.spec.study import load_study
 
 STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
 # not platen_friction: on these 400-disc specimens it is a threshold (one packing

@@ -12,9 +12,10 @@ import time
 import numpy as np
 import xarray as xr
 
-from pipeline.runner import run_study, study_tasks
-from pipeline.scheduler import compute, open_client
-from pipeline.tasks import run_task
+from pipeline.run.sweep import study_tasks
+from pipeline.workflow.study import run_study
+from pipeline.run.scheduler import compute, open_client
+from pipeline.run.tasks import run_task
 from conftest import STUDY
 
 PROPS = ("peak_stress", "youngs_modulus", "poisson_ratio", "tensile_strength", "cohesion",
@@ -175,8 +176,9 @@ def test_netcdf_round_trip_and_units(local_run):
 
 def test_study_with_an_unstable_task_finishes_and_reports_it(tiny_study, tmp_path,
                                                              monkeypatch):
-    import pipeline.runner as runner
-    honest = runner.study_tasks
+    import pipeline.run.sweep as sweep
+    from pipeline.workflow.study import run_study
+    honest = sweep.study_tasks
 
     def with_one_unstable(study):
         tasks = honest(study)
@@ -184,8 +186,8 @@ def test_study_with_an_unstable_task_finishes_and_reports_it(tiny_study, tmp_pat
         tasks[bad] = dict(tasks[bad], spec=dict(tasks[bad]["spec"], timestep_scale=8.0))
         return tasks
 
-    monkeypatch.setattr(runner, "study_tasks", with_one_unstable)
-    summary = runner.run_study(tiny_study, tmp_path, workers=2, progress=False)
+    monkeypatch.setattr(sweep, "study_tasks", with_one_unstable)
+    summary = run_study(tiny_study, tmp_path, workers=2, progress=False)
     assert summary["tasks"] == 6 and summary["failed"] == 1
     assert summary["failures"][0]["reason"].startswith("unstable")
     with xr.open_dataset(summary["output"]) as ds:

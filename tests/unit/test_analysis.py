@@ -4,7 +4,7 @@ import pytest
 import xarray as xr
 from scipy import stats
 
-from pipeline.analysis import anisotropy_table, variance_decomposition
+from pipeline.analysis.anisotropy import anisotropy_table, variance_decomposition
 
 
 def test_variance_decomposition_of_an_additive_table():

@@ -5,7 +5,7 @@ remains'."""
 import numpy as np
 import pytest
 
-from pipeline.diagnose import projector, rank
+from pipeline.loop.ranking import projector, rank
 
 N = 35                      # e.g. 7 angles x 5 measured quantities
 

@@ -5,9 +5,10 @@ import pytest
 
 from dem_core.effects import EFFECTS, Effect, check_effects, get
 from dem_core.model import Model
-from pipeline import virtual_test as vt
-from pipeline.materials import to_material
-from pipeline.tasks import make_task, task_id
+from pipeline.run import experiment
+from pipeline.run.tasks import make_task, task_id
+from pipeline.spec.microparameters import to_material
+from pipeline.spec.points import TestSpec
 
 from effects_material import MATERIAL
 
@@ -26,7 +27,7 @@ def test_metadata_is_complete(name):
     assert e.parameters
     for p in e.parameters:
         assert p.lo < p.hi, p
-        assert p.lo <= p.off <= p.hi, p
+        assert p.lo <= p.default <= p.hi, p
         assert p.units and len(p.doc) > 10, p
     for other in e.conflicts:
         assert name in get(other).conflicts, "conflicts are declared both ways"
@@ -34,13 +35,13 @@ def test_metadata_is_complete(name):
 
 @pytest.mark.parametrize("name", sorted(EFFECTS))
 def test_off_values_reproduce_the_baseline_bit_for_bit(name):
-    off = {p.name: p.off for p in EFFECTS[name].parameters}
-    spec = vt.TestSpec(test="ucs", angle_deg=30.0, resolution="tiny", platen_speed=0.05,
-                       mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
+    off = {p.name: p.default for p in EFFECTS[name].parameters}
+    spec = TestSpec(test="ucs", angle_deg=30.0, resolution="tiny", platen_speed=0.05,
+                    mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
     mat = to_material(MATERIAL)
-    packing = vt.make_packing(spec)
-    base, rb = vt.run(spec, mat, packing)
-    with_off, ro = vt.run(spec, mat, packing, {name: off})
+    packing = experiment.make_packing(spec)
+    base, rb = experiment.run(spec, Model.of(mat), packing)
+    with_off, ro = experiment.run(spec, Model.of(mat, {name: off}), packing)
     for k in ("axial_stress", "axial_strain", "lateral_strain"):
         assert np.array_equal(rb.history[k], ro.history[k]), k
     assert base["peak_stress_mpa"] == with_off["peak_stress_mpa"]
@@ -77,12 +78,16 @@ def test_a_model_with_effects_is_a_new_value():
 
 
 def test_effects_are_part_of_the_task_hash():
-    spec = vt.TestSpec(test="ucs", angle_deg=0.0, resolution="tiny")
-    plain = task_id(make_task(spec, MATERIAL))
-    scatter = task_id(make_task(spec, MATERIAL, {"strength_scatter": {"cov": 0.2}}))
-    other = task_id(make_task(spec, MATERIAL, {"strength_scatter": {"cov": 0.3}}))
+    spec = TestSpec(test="ucs", angle_deg=0.0, resolution="tiny")
+    mat = to_material(MATERIAL)
+
+    def tid(effects=None):
+        return task_id(make_task(spec, Model.of(mat, effects)))
+
+    plain = tid()
+    scatter = tid({"strength_scatter": {"cov": 0.2}})
+    other = tid({"strength_scatter": {"cov": 0.3}})
     assert len({plain, scatter, other}) == 3
     # the stored values are explicit, so a default written out hashes the same
-    assert task_id(make_task(spec, MATERIAL, {"weak_bedding": {"strength_ratio": 0.5}})) == \
-        task_id(make_task(spec, MATERIAL, {"weak_bedding": {"strength_ratio": 0.5,
-                                                            "joint_friction": 0.5}}))
+    assert tid({"weak_bedding": {"strength_ratio": 0.5}}) == \
+        tid({"weak_bedding": {"strength_ratio": 0.5, "joint_friction": 0.5}})

@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.measurements import load_measurements, to_dataset
-from pipeline.properties import mohr_coulomb
+from pipeline.spec.measurements import load_measurements, to_dataset
+from pipeline.run.properties import mohr_coulomb
 
 LAB = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
 HEADER = "test,angle_deg,confinement_mpa,quantity,value,std\n"

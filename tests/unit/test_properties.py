@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.properties import brazilian_strength, mohr_coulomb, poisson_ratio, tangent_modulus
+from pipeline.run.properties import brazilian_strength, mohr_coulomb, poisson_ratio, tangent_modulus
 
 # the paper's Table 1 (sigma_3, peak sigma_1 in MPa) and Table 2 (c, phi)
 TABLE1 = [(0.0, 59.84), (2.0, 95.23), (4.0, 102.66), (6.0, 117.51)]

@@ -3,7 +3,7 @@ coarser one's in a subfolder named after it."""
 from pathlib import Path
 from types import SimpleNamespace
 
-from pipeline.runner import output_dir, sweep_dir
+from pipeline.workflow.study import output_dir, sweep_dir
 
 
 def test_paper_results_sit_in_the_study_folder_and_coarser_ones_beside_them():

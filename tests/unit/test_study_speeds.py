@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.study import validate_study
+from pipeline.spec.study import validate_study
 
 STUDY = Path(__file__).parents[1] / "pipeline" / "studies" / "diag_tiny.py"
 
@@ -43,12 +43,12 @@ def test_a_bad_speed_is_named(speed, needle):
 def test_the_jaws_reach_the_brazilian_test_only():
     """The other tests' task ids must not depend on the Brazilian platens, so
     switching the jaws recomputes the discs alone."""
-    from pipeline.tasks import make_task, task_id
+    from pipeline.run.tasks import make_task, task_id
     flat, curved = _study(), _study(brazilian_jaws="curved")
     assert curved.spec("brazilian", 0.0).brazilian_jaws == "curved"
     for test, conf in (("ucs", 0.0), ("triaxial", 2.0)):
         assert curved.spec(test, 0.0, conf).brazilian_jaws == "flat"
-        assert (task_id(make_task(curved.spec(test, 0.0, conf), curved.material))
-                == task_id(make_task(flat.spec(test, 0.0, conf), flat.material)))
+        assert (task_id(make_task(curved.spec(test, 0.0, conf), curved.model()))
+                == task_id(make_task(flat.spec(test, 0.0, conf), flat.model())))
     with pytest.raises(ValueError, match="brazilian_jaws applies to the brazilian test only"):
         dataclasses.replace(curved.spec("ucs", 0.0), brazilian_jaws="curved").validate()

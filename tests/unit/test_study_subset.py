@@ -3,8 +3,8 @@ from pathlib import Path
 
 import pytest
 
-from pipeline.runner import study_tasks
-from pipeline.study import load_study
+from pipeline.run.sweep import study_tasks
+from pipeline.spec.study import load_study
 
 STUDY = Path(__file__).parents[1] / "pipeline" / "studies" / "diag_tiny.py"
 

@@ -1,4 +1,4 @@
-"""Band assignment against the band geometry (reference section 6.2)."""
+"""Band assignment against the band geometry."""
 import numpy as np
 import pytest
 

@@ -10,8 +10,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from pipeline.analysis import anisotropy_figure, anisotropy_table  # noqa: E402
-from pipeline.figures import draw_failure  # noqa: E402
+from pipeline.analysis.anisotropy import anisotropy_table  # noqa: E402
+from pipeline.report.anisotropy import anisotropy_figure  # noqa: E402
+from pipeline.report.figures import draw_failure  # noqa: E402
 
 TABLE_COLUMNS = ("rank", "property", "units", "min", "angle_of_min", "max", "angle_of_max",
                  "anisotropy_ratio", "relative_range", "packing_spread", "angle_share",
@@ -90,7 +91,7 @@ def failure_modes_figure(ds, path):
     return path
 
 
-def write_report(ds, folder):
+def write_study_report(ds, folder):
     """All figures and the anisotropy table; returns their paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

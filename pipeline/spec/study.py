@@ -2,7 +2,7 @@
 mapping in user units. ``load_study`` validates it completely before anything
 runs, and every error names the field and the allowed range.
 
-Fields (defaults in brackets): name, material (see pipeline.materials),
+Fields (defaults in brackets): name, material (see pipeline.spec.microparameters),
 angles_deg, confinements_mpa [0, 2, 4, 6], packings [3], tests
 [ucs, triaxial, brazilian], resolution [quick], radii_mm [(0.4, 0.6) at paper
 resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
@@ -13,7 +13,7 @@ left out keep the default), seed [0], calibration [none]: a mapping
 sweep, ``brazilian_packings`` [packings]: the packings whose mean Brazilian
 strength it fits, ``rounds`` [2]: how many times the stages repeat at most while a
 quantity is outside 5 %, and ``start`` [all 1]: a first guess of the calibration knobs (see
-pipeline.calibration); effects [none]: {effect: {parameter: value}} switched on
+pipeline.spec.knobs); effects [none]: {effect: {parameter: value}} switched on
 (see dem_core.effects and ``python -m pipeline effects``); brazilian_jaws [flat]:
 the Brazilian test's platens, flat or the ISRM's curved jaws ("curved").
 """
@@ -26,15 +26,20 @@ import runpy
 from dem_core.effects import check_effects
 from dem_core.lab import Loading
 from dem_core.lab.brazilian import check_jaws
-from pipeline.materials import Field, check_value, to_material
-from pipeline.resolution import RESOLUTIONS
-from pipeline.virtual_test import TESTS, TestSpec
+from dem_core.model import Model
+from dem_core.parameters import Parameter
+from pipeline.spec.knobs import scaled_material
+from pipeline.spec.measurements import calibration_targets
+from pipeline.spec.microparameters import to_material
+from pipeline.spec.points import TESTS, TestSpec, grid_problem, runnable_tests
+from pipeline.spec.resolution import RESOLUTIONS
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
           "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws")
 CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "brazilian_packings", "rounds",
                       "start")
+ROUNDS = 2           # default number of times the calibration stages repeat
 
 
 @dataclass(frozen=True)
@@ -59,6 +64,10 @@ class Study:
 
     def to_json(self):
         return json.dumps(self.__dict__, sort_keys=True)
+
+    def model(self):
+        """The engine's Model of this study: its SI material and effects."""
+        return Model.of(to_material(self.material), self.effects)
 
     def with_resolution(self, resolution):
         check_resolution(resolution)
@@ -96,10 +105,7 @@ class Study:
                                      f"({', '.join(_show(g) for g in grid)})")
             new[field] = tuple(g for g in grid if g in values)
         d = {**self.__dict__, **new}
-        if "triaxial" in d["tests"] and not any(c > 0 for c in d["confinements_mpa"]):
-            d["tests"] = tuple(t for t in d["tests"] if t != "triaxial")
-        if "ucs" in d["tests"] and 0.0 not in d["confinements_mpa"]:
-            d["tests"] = tuple(t for t in d["tests"] if t != "ucs")
+        d["tests"] = runnable_tests(d["confinements_mpa"], d["tests"])
         if not d["tests"]:
             raise ValueError("the subset of the study's grid holds no virtual test")
         return Study(**d)
@@ -121,9 +127,8 @@ def check_resolution(name):
         raise ValueError(f"resolution = {name!r} is not one of {', '.join(RESOLUTIONS)}")
 
 
-def _num(field, value, lo, hi, lo_open=False, integer=False, units=""):
-    return check_value(field, Field(field, 1.0, lo, hi, lo_open, int if integer else float,
-                                    units), value)
+def _num(field, value, lo, hi, lo_open=False, integer=False, units="1"):
+    return Parameter(field, None, lo, hi, units, lo_open=lo_open, integer=integer).check(value)
 
 
 def _list(field, value):
@@ -156,9 +161,8 @@ def _calibration(value, base_dir):
     packings = _num("calibration.packings", value.get("packings", 1), 1, 100, integer=True)
     braz = _num("calibration.brazilian_packings", value.get("brazilian_packings", packings),
                 1, 100, integer=True)
-    from pipeline.calibration import ROUNDS, lab_targets
     rounds = _num("calibration.rounds", value.get("rounds", ROUNDS), 1, 10, integer=True)
-    lab_targets(path, angle)         # a bad file fails here, before anything runs
+    calibration_targets(path, angle)     # a bad file fails here, before anything runs
     start = value.get("start", {})
     if not isinstance(start, dict):
         raise ValueError("study.calibration.start must map knob names to values")
@@ -199,10 +203,9 @@ def validate_study(d, base_dir=None):
             raise ValueError(f"tests: unknown test {t!r}; allowed: {', '.join(TESTS)}")
     if len(set(tests)) != len(tests):
         raise ValueError("tests: a test is listed twice")
-    if "triaxial" in tests and not any(c > 0 for c in conf):
-        raise ValueError("tests: triaxial needs a confinement > 0 in confinements_mpa")
-    if "ucs" in tests and 0.0 not in conf:
-        raise ValueError("tests: ucs needs confinement 0 in confinements_mpa")
+    problem = grid_problem(conf, tests)
+    if problem:
+        raise ValueError(f"tests: {problem}")
     resolution = d.get("resolution", "quick")
     check_resolution(resolution)
     radii = d.get("radii_mm", (0.4, 0.6))
@@ -224,7 +227,6 @@ def validate_study(d, base_dir=None):
     check_jaws(jaws, "brazilian_jaws")
     calibration = _calibration(d.get("calibration"), base_dir)
     if calibration:
-        from pipeline.calibration import scaled_material
         scaled_material(d["material"], calibration["start"])   # names the bad knob
     return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
                  tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,

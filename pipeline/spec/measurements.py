@@ -1,11 +1,13 @@
-"""Lab measurements (DESIGN section 6): a CSV with one measured value per row,
+"""Lab measurements: a CSV with one measured value per row,
 
     test,angle_deg,confinement_mpa,quantity,value,std
 
-``#`` starts a comment line. Units: peak_stress, tensile_strength, cohesion
-[MPa]; youngs_modulus [GPa]; poisson_ratio [-]; friction_angle [deg]; ``std``
-(optional) in the same unit. Every malformed line is an error naming the file
-and line.
+``#`` starts a comment line. Tests and quantities are those of
+pipeline.spec.quantities: ucs and triaxial rows report peak_stress [MPa],
+youngs_modulus [GPa] or poisson_ratio [-]; brazilian rows tensile_strength
+[MPa]; envelope rows (per-angle fits, no confinement) cohesion [MPa] and
+friction_angle [deg]. ``std`` (optional) is in the same unit. Every malformed
+line is an error naming the file and line.
 """
 import csv
 from dataclasses import dataclass
@@ -15,17 +17,10 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from pipeline.spec.points import Point
+from pipeline.spec.quantities import MEASURED_TESTS, PROPERTIES, QUANTITIES, quantities_of
+
 COLUMNS = ("test", "angle_deg", "confinement_mpa", "quantity", "value", "std")
-QUANTITIES = {
-    "ucs": ("peak_stress", "youngs_modulus", "poisson_ratio"),
-    "triaxial": ("peak_stress", "youngs_modulus", "poisson_ratio"),
-    "brazilian": ("tensile_strength",),
-    "envelope": ("cohesion", "friction_angle"),
-}
-UNITS = dict(peak_stress="MPa", youngs_modulus="GPa", poisson_ratio="1",
-             tensile_strength="MPa", cohesion="MPa", friction_angle="deg")
-LIMITS = dict(peak_stress=(0, 1e4), youngs_modulus=(0, 1e4), poisson_ratio=(0, 0.5),
-              tensile_strength=(0, 1e3), cohesion=(0, 1e4), friction_angle=(0, 90))
 
 
 @dataclass(frozen=True)
@@ -37,6 +32,18 @@ class Measurement:
     value: float
     std: float                  # nan when not given
     line: int
+
+    @property
+    def point(self):
+        """Where a single virtual test measures it; None for an envelope row."""
+        if self.test == "envelope":
+            return None
+        return Point(self.test, self.angle_deg,
+                     0.0 if self.test == "brazilian" else self.confinement_mpa)
+
+    @property
+    def units(self):
+        return QUANTITIES[self.quantity].units
 
 
 def _number(where, name, text, required=True):
@@ -80,13 +87,13 @@ def load_measurements(path):
             raise ValueError(f"{where}: {len(cells)} fields, the header has {len(names)}")
         row = dict(zip(names, (c.strip() for c in cells)))
         test = row["test"]
-        if test not in QUANTITIES:
+        if test not in MEASURED_TESTS:
             raise ValueError(f"{where}: unknown test {test!r}; allowed: "
-                             f"{', '.join(QUANTITIES)}")
+                             f"{', '.join(MEASURED_TESTS)}")
         q = row["quantity"]
-        if q not in QUANTITIES[test]:
+        if q not in quantities_of(test):
             raise ValueError(f"{where}: unknown quantity {q!r} for a {test} row; allowed: "
-                             f"{', '.join(QUANTITIES[test])}")
+                             f"{', '.join(quantities_of(test))}")
         angle = _number(where, "angle_deg", row["angle_deg"])
         if not 0 <= angle <= 90:
             raise ValueError(f"{where}: angle_deg = {angle:g} is outside the allowed range "
@@ -104,10 +111,11 @@ def load_measurements(path):
         if test == "triaxial" and not conf > 0:
             raise ValueError(f"{where}: a triaxial row needs confinement_mpa > 0")
         value = _number(where, "value", row["value"])
-        lo, hi = LIMITS[q]
+        lo, hi = QUANTITIES[q].limits
         if not lo <= value <= hi or (value == 0 and q != "poisson_ratio"):
             sign = "negative " if value < 0 else ""
-            raise ValueError(f"{where}: {sign}{q} = {value:g} {UNITS[q]} is outside the "
+            raise ValueError(f"{where}: {sign}{q} = {value:g} {QUANTITIES[q].units} is outside "
+                             "the "
                              f"allowed range ({lo:g}, {hi:g}]")
         std = _number(where, "std", row.get("std", ""), required=False)
         if std < 0:
@@ -121,6 +129,29 @@ def load_measurements(path):
     if not out:
         raise ValueError(f"{path.name}: no measurements after the header")
     return out
+
+
+# the per-angle properties a calibration fits, as (test, quantity) rows of the file
+CALIBRATED = {(p.test, p.quantity): p.name for p in PROPERTIES.values()}
+
+
+def calibration_targets(path, angle):
+    """{property: lab value} at ``angle`` from a measurements CSV (every
+    property of pipeline.spec.quantities.PROPERTIES), plus the triaxial
+    confinements measured there [MPa]."""
+    rows = [m for m in load_measurements(path) if m.angle_deg == angle]
+    targets = {CALIBRATED[(m.test, m.quantity)]: m.value for m in rows
+               if (m.test, m.quantity) in CALIBRATED}
+    missing = [q for q in PROPERTIES if q not in targets]
+    if missing:
+        raise ValueError(f"{Path(path).name}: calibration at {angle:g} deg needs "
+                         f"{', '.join(missing)} (no such row)")
+    confs = sorted(m.confinement_mpa for m in rows
+                   if m.test == "triaxial" and m.quantity == "peak_stress")
+    if not confs:
+        raise ValueError(f"{Path(path).name}: calibration at {angle:g} deg needs "
+                         "triaxial peak_stress rows for the Mohr-Coulomb envelope")
+    return targets, confs
 
 
 def to_dataset(measurements):
@@ -139,7 +170,7 @@ def to_dataset(measurements):
                 shape = (len(angles), len(confs)) if two_d else (len(angles),)
                 dims = ("angle", "confinement") if two_d else ("angle",)
                 data[name] = (dims, np.full(shape, np.nan),
-                              dict(units=UNITS[m.quantity], long_name=f"measured {m.quantity}"
+                              dict(units=m.units, long_name=f"measured {m.quantity}"
                                    + (" (standard deviation)" if suffix else "")))
             idx = (angles.index(m.angle_deg),) + ((confs.index(m.confinement_mpa),)
                                                   if two_d else ())

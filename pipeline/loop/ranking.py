@@ -19,8 +19,8 @@ weighted by 1/sigma, so a residual at the noise level has size 1:
   1 - |u|^2 / |s|^2 (1: re-calibration mimics it entirely) come with it; an
   effect is "not identifiable" when it is strongly aliased and what is left
   of its signature explains nothing significant; a strongly aliased effect
-  the data still demand is named with a warning (a foliation-microcrack
-  fraction with aliasing 0.96 was recovered within 1 % by improve);
+  the data still demand is named with a warning: improve, a real re-run,
+  confirms or refutes its size;
 - after the best candidate the lack-of-fit test is repeated: if structure
   remains, no candidate explains the data.
 """

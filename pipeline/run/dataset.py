@@ -15,19 +15,23 @@ import xarray as xr
 
 from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
 from pipeline import __version__ as PIPELINE_VERSION
-from pipeline.properties import mohr_coulomb
-from pipeline.resolution import resolution as get_resolution
-from pipeline.tasks import code_digest
+from pipeline.run.properties import mohr_coulomb
+from pipeline.run.tasks import code_digest
+from pipeline.spec.quantities import QUANTITIES
+from pipeline.spec.resolution import resolution as get_resolution
 
 CRACK_KINDS = tuple(f"{m}_{f}" for m in ("tension", "shear")
                     for f in ("mica_mica", "quartz_quartz", "mica_quartz"))
 CURVE_POINTS = 400
 STATUS = {"ok": 0, "failed": 1, "missing": 2}
 
+
+def _declared(*names):
+    return {n: (QUANTITIES[n].units, QUANTITIES[n].long_name) for n in names}
+
+
 COMPRESSION = dict(
-    peak_stress=("MPa", "peak axial stress sigma_1 (compression positive)"),
-    youngs_modulus=("GPa", "Young's modulus, tangent at 50 % of peak (ISRM)"),
-    poisson_ratio=("1", "Poisson's ratio at 40-60 % of peak"),
+    **_declared("peak_stress", "youngs_modulus", "poisson_ratio"),
     confinement_error=("1", "largest relative deviation of sigma_3 from target up to peak"),
     steps=("1", "loading steps"),
     wall_time=("s", "wall time of the virtual test"),
@@ -35,7 +39,7 @@ COMPRESSION = dict(
     status=("1", "0 ok, 1 failed, 2 missing"),
 )
 BRAZILIAN = dict(
-    tensile_strength=("MPa", "Brazilian tensile strength 2F/(pi D t)"),
+    **_declared("tensile_strength"),
     brazilian_steps=("1", "loading steps of the Brazilian test"),
     brazilian_central_cracks=("1", "cracks within D/4 of the disc centre at the peak load "
                               "(0: the disc broke from a platen contact, not by a "
@@ -94,7 +98,7 @@ def build_dataset(study, entries):
         if spec["test"] == "brazilian":
             v2["brazilian_status"][a, p] = status
             if ok:
-                v2["tensile_strength"][a, p] = rec["tensile_strength_mpa"]
+                v2["tensile_strength"][a, p] = rec[QUANTITIES["tensile_strength"].record_key]
                 v2["brazilian_steps"][a, p] = rec["steps"]
                 v2["brazilian_central_cracks"][a, p] = rec["central_cracks_at_peak"]
                 cracks2[a, p] = [rec["cracks"][k] for k in CRACK_KINDS]
@@ -108,9 +112,8 @@ def build_dataset(study, entries):
         v3["status"][a, c, p] = status
         if not ok:
             continue
-        v3["peak_stress"][a, c, p] = rec["peak_stress_mpa"]
-        v3["youngs_modulus"][a, c, p] = rec["youngs_modulus_gpa"]
-        v3["poisson_ratio"][a, c, p] = rec["poisson_ratio"]
+        for q in ("peak_stress", "youngs_modulus", "poisson_ratio"):
+            v3[q][a, c, p] = rec[QUANTITIES[q].record_key]
         v3["confinement_error"][a, c, p] = rec.get("confinement_error_to_peak", 0.0)
         v3["steps"][a, c, p] = rec["steps"]
         v3["wall_time"][a, c, p] = rec["wall_time_s"]
@@ -130,10 +133,8 @@ def build_dataset(study, entries):
     for k in ("status", "brazilian_status"):
         data[k][2].update(flag_values=np.array([0, 1, 2], np.int8),
                           flag_meanings="ok failed missing")
-    data["cohesion"] = (dims2, coh, dict(units="MPa", long_name="cohesion from a linear "
-                                         "Mohr-Coulomb fit of peak sigma_1 vs sigma_3"))
-    data["friction_angle"] = (dims2, phi, dict(units="deg", long_name="friction angle from "
-                                               "the same Mohr-Coulomb fit"))
+    for k, v in (("cohesion", coh), ("friction_angle", phi)):
+        data[k] = (dims2, v, dict(units=QUANTITIES[k].units, long_name=QUANTITIES[k].long_name))
     data["crack_count"] = (dims3 + ("crack_kind",), cracks3,
                            dict(units="1", long_name="micro-cracks by mode and contact family"))
     data["brazilian_crack_count"] = (dims2 + ("crack_kind",), cracks2,

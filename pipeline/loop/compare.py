@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 
-from pipeline.measurements import UNITS
 
 FAIL_Z = 2.0        # |z| above this marks a failing point
 
@@ -82,7 +81,7 @@ def compare(ds, measurements, default_rel_std=0.05):
         z = residual / sigma if sigma > 0 else math.nan
         rows.append(dict(test=m.test, angle_deg=m.angle_deg,
                          confinement_mpa=m.confinement_mpa, quantity=m.quantity,
-                         units=UNITS[m.quantity], measured=m.value, measured_std=meas_std,
+                         units=m.units, measured=m.value, measured_std=meas_std,
                          model=model, packing_std=scatter, packings=len(ok),
                          residual=residual, rel_error=residual / m.value, sigma=sigma, z=z,
                          fails=bool(abs(z) > FAIL_Z) if math.isfinite(z) else True,
@@ -116,48 +115,3 @@ def metrics(rows):
         out[name] = {(f"{k:g}" if isinstance(k, float) else k): _summary(g)
                      for k, g in sorted(groups.items())}
     return out
-
-
-def where_it_fails_figure(rows, path, title="model - measurement"):
-    """Per quantity, the relative error over angle x confinement (a row of
-    angles for Brazilian and envelope quantities), failing cells crossed."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    quantities = []
-    for r in rows:
-        key = (r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
-        if key not in quantities:
-            quantities.append(key)
-    fig, axes = plt.subplots(1, len(quantities), figsize=(3.3 * len(quantities), 3.4),
-                             squeeze=False)
-    lim = max(0.05, np.nanmax([abs(r["rel_error"]) for r in rows]))
-    for ax, q in zip(axes[0], quantities):
-        sel = [r for r in rows if ((r["test"] == "brazilian" and "brazilian_" or "")
-                                   + r["quantity"]) == q]
-        angles = sorted({r["angle_deg"] for r in sel})
-        confs = sorted({r["confinement_mpa"] for r in sel
-                        if not math.isnan(r["confinement_mpa"])}) or [math.nan]
-        grid = np.full((len(confs), len(angles)), np.nan)
-        for r in sel:
-            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
-            grid[c, angles.index(r["angle_deg"])] = 100 * r["rel_error"]
-        im = ax.imshow(grid, cmap="RdBu_r", vmin=-100 * lim, vmax=100 * lim, aspect="auto",
-                       origin="lower")
-        for r in sel:
-            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
-            a = angles.index(r["angle_deg"])
-            ax.text(a, c, f"{100 * r['rel_error']:+.0f}", ha="center", va="center", fontsize=6)
-            if r["fails"]:
-                ax.plot(a, c, "x", color="k", ms=14, mew=1.2, alpha=0.6)
-        ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles], fontsize=7)
-        ax.set_yticks(range(len(confs)),
-                      ["-" if math.isnan(c) else f"{c:g}" for c in confs], fontsize=7)
-        ax.set_xlabel("layering angle [deg]")
-        ax.set_title(f"{q} [{sel[0]['units']}]", fontsize=8)
-    axes[0][0].set_ylabel("confinement [MPa]")
-    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label="relative error [%]")
-    fig.suptitle(f"{title}: relative error, x = |z| > {FAIL_Z:g}", fontsize=9)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path

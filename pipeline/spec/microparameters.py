@@ -5,38 +5,39 @@ parameters of ``FAMILY_FIELDS``, plus optional ``GLOBAL_FIELDS``.
 ``to_material`` checks names, types and ranges in the user's units and
 converts to ``dem_core.material.Material``.
 """
-from dataclasses import dataclass
+from dataclasses import replace
 
-from dem_core.material import BONDED_FRACTION_MODES, FAMILIES, FamilyParams, Material
-
-
-@dataclass(frozen=True)
-class Field:
-    engine_name: str
-    factor: float          # user value x factor = SI value
-    lo: float
-    hi: float
-    lo_open: bool = False
-    kind: type = float
-    units: str = ""
+from dem_core.material import (BONDED_FRACTION_MODES, FAMILIES, FAMILY_PARAMETERS,
+                               GLOBAL_PARAMETERS, FamilyParams, Material)
 
 
-FAMILY_FIELDS = {
-    "emod_gpa": Field("emod", 1e9, 0.0, 1e4, True, units="GPa"),
-    "kratio": Field("kratio", 1.0, 0.0, 100.0, True, units="-"),
-    "tensile_strength_mpa": Field("tensile_strength", 1e6, 0.0, 1e6, True, units="MPa"),
-    "cohesion_mpa": Field("cohesion", 1e6, 0.0, 1e6, True, units="MPa"),
-    "friction_angle_deg": Field("friction_angle_deg", 1.0, 0.0, 89.0, units="deg"),
-    "friction": Field("friction", 1.0, 0.0, 10.0, units="-"),
-    "bonded_fraction": Field("bonded_fraction", 1.0, 0.0, 1.0, units="-"),
-}
-GLOBAL_FIELDS = {
-    "density": Field("density", 1.0, 0.0, 1e5, True, units="kg/m3"),
-    "n_elements": Field("n_elements", 1, 1, 16, kind=int, units="-"),
-    "installation_gap_ratio": Field("installation_gap_ratio", 1.0, 0.0, 1.0, units="-"),
-    "damping": Field("damping", 1.0, 0.0, 0.99, units="-"),
-    "platen_emod_gpa": Field("wall_emod", 1e9, 0.0, 1e4, True, units="GPa"),
-}
+def _user(engine_name, name, factor=1, units=None, **changes):
+    """(user-unit Parameter, engine name, factor) of an engine parameter: the
+    user's value x factor is the engine's SI value."""
+    p = next(p for p in FAMILY_PARAMETERS + GLOBAL_PARAMETERS if p.name == engine_name)
+    scaled = dict(name=name, default=p.default if p.default is None or factor == 1 else p.default / factor,
+                  lo=p.lo / factor, hi=p.hi / factor, units=units or p.units)
+    user = replace(p, **{**scaled, **changes})
+    return user, engine_name, factor
+
+
+FAMILY_FIELDS = {f[0].name: f for f in (
+    _user("emod", "emod_gpa", 1e9, "GPa"),
+    _user("kratio", "kratio"),
+    _user("tensile_strength", "tensile_strength_mpa", 1e6, "MPa"),
+    _user("cohesion", "cohesion_mpa", 1e6, "MPa"),
+    _user("friction_angle_deg", "friction_angle_deg"),
+    _user("friction", "friction"),
+    _user("bonded_fraction", "bonded_fraction"),
+)}
+GLOBAL_FIELDS = {f[0].name: f for f in (
+    _user("density", "density"),
+    _user("n_elements", "n_elements"),
+    _user("installation_gap_ratio", "installation_gap_ratio"),
+    _user("damping", "damping"),
+    _user("wall_emod", "platen_emod_gpa", 1e9, "GPa", default=None, lo_open=True,
+          doc="platen-disc contact modulus (absent: the stiffest family's E*)"),
+)}
 CHOICE_FIELDS = {"bonded_fraction_mode": BONDED_FRACTION_MODES}
 
 # The paper's Table 3: "Mica" = mica-mica contacts, "Quartz" = quartz-quartz,
@@ -54,21 +55,6 @@ PAPER_TABLE3 = {
     "n_elements": 4,
     "installation_gap_ratio": 0.1,
 }
-
-
-def check_value(where, f, value):
-    """The value in user units, or ValueError naming ``where`` and the range."""
-    units = f" {f.units}" if f.units else ""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != value:
-        raise ValueError(f"{where} must be a number{f' in{units}' if units else ''}, "
-                         f"got {value!r}")
-    if f.kind is int and int(value) != value:
-        raise ValueError(f"{where} must be a whole number, got {value!r}")
-    if (value <= f.lo if f.lo_open else value < f.lo) or value > f.hi:
-        left = "(" if f.lo_open else "["
-        raise ValueError(f"{where} = {value!r}{units} is outside the allowed range "
-                         f"{left}{f.lo:g}, {f.hi:g}]")
-    return f.kind(value)
 
 
 def _unknown(where, names, allowed):
@@ -96,10 +82,10 @@ def to_material(spec):
             if name not in entry:
                 raise ValueError(f"material.{fam}.{name} is missing")
         fams[fam] = FamilyParams(**{
-            f.engine_name: check_value(f"material.{fam}.{name}", f, entry[name]) * f.factor
-            for name, f in FAMILY_FIELDS.items()})
-    glob = {f.engine_name: check_value(f"material.{name}", f, spec[name]) * f.factor
-            for name, f in GLOBAL_FIELDS.items() if name in spec}
+            engine: p.check(entry[name], f"material.{fam}.{name}") * factor
+            for name, (p, engine, factor) in FAMILY_FIELDS.items()})
+    glob = {engine: p.check(spec[name], f"material.{name}") * factor
+            for name, (p, engine, factor) in GLOBAL_FIELDS.items() if name in spec}
     for name, choices in CHOICE_FIELDS.items():
         if name in spec:
             if spec[name] not in choices:

@@ -31,3 +31,8 @@ def resolution(name):
     except KeyError:
         raise ValueError(f"resolution = {name!r} is not one of "
                          f"{', '.join(RESOLUTIONS)}") from None
+
+
+def finest_first():
+    """The resolution names, finest particles first."""
+    return sorted(RESOLUTIONS, key=lambda name: RESOLUTIONS[name].radius_scale)

@@ -1,35 +1,17 @@
-"""Run a whole study: tasks from the grid, cache/resume, dask, the Dataset."""
+"""Run a whole study: its calibration (loaded or run), the sweep of its grid
+with the calibrated material, the netCDF and the report."""
 import json
 from pathlib import Path
 import signal
 import sys
 import time
 
-from pipeline.calibration import calibration_table, ensure_calibrated, finest_first
-from pipeline.dataset import build_dataset, write_netcdf
-from pipeline.report import write_report
-from pipeline.scheduler import LazyClient, Progress, compute
-from pipeline.tasks import make_task, read_cached, task_id, write_cached
-
-
-def study_tasks(study):
-    """Every virtual test of the grid, as {task id: task}, in a stable order."""
-    out = {}
-    for k in range(study.packings):
-        for angle in study.angles_deg:
-            specs = []
-            for c in study.confinements_mpa:
-                if c == 0 and "ucs" in study.tests:
-                    specs.append(("ucs", 0.0))
-                elif c > 0 and "triaxial" in study.tests:
-                    specs.append(("triaxial", c))
-            if "brazilian" in study.tests:
-                specs.append(("brazilian", 0.0))
-            for test, c in specs:
-                task = make_task(study.spec(test, angle, c, k), study.material,
-                                 study.effects)
-                out[task_id(task)] = task
-    return out
+from pipeline.calibrate.saved import calibration_table, ensure_calibrated
+from pipeline.report.study import write_study_report
+from pipeline.run.dataset import write_netcdf
+from pipeline.run.scheduler import LazyClient
+from pipeline.run.sweep import sweep
+from pipeline.spec.resolution import finest_first
 
 
 def output_dir(study, out=None):
@@ -80,21 +62,7 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
         else:
             calibration = ensure_calibrated(study, folder, client, log)
         study = study.with_material(calibration["material"])
-    tasks = study_tasks(study)
-    payloads = {tid: read_cached(cache, tid) for tid in tasks}
-    missing = {tid: t for tid, t in tasks.items() if payloads[tid] is None}
-    n_cached = len(tasks) - len(missing)
-    computed = 0
-
-    def keep(tid, payload):
-        nonlocal computed
-        write_cached(cache, tid, payload)
-        payloads[tid] = payload
-        computed += 1
-
-    if missing:
-        compute(client(), missing, keep, Progress(len(missing), enabled=progress))
-    ds = build_dataset(study, [(t["spec"], payloads[tid]) for tid, t in tasks.items()])
+    ds, counts = sweep(study, client, cache, progress)
     if calibration is not None:
         ds.attrs.update(calibration_knobs=json.dumps(calibration["knobs"], sort_keys=True),
                         calibration_errors_pct=json.dumps(
@@ -102,14 +70,8 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
                              for r in calibration_table(calibration)}))
     results = sweep_dir(study, folder)
     path = write_netcdf(ds, results / f"{study.name}.nc")
-    figures = write_report(ds, results)
-    failures = [dict(test=t["spec"]["test"], angle_deg=t["spec"]["angle_deg"],
-                     confinement_mpa=t["spec"]["confinement_mpa"],
-                     packing=t["spec"]["packing"], reason=payloads[tid]["reason"])
-                for tid, t in tasks.items()
-                if payloads[tid] is not None and payloads[tid]["status"] != "ok"]
-    return dict(study=study.name, resolution=study.resolution, tasks=len(tasks),
-                computed=computed, cached=n_cached, failed=len(failures), failures=failures,
+    figures = write_study_report(ds, results)
+    return dict(study=study.name, resolution=study.resolution, **counts,
                 output=str(path), figures=figures, wall_time_s=time.perf_counter() - t0,
                 calibration=None if calibration is None else dict(
                     knobs=calibration["knobs"], runs_computed=calibration["runs_computed"],

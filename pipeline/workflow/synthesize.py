@@ -5,8 +5,11 @@ import math
 from pathlib import Path
 
 import numpy as np
+import xarray as xr
 
-from pipeline.measurements import COLUMNS
+from pipeline.spec.measurements import COLUMNS
+from pipeline.spec.points import compression_test
+from pipeline.workflow.study import run_study
 
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
@@ -14,8 +17,6 @@ def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None
     """Run ``study`` with the hidden ``effects`` on the calibration saved in the
     results folder ``base`` (sharing its task cache) and write its packing
     means with noise to the measurements CSV ``out``. Returns a summary dict."""
-    from pipeline.runner import run_study
-    import xarray as xr
     base = Path(base)
     tag = "_".join(f"{name}_" + "_".join(f"{k}{v:g}" for k, v in sorted(params.items()))
                    for name, params in sorted(effects.items())) or "none"
@@ -42,7 +43,7 @@ def synthetic_rows(ds, noise, seed):
     rows = []
     for a in ds.angle.values:
         for c in ds.confinement.values:
-            test = "ucs" if c == 0 else "triaxial"
+            test = compression_test(c)
             quantities = ("peak_stress", "youngs_modulus") if c == 0 else ("peak_stress",)
             for q in quantities:
                 rows.append((test, a, c, q, float(ds[q].sel(angle=a, confinement=c)

@@ -6,7 +6,7 @@ over the whole library, improved with the top-ranked effect, and diagnosed
 again with the hidden effect left out of the candidates. Measurements with no
 hidden effect, over several noise seeds and once on packings the model has
 never seen, must give "nothing is missing". The criteria are the diagnosis
-issue's: the hidden effect ranks first in at least 4 of 5 cases, improve
+loop's targets: the hidden effect ranks first in at least 4 of 5 cases, improve
 lowers the weighted RMSE by at least half and recovers the hidden value within
 25 %.
 """
@@ -16,10 +16,12 @@ from pathlib import Path
 import time
 
 from dem_core.effects import EFFECTS, get
-from pipeline.calibration import ensure_calibrated
-from pipeline.loop import diagnose, improve, write_improve_report, write_report
-from pipeline.measurements import load_measurements
-from pipeline.synthesize import synthesize
+from pipeline.calibrate.saved import ensure_calibrated
+from pipeline.loop.diagnose import diagnose
+from pipeline.loop.improve import improve
+from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
+from pipeline.spec.measurements import load_measurements
+from pipeline.workflow.synthesize import synthesize
 
 RANKED_FIRST = 4          # of 5 hidden effects
 RMSE_FALL = 0.5
@@ -60,7 +62,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
         top = diag["ranking"][0]["effect"]
         imp = improve(calibrated, measured, top, client, cache, diagnosis=diag)
         t2 = time.perf_counter()
-        write_report(diag, folder / name, csv.name, calibrated)
+        write_diagnosis_report(diag, folder / name, csv.name, calibrated)
         write_improve_report(imp, folder / name)
         left_out = diagnose(calibrated, measured, client, cache,
                             candidates=[n for n in EFFECTS if n != name])
@@ -116,48 +118,3 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
                 packings=design.packings, resolution=design.resolution,
                 runs=sum(c["runs"] for c in cases) + sum(n["runs"] for n in null),
                 wall_time_s=time.perf_counter() - t_start)
-
-
-def summary_markdown(result, design):
-    """The proof as a page: one row per hidden effect, the null cases, totals."""
-    met = result["criteria_met"]
-    yes = {True: "yes", False: "**no**"}
-    lines = [f"# Diagnosis proof on hidden-effect data: {design.name}", "",
-             f"{result['resolution']} resolution, {result['packings']} packing(s), "
-             f"{result['points']} measured points (tests {', '.join(design.tests)} at "
-             f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg), relative noise "
-             f"{result['noise']:g}; every effect of the library is a candidate.", "",
-             "Weighted RMSE: root mean square of z = (model - measured) / sigma, before "
-             "(the calibrated model), after re-calibrating the knobs alone (linearised) "
-             "and after improve (the top-ranked effect fitted with the knobs, re-run). "
-             "Recovered: the fitted value +- its standard error with the knobs free.", "",
-             "| hidden effect | value | ranked first | top | verdict | recovered | "
-             "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
-             "| loop runs | loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for c in result["cases"]:
-        rec = "-" if c["recovered_value"] is None else (
-            f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
-            f"({100 * c['recovered_error']:.0f} % off)")
-        lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
-                     f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
-                     f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "
-                     f"{c['rmse_after']:.2f} | "
-                     f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
-                     f"{c['loop_runs']} | {c['loop_wall_s']:.0f} |")
-    lines += ["", "| no hidden effect | verdict | p (lack of fit) |", "|---|---|---|"]
-    for n in result["null"]:
-        what = "unseen packings" if n["other_packings"] else f"noise seed {n['seed']}"
-        lines.append(f"| {what} | {n['verdict']} | {n['p_lack_of_fit']:.2g} |")
-    lines += ["", "Criteria:",
-              f"- hidden effect ranked first in {result['ranked_first']} of "
-              f"{len(result['cases'])} (at least {RANKED_FIRST} of 5): "
-              f"{yes[met['ranked_first']]}",
-              f"- weighted RMSE falls by at least {100 * RMSE_FALL:.0f} % after improve: "
-              f"{yes[met['rmse_fall']]}",
-              f"- recovered value within {100 * RECOVERED_WITHIN:.0f} % of the hidden one: "
-              f"{yes[met['recovered']]}",
-              f"- no false alarm without a hidden effect: {yes[met['no_false_alarm']]}",
-              f"- a left-out effect is not replaced by a wrong one named with confidence: "
-              f"{yes[met['left_out']]}", "",
-              f"{result['runs']} virtual tests run in all, {result['wall_time_s'] / 60:.1f} min."]
-    return "\n".join(lines) + "\n"

@@ -11,7 +11,8 @@ import os
 import sys
 import time
 
-from pipeline.tasks import read_cached, run_task, write_cached
+from pipeline.run.cache import read_cached, write_cached
+from pipeline.run.tasks import run_task
 
 log = logging.getLogger(__name__)
 SCHEDULER_ENV = "DEM_SCHEDULER"
@@ -116,9 +117,13 @@ def compute(client, tasks, on_result, progress=None):
         fut.release()
 
 
-def run_cached(client, cache_dir, tasks):
+def run_cached(client, cache_dir, tasks, progress=None):
     """Payloads of ``tasks`` ({task id: task}): read from the cache, the missing
-    ones computed on ``client`` and cached. Returns (payloads, number computed)."""
+    ones computed and cached as each arrives, so an interrupted run keeps what
+    finished. ``client`` is called for the dask client only when something is
+    missing (a run served from the cache opens no cluster); ``progress(n)``,
+    if given, makes the Progress of the n missing tasks. Returns
+    (payloads, number computed)."""
     payloads = {tid: read_cached(cache_dir, tid) for tid in tasks}
     missing = {tid: t for tid, t in tasks.items() if payloads[tid] is None}
 
@@ -127,5 +132,5 @@ def run_cached(client, cache_dir, tasks):
         payloads[tid] = payload
 
     if missing:
-        compute(client, missing, keep)
+        compute(client(), missing, keep, progress(len(missing)) if progress else None)
     return payloads, len(missing)

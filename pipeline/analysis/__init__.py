@@ -1,0 +1,1 @@
+"""Sensitivity analysis and anisotropy of a study Dataset."""

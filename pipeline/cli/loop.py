@@ -1,0 +1,156 @@
+"""Commands of the model-versus-measurement loop and the results: compare,
+synthesize, diagnose, improve and plot."""
+import sys
+
+from pipeline.cli.common import InputError, clean, emit, load_results, numbers, params
+
+
+def compare_cmd(args):
+    from pathlib import Path
+    from pipeline.loop.compare import compare, metrics
+    from pipeline.report.diagnosis import where_it_fails_figure
+    from pipeline.spec.measurements import load_measurements
+    path, ds = load_results(args.results)
+    try:
+        rows = compare(ds, load_measurements(args.measurements), args.default_std)
+    except (OSError, ValueError, KeyError) as err:
+        raise InputError(str(err)) from None
+    out = Path(args.out or path.parent / "compare")
+    out.mkdir(parents=True, exist_ok=True)
+    table = out / "compare.csv"
+    keys = list(rows[0])
+    table.write_text("\n".join([",".join(keys)] + [",".join(
+        f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k]) for k in keys)
+        for r in rows]) + "\n")
+    figure = where_it_fails_figure(rows, out / "where_it_fails.png")
+    m = metrics(rows)
+    lines = [f"{len(rows)} measured points, {m['overall']['failing']} failing (|z| > 2); "
+             f"weighted RMSE {m['overall']['weighted_rmse']:.2f}, "
+             f"RMS relative error {100 * m['overall']['rms_rel_error']:.1f} %",
+             f"  {'quantity':<20}{'points':>7}{'failing':>8}{'RMS rel. error':>16}{'max |z|':>9}"]
+    for q, s in m["per_quantity"].items():
+        lines.append(f"  {q:<20}{s['points']:>7}{s['failing']:>8}"
+                     f"{100 * s['rms_rel_error']:>15.1f}%{s['max_abs_z']:>9.2f}")
+    lines += [f"table: {table}", f"figure: {figure}"]
+    emit(args, "\n".join(lines), dict(metrics=m, table=str(table), figure=str(figure),
+                                        rows=[clean(r) for r in rows]))
+    return 0
+
+
+def synthesize_cmd(args):
+    from dem_core.effects import check_effects
+    from pipeline.spec.study import load_study
+    from pipeline.workflow.study import output_dir
+    from pipeline.workflow.synthesize import synthesize
+    try:
+        study = load_study(args.study, args.resolution).subset(
+            numbers("--angles", args.angles), numbers("--confinements", args.confinements),
+            args.tests.split(",") if args.tests else None)
+        effects = check_effects({args.effect: params(args.param)} if args.effect else {})
+        if not 0 <= args.noise <= 1:
+            raise ValueError(f"--noise = {args.noise:g} is outside the allowed range [0, 1] "
+                             "(a relative standard deviation)")
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    sys.stderr.write(f"synthesizing {study.name} at '{study.resolution}' resolution with "
+                     f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...\n")
+    res = synthesize(study, effects, args.noise, args.seed, args.out,
+                     output_dir(study, args.workdir), args.workers or 2, args.scheduler,
+                     progress=not args.no_progress)
+    emit(args, f"{res['rows']} measurements -> {res['output']}", res)
+    return 0
+
+
+def _loop_inputs(args, effect_names):
+    """(study, measurements, results folder) of a loop command; InputError on
+    a bad study, measurements file or effect name."""
+    from dem_core.effects import get
+    from pipeline.spec.measurements import load_measurements
+    from pipeline.spec.study import load_study
+    from pipeline.workflow.study import output_dir
+    try:
+        study = load_study(args.study, args.resolution)
+        measurements = load_measurements(args.measurements)
+        for name in effect_names:
+            get(name)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    return study, measurements, output_dir(study, args.out)
+
+
+def _on_calibrated(args, study, folder, what, work):
+    """``work(calibrated study, client)`` on a lazily opened cluster, after the
+    study's calibration (loaded, or run); its dict result gains ``study``."""
+    from pipeline.calibrate.saved import ensure_calibrated
+    from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
+    log = lambda m: sys.stderr.write(m + "\n")   # noqa: E731
+    try:
+        with LazyClient(args.workers or 2, args.scheduler) as client:
+            if study.calibration:
+                study = study.with_material(
+                    ensure_calibrated(study, folder, client, log)["material"])
+            log(what + " ...")
+            return dict(work(study, client()), study=study)
+    except (SchedulerUnreachable, ValueError) as err:
+        raise InputError(str(err)) from None
+
+
+def diagnose_cmd(args):
+    from pathlib import Path
+    from pipeline.loop.diagnose import diagnose
+    from pipeline.report.diagnosis import write_diagnosis_report
+    candidates = args.effects.split(",") if args.effects else None
+    study, measurements, folder = _loop_inputs(args, candidates or [])
+    result = _on_calibrated(args, study, folder, f"diagnosing {study.name} against "
+                            f"{Path(args.measurements).name}",
+                            lambda st, client: diagnose(st, measurements, client,
+                                                        folder / "tasks", candidates))
+    study = result.pop("study")
+    paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
+                                   study)
+    lines = [f"verdict: {result['verdict']['verdict']}"]
+    for r in result["ranking"]:
+        lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
+                     f"{r['parameter']} = {r['implied_value']:.3g} +- {r['implied_se']:.2g}  "
+                     f"aliasing {r['aliasing']:.2f}  {r['verdict']}")
+    lines.append(f"report: {paths['report']}")
+    emit(args, "\n".join(lines), dict(result, **paths))
+    return 0
+
+
+def improve_cmd(args):
+    from pipeline.loop.improve import improve
+    from pipeline.report.diagnosis import write_improve_report
+    study, measurements, folder = _loop_inputs(args, [args.effect])
+    res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
+                         lambda st, client: improve(st, measurements, args.effect, client,
+                                                    folder / "tasks"))
+    res.pop("study")
+    paths = write_improve_report(res, folder / "diagnosis")
+    text = (f"{args.effect}: {res['parameter']} = {res['value']:.3g} +- "
+            f"{res['value_se']:.2g}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
+            f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
+            f"{res['runs_computed']} virtual tests)\n"
+            f"report: {paths['report']}\ntable: {paths['table']}\n"
+            f"figures: {', '.join(paths['figures'])}")
+    emit(args, text, dict(res, **paths))
+    return 0
+
+
+def plot_cmd(args):
+    from pathlib import Path
+    from pipeline.report.anisotropy import anisotropy_comparison_figure
+    from pipeline.report.study import write_study_report
+    path, ds = load_results(args.results)
+    others = [load_results(name) for name in args.against or []]
+    out = Path(args.out or path.parent)
+    try:
+        figures = write_study_report(ds, out)
+        if others:
+            tagged = [(d.attrs.get("resolution", p.stem), d) for p, d in [(path, ds), *others]]
+            figures["comparison_figure"] = str(anisotropy_comparison_figure(
+                tagged, out / "anisotropy_comparison.png"))
+    except (OSError, ValueError) as err:
+        raise InputError(f"{path.name} is not a study dataset: {err}") from None
+    emit(args, "\n".join(f"{k}: {v}" for k, v in figures.items()), figures)
+    return 0

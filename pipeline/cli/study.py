@@ -1,0 +1,150 @@
+"""Commands on a study: run, calibrate, test-one and the effects listing."""
+import sys
+
+from pipeline.cli.common import InputError, clean, emit
+
+
+def test_one_cmd(args):
+    from dem_core.model import Model
+    from pipeline.run import experiment
+    from pipeline.spec.microparameters import PAPER_TABLE3, to_material
+    from pipeline.spec.points import TestSpec
+    spec = TestSpec(test=args.test, angle_deg=args.angle,
+                    confinement_mpa=args.confinement, packing=args.packing,
+                    resolution=args.resolution)
+    try:
+        spec.validate()
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    model = Model.of(to_material(PAPER_TABLE3))
+    sys.stderr.write(f"running {args.test} at {args.angle:g} deg, packing {args.packing}, "
+                     f"'{args.resolution}' resolution ...\n")
+    try:
+        rec, result = experiment.run(spec, model)
+    except experiment.SimulationUnstable as err:
+        emit(args, f"failed: {err}", dict(status="failed", reason=str(err)))
+        return 1
+    if args.figure:
+        from pipeline.report.figures import test_figure
+        rec["figure"] = str(test_figure(result, args.figure))
+    lines = [f"{spec.test} at {spec.angle_deg:g} deg"
+             + (f", confinement {spec.confinement_mpa:g} MPa" if spec.confinement_mpa else "")
+             + f", packing {spec.packing}, {rec['resolution']} resolution "
+             f"({rec['n_particles']} discs, {rec['n_contacts']} flat joints)"]
+    if spec.test == "brazilian":
+        lines.append(f"  tensile strength   {rec['tensile_strength_mpa']:8.2f} MPa")
+    else:
+        lines += [f"  peak stress        {rec['peak_stress_mpa']:8.2f} MPa",
+                  f"  Young's modulus    {rec['youngs_modulus_gpa']:8.2f} GPa (tangent at 50 %)",
+                  f"  Poisson's ratio    {rec['poisson_ratio']:8.3f}"]
+    if "confinement_error_to_peak" in rec:
+        lines.append(f"  sigma_3 held to    {100 * rec['confinement_error_to_peak']:8.2f} % "
+                     "up to peak")
+    cr = rec["cracks"]
+    lines.append(f"  cracks             {cr['total']:8d} ({cr['tension']} tensile, "
+                 f"{cr['shear']} shear)")
+    lines.append(f"  {rec['steps']} steps of {rec['dt']:.3g} s in {rec['wall_time_s']:.1f} s "
+                 f"(stopped: {rec['stop_reason']})")
+    if args.figure:
+        lines.append(f"  figure: {rec['figure']}")
+    emit(args, "\n".join(lines), clean(rec))
+    return 0
+
+
+def run_cmd(args):
+    from pipeline.run.sweep import study_tasks
+    from pipeline.spec.study import load_study
+    from pipeline.workflow.study import output_dir, run_study, sweep_dir
+    try:
+        study = load_study(args.study, args.resolution)
+        if args.workers is not None and args.workers < 1:
+            raise ValueError(f"--workers = {args.workers} must be >= 1")
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    n = len(study_tasks(study))
+    sys.stderr.write(f"study {study.name}: {n} virtual tests at '{study.resolution}' "
+                     f"resolution -> {sweep_dir(study, output_dir(study, args.out))}\n")
+    from pipeline.run.scheduler import SchedulerUnreachable
+    try:
+        summary = run_study(study, args.out, args.workers or 2, args.scheduler,
+                            progress=not args.no_progress, calibrate=not args.no_calibration)
+    except SchedulerUnreachable as err:
+        raise InputError(str(err)) from None
+    except KeyboardInterrupt:
+        sys.stderr.write("\ninterrupted: finished tests are cached; run the same command "
+                         "again to resume\n")
+        return 130
+    text = _calibration_text(summary["calibration"]) if summary["calibration"] else ""
+    text += (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
+            f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
+            f"results: {summary['output']}")
+    for f in summary["failures"][:5]:
+        text += (f"\n  failed: {f['test']} at {f['angle_deg']:g} deg, "
+                 f"{f['confinement_mpa']:g} MPa, packing {f['packing']}: {f['reason']}")
+    if len(summary["failures"]) > 5:
+        text += f"\n  ... and {len(summary['failures']) - 5} more (see the netCDF attrs)"
+    emit(args, text, summary)
+    return 0
+
+
+def _calibration_text(cal):
+    lines = ["calibration (model versus lab at the calibration angle):",
+             f"  {'quantity':<22}{'lab':>9}{'paper PFC2D':>13}{'model':>9}{'error':>9}"]
+    for r in cal["table"]:
+        lines.append(f"  {r['quantity'] + ' [' + r['units'] + ']':<22}{r['lab']:>9.2f}"
+                     f"{r['paper_pfc2d']:>13.2f}{r['model']:>9.2f}{r['error_pct']:>8.1f}%"
+                     + (f"  ({r['note']})" if r.get("note") else ""))
+    lines.append("  knobs: " + ", ".join(f"{k} {v:.4g}" for k, v in cal["knobs"].items()))
+    return "\n".join(lines) + "\n"
+
+
+def calibrate_cmd(args):
+    from pipeline.calibrate.saved import calibration_table, ensure_calibrated
+    from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
+    from pipeline.spec.study import load_study
+    from pipeline.workflow.study import output_dir
+    try:
+        study = load_study(args.study, args.resolution)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    if not study.calibration:
+        raise InputError(f"study {study.name} names no calibration data (the study's "
+                         "calibration field)")
+    try:
+        with LazyClient(args.workers or 2, args.scheduler) as client:
+            result = ensure_calibrated(study, output_dir(study, args.out), client,
+                                       log=lambda m: sys.stderr.write(m + "\n"),
+                                       force=args.force)
+    except SchedulerUnreachable as err:
+        raise InputError(str(err)) from None
+    summary = dict(knobs=result["knobs"], table=calibration_table(result),
+                   runs_computed=result["runs_computed"], runs_cached=result["runs_cached"],
+                   evaluations=result["evaluations"], wall_time_s=result["wall_time_s"],
+                   material=result["material"])
+    text = _calibration_text(summary) + (
+        f"{result['evaluations']} evaluations, {result['runs_computed']} virtual tests run, "
+        f"{result['runs_cached']} from cache")
+    emit(args, text, summary)
+    return 0
+
+
+def effects_cmd(args):
+    from dem_core.effects import EFFECTS
+    listing = [dict(name=e.name, summary=e.summary, reference=e.reference,
+                    conflicts=list(e.conflicts),
+                    parameters=[dict(name=p.name, off=p.default, lo=p.lo, hi=p.hi, units=p.units,
+                                     doc=p.doc) for p in e.parameters])
+               for e in EFFECTS.values()]
+    lines = []
+    for e in listing:
+        lines.append(f"{e['name']}")
+        lines.append("  " + e["summary"])
+        for p in e["parameters"]:
+            lines.append(f"  - {p['name']} [{p['units']}] in [{p['lo']:g}, {p['hi']:g}], "
+                         f"off at {p['off']:g}: {p['doc']}")
+        if e["conflicts"]:
+            lines.append(f"  conflicts with: {', '.join(e['conflicts'])}")
+        lines.append(f"  reference: {e['reference']}")
+        lines.append("")
+    emit(args, "\n".join(lines), listing)
+    return 0

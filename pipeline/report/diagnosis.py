@@ -1,0 +1,170 @@
+"""The diagnosis loop's pictures and reports: where the model fails, the
+ranking of candidate effects, and the error before and after an effect was
+added."""
+import math
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.loop.compare import FAIL_Z
+
+
+def where_it_fails_figure(rows, path, title="model - measurement"):
+    """Per quantity, the relative error over angle x confinement (a row of
+    angles for Brazilian and envelope quantities), failing cells crossed."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    quantities = []
+    for r in rows:
+        key = (r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
+        if key not in quantities:
+            quantities.append(key)
+    fig, axes = plt.subplots(1, len(quantities), figsize=(3.3 * len(quantities), 3.4),
+                             squeeze=False)
+    lim = max(0.05, np.nanmax([abs(r["rel_error"]) for r in rows]))
+    for ax, q in zip(axes[0], quantities):
+        sel = [r for r in rows if ((r["test"] == "brazilian" and "brazilian_" or "")
+                                   + r["quantity"]) == q]
+        angles = sorted({r["angle_deg"] for r in sel})
+        confs = sorted({r["confinement_mpa"] for r in sel
+                        if not math.isnan(r["confinement_mpa"])}) or [math.nan]
+        grid = np.full((len(confs), len(angles)), np.nan)
+        for r in sel:
+            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
+            grid[c, angles.index(r["angle_deg"])] = 100 * r["rel_error"]
+        im = ax.imshow(grid, cmap="RdBu_r", vmin=-100 * lim, vmax=100 * lim, aspect="auto",
+                       origin="lower")
+        for r in sel:
+            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
+            a = angles.index(r["angle_deg"])
+            ax.text(a, c, f"{100 * r['rel_error']:+.0f}", ha="center", va="center", fontsize=6)
+            if r["fails"]:
+                ax.plot(a, c, "x", color="k", ms=14, mew=1.2, alpha=0.6)
+        ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles], fontsize=7)
+        ax.set_yticks(range(len(confs)),
+                      ["-" if math.isnan(c) else f"{c:g}" for c in confs], fontsize=7)
+        ax.set_xlabel("layering angle [deg]")
+        ax.set_title(f"{q} [{sel[0]['units']}]", fontsize=8)
+    axes[0][0].set_ylabel("confinement [MPa]")
+    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label="relative error [%]")
+    fig.suptitle(f"{title}: relative error, x = |z| > {FAIL_Z:g}", fontsize=9)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def write_diagnosis_report(result, folder, measurements_name, study):
+    """diagnosis/report.md with its figure and ranking.csv; returns the paths."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    fig = where_it_fails_figure(result["points"], folder / "where_it_fails.png",
+                                title="calibrated model - measurement")
+    cols = ("effect", "parameter", "score", "p_value", "implied_value", "implied_se",
+            "explained_share", "aliasing", "verdict")
+    table = folder / "ranking.csv"
+    table.write_text("\n".join([",".join(cols)] + [",".join(
+        f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols)
+        for r in result["ranking"]]) + "\n")
+    v = result["verdict"]
+    failing = [p for p in result["points"] if p["fails"]]
+    lines = [f"# Diagnosis of {study.name} against {measurements_name}", "",
+             f"Model: {study.resolution} resolution, {study.packings} packing(s), "
+             f"calibration knobs free: {', '.join(result['knobs'])}.",
+             f"Compared: {len(result['points'])} measured points; {len(failing)} fail "
+             f"(|z| > {FAIL_Z:g}).", "",
+             f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: chi-square "
+             f"{v['misfit']:.1f} on {v['dof']} degrees of freedom, p = {v['p_lack_of_fit']:.2g})",
+             "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
+             "## Candidate effects, best first", "",
+             "| effect | parameter | score | p | implied value +- s.e. | share explained "
+             "| aliasing | verdict |", "|---|---|---|---|---|---|---|---|"]
+    for r in result["ranking"]:
+        lines.append(f"| {r['effect']} | {r['parameter']} | {r['score']:.1f} | "
+                     f"{r['p_value']:.2g} | {r['implied_value']:.3g} +- {r['implied_se']:.2g} | "
+                     f"{100 * r['explained_share']:.0f} % | {r['aliasing']:.2f} | "
+                     f"{r['verdict']} |")
+    lines += ["", "s.e.: the standard error of the implied value with the knobs free; "
+              "an effect whose s.e. is comparable to its range cannot be pinned down by "
+              "these measurements, whatever its score.", "",
+              f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
+              "came from the task cache)."]
+    report = folder / "report.md"
+    report.write_text("\n".join(lines) + "\n")
+    return dict(report=str(report), figure=str(fig), table=str(table))
+
+
+def error_fall_figure(before, after, path, effect):
+    """Per quantity, the relative error over angle before and after the effect
+    was added (one line per confinement)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    groups = {}
+    for b, a in zip(before, after):
+        groups.setdefault((b["test"], b["quantity"]), []).append((b, a))
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.3 * len(groups), 3.2), squeeze=False)
+    for ax, ((test, q), pairs) in zip(axes[0], groups.items()):
+        for conf in sorted({b["confinement_mpa"] for b, _ in pairs}, key=str):
+            sel = sorted([(b, a) for b, a in pairs if str(b["confinement_mpa"]) == str(conf)],
+                         key=lambda ba: ba[0]["angle_deg"])
+            x = [b["angle_deg"] for b, _ in sel]
+            label = "" if math.isnan(conf) or test != "triaxial" else f", {conf:g} MPa"
+            ax.plot(x, [100 * b["rel_error"] for b, _ in sel], "o--", color="tab:red",
+                    label="before" + label, alpha=0.8)
+            ax.plot(x, [100 * a["rel_error"] for _, a in sel], "s-", color="tab:blue",
+                    label=f"with {effect}" + label)
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xlabel("layering angle [deg]")
+        ax.set_title(f"{test} {q} [{pairs[0][0]['units']}]", fontsize=8)
+    axes[0][0].set_ylabel("model - measured [%]")
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return path
+
+
+def write_improve_report(res, folder):
+    """improve.csv, before/after maps, the error-fall figure, and a section
+    "What was added" appended to the folder's report.md. Returns the paths."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    before = res["points_before"]
+    after = [dict(p, rel_error=e, z=z, fails=abs(z) > FAIL_Z)
+             for p, e, z in zip(before, res["rel_error_after"], res["z_after"])]
+    effect = res["effect"]
+    figs = [str(where_it_fails_figure(before, folder / "before.png", title="before")),
+            str(where_it_fails_figure(after, folder / "after.png",
+                                      title=f"after adding {effect}")),
+            str(error_fall_figure(before, after, folder / "error_fall.png", effect))]
+    table = folder / "improve.csv"
+    table.write_text("test,angle_deg,confinement_mpa,quantity,units,measured,"
+                     "rel_error_before,rel_error_after,z_before,z_after\n" + "".join(
+                         f"{b['test']},{b['angle_deg']:g},{b['confinement_mpa']:g},"
+                         f"{b['quantity']},{b['units']},{b['measured']:.6g},"
+                         f"{b['rel_error']:.4f},{a['rel_error']:.4f},{b['z']:.3f},{a['z']:.3f}\n"
+                         for b, a in zip(before, after)))
+    lines = ["", f"## What was added: {effect}", "",
+             f"{effect} switched on and fitted with the calibration knobs: {res['parameter']} "
+             f"= {res['value']:.3g} +- {res['value_se']:.2g} (standard error); knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in
+                                                         res["knobs"].items()) + ".",
+             f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
+             f"{res['weighted_rmse_after']:.2f}; failing points "
+             f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "
+             f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests run).",
+             "", "![error fall](error_fall.png)", "", "![before](before.png) "
+             "![after](after.png)", "",
+             "| test | angle [deg] | confinement [MPa] | quantity | error before | error after |",
+             "|---|---|---|---|---|---|"]
+    for b, a in zip(before, after):
+        conf = "-" if math.isnan(b["confinement_mpa"]) else f"{b['confinement_mpa']:g}"
+        lines.append(f"| {b['test']} | {b['angle_deg']:g} | {conf} | {b['quantity']} | "
+                     f"{100 * b['rel_error']:+.1f} % | {100 * a['rel_error']:+.1f} % |")
+    report = folder / "report.md"
+    text = report.read_text() if report.is_file() else ""
+    marker = "\n## What was added"
+    if marker in text:          # a re-run of improve replaces its section
+        text = text[:text.index(marker)]
+    report.write_text(text.rstrip("\n") + "\n" + "\n".join(lines) + "\n")
+    return dict(report=str(report), table=str(table), figures=figs)

@@ -1,0 +1,57 @@
+"""The task cache: one finished task per file, written atomically and checked
+on reading, so an interrupted study resumes and a corrupt file is recomputed."""
+import hashlib
+import io
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def cache_path(cache_dir, tid):
+    return Path(cache_dir) / f"{tid}.npz"
+
+
+def write_cached(cache_dir, tid, payload):
+    """Atomic write: a reader sees the whole file or none."""
+    cache_dir = Path(cache_dir)
+    cache_dir.mkdir(parents=True, exist_ok=True)
+    meta = {k: v for k, v in payload.items() if k != "arrays"}
+    blob = json.dumps(meta, sort_keys=True, default=_plain)
+    arrays = dict(payload.get("arrays", {}))
+    arrays["meta"] = np.frombuffer(blob.encode(), np.uint8)
+    arrays["meta_sha256"] = np.frombuffer(hashlib.sha256(blob.encode()).digest(), np.uint8)
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    tmp = cache_dir / f".{tid}.{os.getpid()}.tmp"
+    with open(tmp, "wb") as f:
+        f.write(buf.getvalue())
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, cache_path(cache_dir, tid))
+
+
+def read_cached(cache_dir, tid):
+    """The cached payload, or None if missing, truncated or corrupt."""
+    path = cache_path(cache_dir, tid)
+    if not path.exists():
+        return None
+    try:
+        with np.load(path) as z:
+            blob = z["meta"].tobytes()
+            if hashlib.sha256(blob).digest() != z["meta_sha256"].tobytes():
+                return None
+            payload = json.loads(blob)
+            payload["arrays"] = {k: z[k] for k in z.files if k not in ("meta", "meta_sha256")}
+    except Exception:      # any unreadable file is recomputed, never trusted
+        return None
+    return payload
+
+
+def _plain(v):
+    if hasattr(v, "item"):
+        return v.item()
+    if isinstance(v, tuple):
+        return list(v)
+    raise TypeError(f"not JSON serialisable: {type(v)}")

@@ -1,0 +1,68 @@
+"""The quantities a virtual test measures and a lab reports, declared once:
+name (as in measurement files and the study dataset), the tests that measure
+it, its key in a task record, units, long name and the range a measured value
+may take. The per-angle rock properties (UCS, E, c, phi, sigma_t) are
+quantities at one kind of point."""
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Quantity:
+    name: str
+    tests: tuple            # tests that measure it ("envelope": a Mohr-Coulomb fit)
+    record_key: str         # key in a task record; None for envelope quantities
+    units: str
+    long_name: str
+    limits: tuple           # allowed measured range (lo, hi]; 0 allowed for ratios
+
+
+QUANTITIES = {q.name: q for q in (
+    Quantity("peak_stress", ("ucs", "triaxial"), "peak_stress_mpa", "MPa",
+             "peak axial stress sigma_1 (compression positive)", (0, 1e4)),
+    Quantity("youngs_modulus", ("ucs", "triaxial"), "youngs_modulus_gpa", "GPa",
+             "Young's modulus, tangent at 50 % of peak (ISRM)", (0, 1e4)),
+    Quantity("poisson_ratio", ("ucs", "triaxial"), "poisson_ratio", "1",
+             "Poisson's ratio at 40-60 % of peak", (0, 0.5)),
+    Quantity("tensile_strength", ("brazilian",), "tensile_strength_mpa", "MPa",
+             "Brazilian tensile strength 2F/(pi D t)", (0, 1e3)),
+    Quantity("cohesion", ("envelope",), None, "MPa",
+             "cohesion from a linear Mohr-Coulomb fit of peak sigma_1 vs sigma_3", (0, 1e4)),
+    Quantity("friction_angle", ("envelope",), None, "deg",
+             "friction angle from the same Mohr-Coulomb fit", (0, 90)),
+)}
+MEASURED_TESTS = ("ucs", "triaxial", "brazilian", "envelope")
+
+
+def quantities_of(test):
+    """Names of the quantities a row of ``test`` may report, in declared order."""
+    return tuple(q.name for q in QUANTITIES.values() if test in q.tests)
+
+
+def record_key(test, quantity):
+    """Key of ``quantity`` in a task record of ``test``, or None when a single
+    virtual test does not give it (an envelope quantity, or a mismatch)."""
+    q = QUANTITIES.get(quantity)
+    return q.record_key if q is not None and test in q.tests else None
+
+
+@dataclass(frozen=True)
+class Property:
+    """A per-angle rock property: ``quantity`` on ``test`` rows (UCS is the
+    peak stress of the unconfined test)."""
+    name: str
+    quantity: str
+    test: str
+    label: str
+
+    @property
+    def units(self):
+        return QUANTITIES[self.quantity].units
+
+
+PROPERTIES = {p.name: p for p in (
+    Property("ucs", "peak_stress", "ucs", "UCS"),
+    Property("youngs_modulus", "youngs_modulus", "ucs", "Young's modulus"),
+    Property("cohesion", "cohesion", "envelope", "cohesion"),
+    Property("friction_angle", "friction_angle", "envelope", "friction angle"),
+    Property("tensile_strength", "tensile_strength", "brazilian", "tensile strength"),
+)}

@@ -1,0 +1,48 @@
+"""The proof of the diagnosis loop (pipeline.workflow.proof) as a page: one
+row per hidden effect, the null cases, the criteria and the totals."""
+from pipeline.workflow.proof import RANKED_FIRST, RECOVERED_WITHIN, RMSE_FALL
+
+
+def summary_markdown(result, design):
+    """The proof as a page: one row per hidden effect, the null cases, totals."""
+    met = result["criteria_met"]
+    yes = {True: "yes", False: "**no**"}
+    lines = [f"# Diagnosis proof on hidden-effect data: {design.name}", "",
+             f"{result['resolution']} resolution, {result['packings']} packing(s), "
+             f"{result['points']} measured points (tests {', '.join(design.tests)} at "
+             f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg), relative noise "
+             f"{result['noise']:g}; every effect of the library is a candidate.", "",
+             "Weighted RMSE: root mean square of z = (model - measured) / sigma, before "
+             "(the calibrated model), after re-calibrating the knobs alone (linearised) "
+             "and after improve (the top-ranked effect fitted with the knobs, re-run). "
+             "Recovered: the fitted value +- its standard error with the knobs free.", "",
+             "| hidden effect | value | ranked first | top | verdict | recovered | "
+             "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
+             "| loop runs | loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in result["cases"]:
+        rec = "-" if c["recovered_value"] is None else (
+            f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
+            f"({100 * c['recovered_error']:.0f} % off)")
+        lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
+                     f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
+                     f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "
+                     f"{c['rmse_after']:.2f} | "
+                     f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
+                     f"{c['loop_runs']} | {c['loop_wall_s']:.0f} |")
+    lines += ["", "| no hidden effect | verdict | p (lack of fit) |", "|---|---|---|"]
+    for n in result["null"]:
+        what = "unseen packings" if n["other_packings"] else f"noise seed {n['seed']}"
+        lines.append(f"| {what} | {n['verdict']} | {n['p_lack_of_fit']:.2g} |")
+    lines += ["", "Criteria:",
+              f"- hidden effect ranked first in {result['ranked_first']} of "
+              f"{len(result['cases'])} (at least {RANKED_FIRST} of 5): "
+              f"{yes[met['ranked_first']]}",
+              f"- weighted RMSE falls by at least {100 * RMSE_FALL:.0f} % after improve: "
+              f"{yes[met['rmse_fall']]}",
+              f"- recovered value within {100 * RECOVERED_WITHIN:.0f} % of the hidden one: "
+              f"{yes[met['recovered']]}",
+              f"- no false alarm without a hidden effect: {yes[met['no_false_alarm']]}",
+              f"- a left-out effect is not replaced by a wrong one named with confidence: "
+              f"{yes[met['left_out']]}", "",
+              f"{result['runs']} virtual tests run in all, {result['wall_time_s'] / 60:.1f} min."]
+    return "\n".join(lines) + "\n"
