@@ -30,16 +30,17 @@ class Evaluator:
 
     def run(self, variants, points):
         """{label: Model} -> {label: {point: [payload of each packing]}}."""
-        per = {label: self.tasks(model, points) for label, model in variants.items()}
-        every = {task_id(t): t for tasks in per.values() for t in tasks.values()}
+        per = {label: {key: (task_id(t), t) for key, t in self.tasks(model, points).items()}
+               for label, model in variants.items()}
+        every = {tid: t for tasks in per.values() for tid, t in tasks.values()}
         payloads, computed = run_cached(self.client, self.cache, every)
         self.computed += computed
         self.cached += len(every) - computed
         out = {}
         for label, tasks in per.items():
-            got = out.setdefault(label, {p: [] for p in points})
-            for (p, _), t in tasks.items():
-                got[p].append(payloads[task_id(t)])
+            got = out[label] = {p: [] for p in points}
+            for (p, _), (tid, _) in tasks.items():
+                got[p].append(payloads[tid])
         return out
 
 
