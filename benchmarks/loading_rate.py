@@ -21,6 +21,7 @@ CASES = ("ucs:0", "triaxial:6", "brazilian:0")
 
 
 def _one(job):
+    from dem_core.model import Model
     from pipeline.run.experiment import run
     resolution, test, conf, angle, packing, speed = job
     study, material = study_and_material(resolution)

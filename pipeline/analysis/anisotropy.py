@@ -10,6 +10,7 @@ from scipy import stats
 
 from pipeline.spec.quantities import PROPERTIES
 
+
 def property_grid(ds, name):
     """(angle, packing) DataArray of one property, or None if the study lacks it."""
     var = PROPERTIES[name].quantity

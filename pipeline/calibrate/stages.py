@@ -204,5 +204,3 @@ def _fitting(jacobian, names, quantities):
     if jacobian is None or np.shape(jacobian) != (len(quantities), len(names)):
         return None
     return jacobian
-
-

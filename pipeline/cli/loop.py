@@ -33,7 +33,7 @@ def compare_cmd(args):
                      f"{100 * s['rms_rel_error']:>15.1f}%{s['max_abs_z']:>9.2f}")
     lines += [f"table: {table}", f"figure: {figure}"]
     emit(args, "\n".join(lines), dict(metrics=m, table=str(table), figure=str(figure),
-                                        rows=[clean(r) for r in rows]))
+                                      rows=[clean(r) for r in rows]))
     return 0
 
 

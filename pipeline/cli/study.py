@@ -76,8 +76,8 @@ def run_cmd(args):
         return 130
     text = _calibration_text(summary["calibration"]) if summary["calibration"] else ""
     text += (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
-            f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
-            f"results: {summary['output']}")
+             f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
+             f"results: {summary['output']}")
     for f in summary["failures"][:5]:
         text += (f"\n  failed: {f['test']} at {f['angle_deg']:g} deg, "
                  f"{f['confinement_mpa']:g} MPa, packing {f['packing']}: {f['reason']}")

@@ -83,4 +83,3 @@ def anisotropy_comparison_figure(datasets, path):
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return path
-

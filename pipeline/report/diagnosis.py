@@ -147,8 +147,8 @@ def write_improve_report(res, folder):
                          for b, a in zip(before, after)))
     lines = ["", f"## What was added: {effect}", "",
              f"{effect} switched on and fitted with the calibration knobs: {res['parameter']} "
-             f"= {res['value']:.3g} +- {res['value_se']:.2g} (standard error); knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in
-                                                         res["knobs"].items()) + ".",
+             f"= {res['value']:.3g} +- {res['value_se']:.2g} (standard error); knobs "
+             + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".",
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "
              f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "

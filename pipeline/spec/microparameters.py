@@ -15,7 +15,8 @@ def _user(engine_name, name, factor=1, units=None, **changes):
     """(user-unit Parameter, engine name, factor) of an engine parameter: the
     user's value x factor is the engine's SI value."""
     p = next(p for p in FAMILY_PARAMETERS + GLOBAL_PARAMETERS if p.name == engine_name)
-    scaled = dict(name=name, default=p.default if p.default is None or factor == 1 else p.default / factor,
+    default = p.default if p.default is None or factor == 1 else p.default / factor
+    scaled = dict(name=name, default=default,
                   lo=p.lo / factor, hi=p.hi / factor, units=units or p.units)
     user = replace(p, **{**scaled, **changes})
     return user, engine_name, factor

@@ -1,21 +1,7 @@
-"""Study definitions: a Python script in studies/ that defines ``STUDY``, a
-mapping in user units. ``load_study`` validates it completely before anything
-runs, and every error names the field and the allowed range.
-
-Fields (defaults in brackets): name, material (see pipeline.spec.microparameters),
-angles_deg, confinements_mpa [0, 2, 4, 6], packings [3], tests
-[ucs, triaxial, brazilian], resolution [quick], radii_mm [(0.4, 0.6) at paper
-resolution, scaled by the preset], mica_thickness_mm [6], quartz_thickness_mm
-[6], platen_speed [0.01 m/s]: one speed for every test, or {test: m/s} (tests
-left out keep the default), seed [0], calibration [none]: a mapping
-``measurements`` (CSV path, relative to the study file), ``angle_deg`` [0] and
-``packings`` [1] naming the lab data the material is calibrated on before the
-sweep, ``brazilian_packings`` [packings]: the packings whose mean Brazilian
-strength it fits, ``rounds`` [2]: how many times the stages repeat at most while a
-quantity is outside 5 %, and ``start`` [all 1]: a first guess of the calibration knobs (see
-pipeline.spec.knobs); effects [none]: {effect: {parameter: value}} switched on
-(see dem_core.effects and ``python -m pipeline effects``); brazilian_jaws [flat]:
-the Brazilian test's platens, flat or the ISRM's curved jaws ("curved").
+"""Study definitions: a Python script that defines ``STUDY``, a mapping in
+user units. ``load_study`` validates it completely before anything runs, and
+every error names the field and the allowed range. The fields, their defaults
+and ranges are described in docs/study-format.md.
 """
 from dataclasses import dataclass
 import json
@@ -32,7 +18,7 @@ from pipeline.spec.knobs import scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.microparameters import to_material
 from pipeline.spec.points import TESTS, TestSpec, grid_problem, runnable_tests
-from pipeline.spec.resolution import RESOLUTIONS
+from pipeline.spec.resolution import resolution as get_resolution
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
@@ -70,7 +56,7 @@ class Study:
         return Model.of(to_material(self.material), self.effects)
 
     def with_resolution(self, resolution):
-        check_resolution(resolution)
+        get_resolution(resolution)
         return Study(**{**self.__dict__, "resolution": resolution})
 
     def spec(self, test, angle, confinement=0.0, packing=0):
@@ -120,11 +106,6 @@ class Study:
 
 def _show(v):
     return f"{v:g}" if isinstance(v, (int, float)) else repr(v)
-
-
-def check_resolution(name):
-    if name not in RESOLUTIONS:
-        raise ValueError(f"resolution = {name!r} is not one of {', '.join(RESOLUTIONS)}")
 
 
 def _num(field, value, lo, hi, lo_open=False, integer=False, units="1"):
@@ -207,7 +188,7 @@ def validate_study(d, base_dir=None):
     if problem:
         raise ValueError(f"tests: {problem}")
     resolution = d.get("resolution", "quick")
-    check_resolution(resolution)
+    get_resolution(resolution)
     radii = d.get("radii_mm", (0.4, 0.6))
     if isinstance(radii, (str, bytes)) or not hasattr(radii, "__len__") or len(radii) != 2:
         raise ValueError(f"radii_mm must be (min, max) in mm, got {radii!r}")
@@ -215,8 +196,8 @@ def validate_study(d, base_dir=None):
     rmax = _num("radii_mm[1] (max radius)", radii[1], 0.0, 100.0, lo_open=True, units="mm")
     if rmin > rmax:
         raise ValueError(f"radii_mm: min radius {rmin:g} mm > max radius {rmax:g} mm")
-    hm = _num("mica_thickness_mm", d.get("mica_thickness_mm", 6.0), 0.0, 1e3, lo_open=True, units="mm")
-    hq = _num("quartz_thickness_mm", d.get("quartz_thickness_mm", 6.0), 0.0, 1e3, lo_open=True, units="mm")
+    hm, hq = (_num(f, d.get(f, 6.0), 0.0, 1e3, lo_open=True, units="mm")
+              for f in ("mica_thickness_mm", "quartz_thickness_mm"))
     speed = _speeds(d.get("platen_speed", Loading.platen_speed))
     seed = _num("seed", d.get("seed", 0), 0, 2 ** 31, integer=True)
     desc = d.get("description", "")
