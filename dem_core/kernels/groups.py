@@ -1,8 +1,8 @@
 """The named tuples of arrays the kernels take, one per kind of state.
 
-Numba compiles a named tuple of arrays into plain array arguments, so grouping
-costs nothing per step and a kernel signature names a handful of groups
-instead of dozens of arrays. Arrays are shared, not copied: a kernel that
+Numba passes a named tuple's arrays as it would separate arguments, so a
+kernel signature names a handful of groups instead of dozens of arrays at no
+measurable cost per step. Arrays are shared, not copied: a kernel that
 writes ``discs.force`` writes the Simulation's force array.
 """
 from collections import namedtuple
