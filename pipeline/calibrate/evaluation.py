@@ -3,12 +3,11 @@ the packing means of UCS, E_t50 and Brazilian strength and the Mohr-Coulomb
 fit of the mean peak stresses, evaluated by the shared Evaluator."""
 import numpy as np
 
-from dem_core.model import Model
 from pipeline.run.evaluator import Evaluator
 from pipeline.run.properties import mohr_coulomb
-from pipeline.spec.microparameters import to_material
+from pipeline.spec.microparameters import to_model
 from pipeline.spec.points import TESTS, points_at
-from pipeline.spec.quantities import QUANTITIES
+from pipeline.spec.quantities import RECORD_KEYS
 
 
 class AngleEvaluator:
@@ -33,8 +32,7 @@ class AngleEvaluator:
         return self.evaluator.cached
 
     def points(self, tests):
-        confs = ((0.0,) if "ucs" in tests else ()) + (self.confs if "triaxial" in tests else ())
-        return points_at(self.angle, confs, tests)
+        return points_at(self.angle, (0.0,) + self.confs, tests)
 
     def packings_of(self, test):
         return self.brazilian_packings if test == "brazilian" else self.packings
@@ -45,8 +43,7 @@ class AngleEvaluator:
         return materials * sum(self.packings_of(p.test) for p in self.points(tests)) <= slots
 
     def batch(self, materials, tests=TESTS):
-        variants = {k: Model.of(to_material(m), self.study.effects)
-                    for k, m in enumerate(materials)}
+        variants = {k: to_model(m, self.study.effects) for k, m in enumerate(materials)}
         out = self.evaluator.run(variants, self.points(tests))
         return [self._properties(out[k]) for k in range(len(materials))]
 
@@ -55,10 +52,9 @@ class AngleEvaluator:
         failed = [p["reason"] for p in payloads if p["status"] != "ok"]
         if failed:
             return dict(failed=failed[0])
-        key = {name: q.record_key for name, q in QUANTITIES.items()}
 
         def mean(test, quantity, confinement=None):
-            return float(np.mean([r["record"][key[quantity]] for p, runs in by_point.items()
+            return float(np.mean([r["record"][RECORD_KEYS[quantity]] for p, runs in by_point.items()
                                   if p.test == test and confinement in (None, p.confinement_mpa)
                                   for r in runs]))
 

@@ -5,9 +5,8 @@ from pipeline.cli.common import InputError, clean, emit
 
 
 def test_one_cmd(args):
-    from dem_core.model import Model
     from pipeline.run import experiment
-    from pipeline.spec.microparameters import PAPER_TABLE3, to_material
+    from pipeline.spec.microparameters import PAPER_TABLE3, to_model
     from pipeline.spec.points import TestSpec
     spec = TestSpec(test=args.test, angle_deg=args.angle,
                     confinement_mpa=args.confinement, packing=args.packing,
@@ -16,7 +15,7 @@ def test_one_cmd(args):
         spec.validate()
     except ValueError as err:
         raise InputError(str(err)) from None
-    model = Model.of(to_material(PAPER_TABLE3))
+    model = to_model(PAPER_TABLE3)
     sys.stderr.write(f"running {args.test} at {args.angle:g} deg, packing {args.packing}, "
                      f"'{args.resolution}' resolution ...\n")
     try:

@@ -10,12 +10,11 @@ import math
 import numpy as np
 
 from dem_core.effects import EFFECTS, get
-from dem_core.model import Model
 from pipeline.loop.compare import FAIL_Z, measurement_std, pooled_scatter
 from pipeline.loop.ranking import rank
 from pipeline.run.evaluator import Evaluator, packing_values
 from pipeline.spec.knobs import scaled_material
-from pipeline.spec.microparameters import to_material
+from pipeline.spec.microparameters import to_model
 from pipeline.spec.quantities import record_key
 
 LOG_STEP = 0.1           # calibration knob step for the sensitivities (10 %)
@@ -57,11 +56,6 @@ def evaluate(evaluator, rows, variants):
     return out
 
 
-def model_of(material, effects):
-    """The engine Model of a user-unit material with ``effects`` switched on."""
-    return Model.of(to_material(material), effects)
-
-
 def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None,
              default_rel_std=0.05):
     """Rank the candidate effects (default: the whole library) as explanations
@@ -77,13 +71,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     effects = {n: get(n) for n in names}
     base_effects = dict(study.effects or {})
     ev = Evaluator(study, lambda: client, cache_dir)
-    variants = {"base": model_of(study.material, base_effects)}
+    variants = {"base": to_model(study.material, base_effects)}
     for k in knobs:
-        variants[f"knob:{k}"] = model_of(
+        variants[f"knob:{k}"] = to_model(
             scaled_material(study.material, {k: math.exp(LOG_STEP)}), base_effects)
     trials = {n: trial_value(e) for n, e in effects.items()}
     for n, (p, value) in trials.items():
-        variants[f"effect:{n}"] = model_of(study.material,
+        variants[f"effect:{n}"] = to_model(study.material,
                                            dict(base_effects, **{n: {p.name: value}}))
     out = evaluate(ev, rows, variants)
     base, scatter = out["base"]

@@ -6,11 +6,11 @@ import numpy as np
 from scipy import optimize
 
 from dem_core.effects import get
-from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, direct_rows, evaluate, model_of,
-                                    trial_value)
+from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, direct_rows, evaluate, trial_value
 from pipeline.loop.ranking import projector
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import KNOBS, scaled_material
+from pipeline.spec.microparameters import to_model
 
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
@@ -39,7 +39,7 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         value = float(np.clip(x[0], p.lo, p.hi))
         material = scaled_material(study.material, {k: math.exp(v) for k, v in
                                                     zip(knobs, x[1:])})
-        return model_of(material, dict(base_effects, **{effect: {p.name: value}}))
+        return to_model(material, dict(base_effects, **{effect: {p.name: value}}))
 
     seen = {}
 

@@ -17,7 +17,7 @@ from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
 from pipeline import __version__ as PIPELINE_VERSION
 from pipeline.run.properties import mohr_coulomb
 from pipeline.run.tasks import code_digest
-from pipeline.spec.quantities import QUANTITIES
+from pipeline.spec.quantities import QUANTITIES, RECORD_KEYS
 from pipeline.spec.resolution import resolution as get_resolution
 
 CRACK_KINDS = tuple(f"{m}_{f}" for m in ("tension", "shear")
@@ -98,7 +98,7 @@ def build_dataset(study, entries):
         if spec["test"] == "brazilian":
             v2["brazilian_status"][a, p] = status
             if ok:
-                v2["tensile_strength"][a, p] = rec[QUANTITIES["tensile_strength"].record_key]
+                v2["tensile_strength"][a, p] = rec[RECORD_KEYS["tensile_strength"]]
                 v2["brazilian_steps"][a, p] = rec["steps"]
                 v2["brazilian_central_cracks"][a, p] = rec["central_cracks_at_peak"]
                 cracks2[a, p] = [rec["cracks"][k] for k in CRACK_KINDS]
@@ -113,7 +113,7 @@ def build_dataset(study, entries):
         if not ok:
             continue
         for q in ("peak_stress", "youngs_modulus", "poisson_ratio"):
-            v3[q][a, c, p] = rec[QUANTITIES[q].record_key]
+            v3[q][a, c, p] = rec[RECORD_KEYS[q]]
         v3["confinement_error"][a, c, p] = rec.get("confinement_error_to_peak", 0.0)
         v3["steps"][a, c, p] = rec["steps"]
         v3["wall_time"][a, c, p] = rec["wall_time_s"]

@@ -6,7 +6,7 @@ from dem_core.lab import Loading, biaxial, brazilian, ucs
 from dem_core.simulation import SimulationUnstable
 from dem_core.specimen import Layering, build_specimen
 from pipeline.run import properties as props
-from pipeline.spec.quantities import QUANTITIES
+from pipeline.spec.quantities import RECORD_KEYS
 from pipeline.spec.resolution import resolution as get_resolution
 
 SPECIMEN_WIDTH = 0.054       # m
@@ -72,14 +72,13 @@ def record(spec, res, packing):
                n_particles=res.n_particles, n_contacts=res.n_contacts, steps=res.steps,
                dt=res.dt, wall_time_s=res.wall_time, stop_reason=res.stop_reason,
                porosity=packing.porosity)
-    key = {name: q.record_key for name, q in QUANTITIES.items()}
     if spec.test == "brazilian":
-        rec[key["tensile_strength"]] = top / 1e6
+        rec[RECORD_KEYS["tensile_strength"]] = top / 1e6
     else:
         offset = spec.confinement_mpa * 1e6
-        rec[key["peak_stress"]] = top / 1e6
-        rec[key["youngs_modulus"]] = props.tangent_modulus(h, offset) / 1e9
-        rec[key["poisson_ratio"]] = props.poisson_ratio(h, offset)
+        rec[RECORD_KEYS["peak_stress"]] = top / 1e6
+        rec[RECORD_KEYS["youngs_modulus"]] = props.tangent_modulus(h, offset) / 1e9
+        rec[RECORD_KEYS["poisson_ratio"]] = props.poisson_ratio(h, offset)
         if "lateral_strain_central" in h:
             rec["poisson_ratio_central"] = props.poisson_ratio(h, offset,
                                                                "lateral_strain_central")

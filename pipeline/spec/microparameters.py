@@ -9,6 +9,7 @@ from dataclasses import replace
 
 from dem_core.material import (BONDED_FRACTION_MODES, FAMILIES, FAMILY_PARAMETERS,
                                GLOBAL_PARAMETERS, FamilyParams, Material)
+from dem_core.model import Model
 
 
 def _user(engine_name, name, factor=1, units=None, **changes):
@@ -94,3 +95,9 @@ def to_material(spec):
                                  f"{', '.join(choices)}")
             glob[name] = spec[name]
     return Material(**fams, **glob).validate()
+
+
+def to_model(material, effects=None):
+    """The engine's Model of a user-unit material with ``effects``
+    ({name: {parameter: value}}) switched on."""
+    return Model.of(to_material(material), effects)

@@ -31,6 +31,8 @@ QUANTITIES = {q.name: q for q in (
              "friction angle from the same Mohr-Coulomb fit", (0, 90)),
 )}
 MEASURED_TESTS = ("ucs", "triaxial", "brazilian", "envelope")
+# {quantity: key in a task record}
+RECORD_KEYS = {q.name: q.record_key for q in QUANTITIES.values() if q.record_key}
 
 
 def quantities_of(test):

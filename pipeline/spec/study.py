@@ -12,11 +12,10 @@ import runpy
 from dem_core.effects import check_effects
 from dem_core.lab import Loading
 from dem_core.lab.brazilian import check_jaws
-from dem_core.model import Model
 from dem_core.parameters import Parameter
 from pipeline.spec.knobs import scaled_material
 from pipeline.spec.measurements import calibration_targets
-from pipeline.spec.microparameters import to_material
+from pipeline.spec.microparameters import to_material, to_model
 from pipeline.spec.points import TESTS, TestSpec, grid_problem, runnable_tests
 from pipeline.spec.resolution import resolution as get_resolution
 
@@ -53,7 +52,7 @@ class Study:
 
     def model(self):
         """The engine's Model of this study: its SI material and effects."""
-        return Model.of(to_material(self.material), self.effects)
+        return to_model(self.material, self.effects)
 
     def with_resolution(self, resolution):
         get_resolution(resolution)
