@@ -6,7 +6,6 @@ confinement 0), Young's modulus (at confinement 0), cohesion and friction angle
 the discs that split from their centre.
 """
 import numpy as np
-from scipy import stats
 
 from pipeline.spec.quantities import PROPERTIES
 
@@ -37,41 +36,29 @@ def variance_decomposition(values):
     """Two-way decomposition of an (angle, packing) table without replication,
     NaN for a missing cell: shares of the total sum of squares due to angle,
     packing and residual, and the F-test p-values of the angle and packing
-    effects against the residual. Each effect's sum of squares is what the
-    additive model loses without it (type II), so with missing cells the three
-    shares need not add up to one; with none they are the classical ones."""
+    effects against the residual. It is the type II analysis of variance of
+    the additive model value ~ angle + packing (statsmodels' ``anova_lm``):
+    each effect's sum of squares is what the model loses without it, so with
+    missing cells the three shares need not add up to one; with none they are
+    the classical ones."""
+    # statsmodels takes seconds to import; only this table needs it
+    import pandas as pd
+    import statsmodels.formula.api as smf
+    from statsmodels.stats.anova import anova_lm
     y = np.asarray(values, float)
     rows, cols = np.nonzero(np.isfinite(y))
-    obs = y[rows, cols]
-    a_levels, a_index = np.unique(rows, return_inverse=True)
-    p_levels, p_index = np.unique(cols, return_inverse=True)
-    angle = np.eye(len(a_levels))[a_index][:, 1:]
-    packing = np.eye(len(p_levels))[p_index][:, 1:]
-    ones = np.ones((len(obs), 1))
-    rss_full, df_full = _residual(np.hstack([ones, angle, packing]), obs)
-    rss_no_angle, _ = _residual(np.hstack([ones, packing]), obs)
-    rss_no_packing, _ = _residual(np.hstack([ones, angle]), obs)
-    ss_t = float(np.sum((obs - obs.mean()) ** 2))
-    ss_a = max(rss_no_angle - rss_full, 0.0)
-    ss_p = max(rss_no_packing - rss_full, 0.0)
-    ss_r = max(rss_full, 0.0)
-    df_a, df_p, df_r = angle.shape[1], packing.shape[1], df_full
+    cells = pd.DataFrame(dict(value=y[rows, cols], angle=rows, packing=cols))
+    table = anova_lm(smf.ols("value ~ C(angle) + C(packing)", cells).fit(), typ=2)
+    ss_a, ss_p, ss_r = (max(float(v), 0.0) for v in table["sum_sq"])
+    ss_t = float(np.sum((cells.value - cells.value.mean()) ** 2))
     out = dict(angle_share=ss_a / ss_t if ss_t > 0 else 0.0,
                packing_share=ss_p / ss_t if ss_t > 0 else 0.0,
                residual_share=ss_r / ss_t if ss_t > 0 else 0.0,
                p_angle=np.nan, p_packing=np.nan)
     # an exact fit (zero residual up to rounding) leaves nothing to test against
-    if df_r > 0 and ss_r > 1e-12 * ss_t:
-        ms_r = ss_r / df_r
-        out["p_angle"] = float(stats.f.sf(ss_a / df_a / ms_r, df_a, df_r)) if df_a else np.nan
-        out["p_packing"] = float(stats.f.sf(ss_p / df_p / ms_r, df_p, df_r)) if df_p else np.nan
+    if table["df"].iloc[2] > 0 and ss_r > 1e-12 * ss_t:
+        out["p_angle"], out["p_packing"] = (float(p) for p in table["PR(>F)"].iloc[:2])
     return out
-
-
-def _residual(design, y):
-    """(residual sum of squares, residual degrees of freedom) of a least-squares fit."""
-    coef, _, rank, _ = np.linalg.lstsq(design, y, rcond=None)
-    return float(np.sum((y - design @ coef) ** 2)), len(y) - int(rank)
 
 
 def anisotropy_table(ds):
