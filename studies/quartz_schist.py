@@ -25,6 +25,10 @@ STUDY = dict(
     # flat platens on 0.4-0.6 mm discs rest on one or two of them, which crush
     # first: 12 of the 21 paper-size discs broke at a platen, 3 with the ISRM jaws
     brazilian_jaws="curved",
+    references="Aftabi, M., Fatehi Marji, M., Yarahmadi Bafghi, A.R., Abdollahipour, A. "
+               "(2023). Using the discrete element method to model the anisotropic behaviour "
+               "of quartz schist. Rudarsko-geolosko-naftni zbornik 38(5). "
+               "doi:10.17794/rgn.2023.5-4",
     calibration=dict(
         # the sweep's 0 deg values are means over its three packings, and one test
         # is chaotic: at knobs 0.1 % apart one packing's UCS moved by 8 %, which no
@@ -37,5 +41,8 @@ STUDY = dict(
         start=dict(emod_scale=26.8, strength_scale=2.775, friction_scale=1.938,
                    friction_angle_scale=1.575, cohesion_scale=0.9413,
                    bonded_fraction_scale=1.05),
+        # the paper's own PFC2D calibration (its Table 4), shown beside ours
+        reference_values=dict(paper_pfc2d=dict(ucs=57.5, youngs_modulus=32.3, cohesion=10.54,
+                                               friction_angle=53.8, tensile_strength=6.77)),
     ),
 )

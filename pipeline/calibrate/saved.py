@@ -3,6 +3,7 @@ saved files, the key that says whether a saved calibration still fits its
 study, warm starts, and ``ensure_calibrated``, which loads or runs one."""
 import hashlib
 import json
+import math
 from pathlib import Path
 
 from dem_core import MODEL_VERSION
@@ -11,30 +12,32 @@ from pipeline.spec.quantities import PROPERTIES
 from pipeline.spec.resolution import RESOLUTIONS, finest_first
 from pipeline.spec.study import ROUNDS
 
-# the seed paper's Table 4 PFC2D values at 0 deg, beside each calibrated property
-PAPER_PFC2D = {"ucs": 57.5, "youngs_modulus": 32.3, "cohesion": 10.54, "friction_angle": 53.8,
-               "tensile_strength": 6.77}
-
 
 def calibration_table(result):
-    """Rows of the paper's Table 4 comparison: quantity, lab, paper_pfc2d,
-    model, error_pct (model versus lab), and a ``note`` on a tensile strength
-    from a disc that broke at a platen."""
+    """Rows of the calibration's comparison (the seed paper's Table 4 layout):
+    quantity, units, lab, model, error_pct (model versus lab), ``reference``
+    ({column: value} of the study's reference_values, NaN where a column lacks
+    the quantity) and a ``note`` on a tensile strength from a disc that broke
+    at a platen."""
+    references = result.get("reference_values") or {}
     rows = []
     for q, prop in PROPERTIES.items():
         lab, model = result["lab"][q], result["model"][q]
-        rows.append(dict(quantity=q, units=prop.units, lab=lab, paper_pfc2d=PAPER_PFC2D[q],
-                         model=model, error_pct=100.0 * (model - lab) / lab))
+        rows.append(dict(quantity=q, units=prop.units, lab=lab, model=model,
+                         error_pct=100.0 * (model - lab) / lab,
+                         reference={c: v.get(q, math.nan) for c, v in references.items()}))
         if q == "tensile_strength" and result["model"].get("brazilian_platen_failures"):
             rows[-1]["note"] = PLATEN_NOTE
     return rows
 
 
 def _table_csv(result):
-    lines = ["quantity,lab,paper_pfc2d,model,error_pct"]
+    columns = list(result.get("reference_values") or {})
+    lines = [",".join(["quantity", "lab", *columns, "model", "error_pct"])]
     for r in calibration_table(result):
-        lines.append(f"{r['quantity']}_{r['units'].lower()},{r['lab']:.4g},"
-                     f"{r['paper_pfc2d']:.4g},{r['model']:.4g},{r['error_pct']:.2f}")
+        lines.append(",".join([f"{r['quantity']}_{r['units'].lower()}", f"{r['lab']:.4g}",
+                               *(f"{r['reference'][c]:.4g}" for c in columns),
+                               f"{r['model']:.4g}", f"{r['error_pct']:.2f}"]))
     return "\n".join(lines) + "\n"
 
 
@@ -50,7 +53,9 @@ def save(result, folder):
     for res in finest_first():
         path = saved_path(folder, res)
         if path.is_file():
-            (folder / "calibration.csv").write_text(_table_csv(json.loads(path.read_text())))
+            finest = json.loads(path.read_text())
+            finest["reference_values"] = result.get("reference_values")
+            (folder / "calibration.csv").write_text(_table_csv(finest))
             break
     return json_path
 
@@ -160,11 +165,14 @@ def reference_knobs(study, folder):
 def ensure_calibrated(study, folder, client_factory, log=print, force=False):
     """The study's calibration at its resolution: loaded when saved from the
     same inputs, otherwise run (through the task cache) and saved."""
+    # the study's reference columns are shown beside any calibration of it: they
+    # do not change its outcome, so they are not part of its key
+    references = study.calibration.get("reference_values") or {}
     if not force:
         saved = load_saved(study, folder)
         if saved is not None:
             log(f"calibration: using {saved_path(folder, study.resolution)}")
-            return saved
+            return dict(saved, reference_values=references)
     cal = study.calibration
     warm = warm_start(study, folder)
     log(f"calibration on {Path(cal['measurements']).name} at {cal['angle_deg']:g} deg, "
@@ -181,5 +189,6 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
                        jacobians=warm["jacobians"] if warm else None, log=log)
     result["key"] = calibration_key(study)
     result["reference_knobs"] = reference_knobs(study, folder)
+    result["reference_values"] = references
     save(result, folder)
     return result

@@ -1,34 +1,45 @@
 """`python -m pipeline <command>` (also the `dem-study` console script).
 
-Every command takes --json: the last line printed is then one JSON object with
-the command's result. Bad input exits with code 2 and one line naming the field.
+Every command takes --json: stdout is then one JSON object with the command's
+result and nothing else (messages and progress go to stderr). Bad input exits
+with code 2 and one line naming the field.
 """
 import logging
 import sys
 
+from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
+from pipeline import __version__
+from pipeline.cli.cache import cache_cmd
 from pipeline.cli.common import InputError, Parser
 from pipeline.cli.loop import compare_cmd, diagnose_cmd, improve_cmd, plot_cmd, synthesize_cmd
 from pipeline.cli.study import calibrate_cmd, effects_cmd, run_cmd, test_one_cmd
 
-log = logging.getLogger("pipeline")
+STUDY_HELP = "study script: a Python file that defines STUDY (docs/study-format.md)"
+JSON_HELP = "print the result as one JSON object on stdout, and nothing else there"
+MEASUREMENTS_HELP = ("measurements CSV: test, angle_deg, confinement_mpa, quantity, value, "
+                     "std (docs/study-format.md)")
+RESULTS_HELP = ("results folder (default: results/ of the project whose studies/ folder "
+                "holds the study, else results/ beside the study file)")
 
 
 def _study_command(sub, name, help, results_out=True):
     """A subcommand on a study script, with the options every such command has."""
     cmd = sub.add_parser(name, help=help)
-    cmd.add_argument("study")
+    cmd.add_argument("study", help=STUDY_HELP)
     cmd.add_argument("--resolution", help="tiny, quick or paper (default: the study's)")
     cmd.add_argument("--workers", type=int, help="local worker processes (default 2)")
     cmd.add_argument("--scheduler", help="address of an existing dask scheduler "
                      "(or set DEM_SCHEDULER)")
     if results_out:
-        cmd.add_argument("--out", help="results folder (default results/)")
-    cmd.add_argument("--json", action="store_true")
+        cmd.add_argument("--out", help=RESULTS_HELP)
+    cmd.add_argument("--json", action="store_true", help=JSON_HELP)
     return cmd
 
 
 def build_parser():
     p = Parser(prog="dem-study", description=__doc__)
+    p.add_argument("--version", action="version", version=f"dem-study {__version__} "
+                   f"(engine {ENGINE_VERSION}, model {MODEL_VERSION})")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     run = _study_command(sub, "run", "run a parameter study")
     run.add_argument("--no-progress", action="store_true", help="no progress line")
@@ -44,58 +55,78 @@ def build_parser():
     cmp_ = sub.add_parser("compare", help="model versus measurements: residuals, z-scores, "
                           "metrics and a where-it-fails figure")
     cmp_.add_argument("results", help="a study's netCDF")
-    cmp_.add_argument("--measurements", required=True, help="measurements CSV")
+    cmp_.add_argument("--measurements", required=True, help=MEASUREMENTS_HELP)
     cmp_.add_argument("--default-std", type=float, default=0.05,
-                      help="relative std for rows without one (default 0.05)")
+                      help="relative std for rows without one, in (0, 1] (default 0.05)")
     cmp_.add_argument("--out", help="folder (default: compare/ beside the netCDF)")
-    cmp_.add_argument("--json", action="store_true")
+    cmp_.add_argument("--json", action="store_true", help=JSON_HELP)
     cmp_.set_defaults(func=compare_cmd)
     syn = _study_command(sub, "synthesize", "measurements made by the model with a hidden "
                          "effect and noise", results_out=False)
-    syn.add_argument("--effect", help="hidden effect (default: none)")
+    syn.add_argument("--effect", help="hidden effect, one of `dem-study effects` "
+                     "(default: none)")
     syn.add_argument("--param", action="append", help="effect parameter NAME=VALUE")
-    syn.add_argument("--noise", type=float, default=0.03, help="relative noise (default 0.03)")
-    syn.add_argument("--seed", type=int, default=0)
+    syn.add_argument("--noise", type=float, default=0.03,
+                     help="relative noise, in [0, 1] (default 0.03)")
+    syn.add_argument("--seed", type=int, default=0, help="noise seed, >= 0 (default 0)")
     syn.add_argument("--out", required=True, help="measurements CSV to write")
     syn.add_argument("--angles", help="measure at these angles only [deg], e.g. 0,30,60,90 "
                      "(default: the study's)")
     syn.add_argument("--confinements", help="measure at these confinements only [MPa]")
     syn.add_argument("--tests", help="measure these tests only, e.g. ucs,brazilian")
-    syn.add_argument("--workdir", help="results folder (default results/)")
-    syn.add_argument("--no-progress", action="store_true")
+    syn.add_argument("--workdir", help=RESULTS_HELP)
+    syn.add_argument("--no-progress", action="store_true", help="no progress line")
     syn.set_defaults(func=synthesize_cmd)
     dia = _study_command(sub, "diagnose", "which physical effect is missing: rank the "
                          "effects library against the measurements")
-    dia.add_argument("--measurements", required=True)
-    dia.add_argument("--effects", help="comma-separated candidates (default: all)")
+    dia.add_argument("--measurements", required=True, help=MEASUREMENTS_HELP)
+    dia.add_argument("--effects", help="comma-separated candidates (default: all of "
+                     "`dem-study effects`)")
     dia.set_defaults(func=diagnose_cmd)
     imp = _study_command(sub, "improve", "add an effect, fit it with the calibration "
                          "knobs, re-run, and show the error before and after")
-    imp.add_argument("--measurements", required=True)
-    imp.add_argument("--effect", required=True)
+    imp.add_argument("--measurements", required=True, help=MEASUREMENTS_HELP)
+    imp.add_argument("--effect", required=True, help="the effect to add, one of "
+                     "`dem-study effects` (e.g. the diagnosis' first)")
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
-    plot.add_argument("results")
+    plot.add_argument("results", help="a study's netCDF")
     plot.add_argument("--out", help="folder for the figures (default: beside the file)")
     plot.add_argument("--against", action="append", metavar="OTHER.nc",
                       help="also draw anisotropy_comparison.png: this study's curves over "
                            "the other's (e.g. another resolution); repeatable")
-    plot.add_argument("--json", action="store_true")
+    plot.add_argument("--lab", metavar="MEASUREMENTS.csv",
+                      help="draw these measured values over the anisotropy curves")
+    plot.add_argument("--json", action="store_true", help=JSON_HELP)
     plot.set_defaults(func=plot_cmd)
     eff = sub.add_parser("effects", help="list the effects library: physics, parameters "
                          "(units, bounds, off-values) and references")
-    eff.add_argument("--json", action="store_true")
+    eff.add_argument("--json", action="store_true", help=JSON_HELP)
     eff.set_defaults(func=effects_cmd)
     one = sub.add_parser("test-one", help="run one virtual test and print its properties")
+    one.add_argument("--study", help=STUDY_HELP + "; the test runs with its calibrated "
+                     "material (if saved), effects and settings (default: the seed paper's "
+                     "Table 3 material, uncalibrated, with default settings)")
     one.add_argument("--test", required=True, help="ucs, triaxial or brazilian")
     one.add_argument("--angle", required=True, type=float, help="layering angle [deg], 0-90")
     one.add_argument("--confinement", type=float, default=0.0, help="sigma_3 [MPa]")
     one.add_argument("--packing", type=int, default=0, help="packing (arrangement) index")
-    one.add_argument("--resolution", default="quick", help="tiny, quick or paper")
+    one.add_argument("--resolution", help="tiny, quick or paper (default: the study's, "
+                     "else quick)")
+    one.add_argument("--out", help=RESULTS_HELP + "; where the study's saved calibration is")
     one.add_argument("--figure", help="write the failure / stress-strain figure (PNG)")
-    one.add_argument("--json", action="store_true")
+    one.add_argument("--json", action="store_true", help=JSON_HELP)
     one.set_defaults(func=test_one_cmd)
+    cache = sub.add_parser("cache", help="report a study's task cache (files, size, model "
+                           "versions) or clear it")
+    cache.add_argument("study", help=STUDY_HELP)
+    cache.add_argument("--out", help=RESULTS_HELP)
+    cache.add_argument("--json", action="store_true", help=JSON_HELP)
+    cache.add_argument("--clear-stale", action="store_true", help="delete the tasks made by "
+                       "other code or model versions (they are never reused)")
+    cache.add_argument("--clear", action="store_true", help="delete every cached task")
+    cache.set_defaults(func=cache_cmd)
     return p
 
 

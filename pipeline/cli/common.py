@@ -6,6 +6,9 @@ import math
 import sys
 
 
+STUDY_DIMS = ("angle", "packing")
+
+
 class InputError(Exception):
     """Bad user input: reported as one line, exit code 2."""
 
@@ -16,10 +19,32 @@ class Parser(argparse.ArgumentParser):
 
 
 def emit(args, text, payload):
-    if text:
-        sys.stdout.write(text.rstrip("\n") + "\n")
+    """The command's result on stdout: the text, or with --json the payload as
+    one JSON object and nothing else (messages and progress go to stderr)."""
     if getattr(args, "json", False):
-        sys.stdout.write(json.dumps(payload, default=jsonable) + "\n")
+        sys.stdout.write(json.dumps(_finite(payload), default=jsonable, allow_nan=False)
+                         + "\n")
+    elif text:
+        sys.stdout.write(text.rstrip("\n") + "\n")
+
+
+def log(message):
+    sys.stderr.write(message + "\n")
+
+
+def _finite(v):
+    """NaN and infinities as null, everywhere in ``v``: JSON has no NaN."""
+    if isinstance(v, dict):
+        return {k: _finite(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_finite(x) for x in v]
+    if hasattr(v, "item") and getattr(v, "ndim", 1) == 0:
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if hasattr(v, "__fspath__"):
+        return str(v)
+    return v
 
 
 def jsonable(v):
@@ -41,11 +66,26 @@ def load_results(name):
         raise InputError(f"results file {str(path)!r} does not exist")
     try:
         with xr.open_dataset(path) as ds:
-            return path, ds.load()
+            ds = ds.load()
     except (OSError, ValueError) as err:
         # xarray's message goes on with install advice; its first line is the point
         first = str(err).splitlines()[0] if str(err) else type(err).__name__
-        raise InputError(f"{path.name} is not a study dataset: {first}") from None
+        raise InputError(f"{path.name} is not a netCDF file: {first}") from None
+    missing = [d for d in STUDY_DIMS if d not in ds.dims]
+    if missing or "model_version" not in ds.attrs:
+        raise InputError(f"{path.name} is not a study dataset (the netCDF `run` writes): it "
+                         + (f"has no {', '.join(missing)} dimension" if missing
+                            else "has no model_version attribute"))
+    return path, ds
+
+
+def checked(flag, value, lo, hi, units="1", lo_open=False, integer=False):
+    """``value`` of option ``flag`` within [lo, hi], or InputError naming both."""
+    from dem_core.parameters import Parameter
+    try:
+        return Parameter(flag, None, lo, hi, units, lo_open=lo_open, integer=integer).check(value)
+    except ValueError as err:
+        raise InputError(str(err)) from None
 
 
 def params(pairs):

@@ -1,28 +1,32 @@
 """Commands of the model-versus-measurement loop and the results: compare,
 synthesize, diagnose, improve and plot."""
-import sys
-
-from pipeline.cli.common import InputError, clean, emit, load_results, numbers, params
+from pipeline.cli.common import (InputError, checked, clean, emit, load_results, log, numbers,
+                                 params)
 
 
 def compare_cmd(args):
     from pathlib import Path
     from pipeline.loop.compare import compare, metrics
+    from pipeline.report.canvas import save
     from pipeline.report.diagnosis import where_it_fails_figure
     from pipeline.spec.measurements import load_measurements
+    checked("--default-std", args.default_std, 0.0, 1.0, lo_open=True)
     path, ds = load_results(args.results)
     try:
         rows = compare(ds, load_measurements(args.measurements), args.default_std)
     except (OSError, ValueError, KeyError) as err:
         raise InputError(str(err)) from None
     out = Path(args.out or path.parent / "compare")
-    out.mkdir(parents=True, exist_ok=True)
-    table = out / "compare.csv"
     keys = list(rows[0])
-    table.write_text("\n".join([",".join(keys)] + [",".join(
-        f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k]) for k in keys)
-        for r in rows]) + "\n")
-    figure = where_it_fails_figure(rows, out / "where_it_fails.png")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        table = out / "compare.csv"
+        table.write_text("\n".join([",".join(keys)] + [",".join(
+            f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k]) for k in keys)
+            for r in rows]) + "\n")
+        figure = save(where_it_fails_figure(rows), out / "where_it_fails.png")
+    except OSError as err:
+        raise InputError(f"--out {out}: cannot write there: {err}") from None
     m = metrics(rows)
     lines = [f"{len(rows)} measured points, {m['overall']['failing']} failing (|z| > 2); "
              f"weighted RMSE {m['overall']['weighted_rmse']:.2f}, "
@@ -47,13 +51,12 @@ def synthesize_cmd(args):
             numbers("--angles", args.angles), numbers("--confinements", args.confinements),
             args.tests.split(",") if args.tests else None)
         effects = check_effects({args.effect: params(args.param)} if args.effect else {})
-        if not 0 <= args.noise <= 1:
-            raise ValueError(f"--noise = {args.noise:g} is outside the allowed range [0, 1] "
-                             "(a relative standard deviation)")
     except ValueError as err:
         raise InputError(str(err)) from None
-    sys.stderr.write(f"synthesizing {study.name} at '{study.resolution}' resolution with "
-                     f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...\n")
+    checked("--noise", args.noise, 0.0, 1.0)
+    checked("--seed", args.seed, 0, 2 ** 32 - 1, integer=True)
+    log(f"synthesizing {study.name} at '{study.resolution}' resolution with "
+        f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...")
     res = synthesize(study, effects, args.noise, args.seed, args.out,
                      output_dir(study, args.workdir), args.workers or 2, args.scheduler,
                      progress=not args.no_progress)
@@ -83,7 +86,6 @@ def _on_calibrated(args, study, folder, what, work):
     study's calibration (loaded, or run); its dict result gains ``study``."""
     from pipeline.calibrate.saved import ensure_calibrated
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
-    log = lambda m: sys.stderr.write(m + "\n")   # noqa: E731
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
             if study.calibration:
@@ -139,18 +141,40 @@ def improve_cmd(args):
 
 def plot_cmd(args):
     from pathlib import Path
+    from pipeline.analysis.anisotropy import property_grid
     from pipeline.report.anisotropy import anisotropy_comparison_figure
+    from pipeline.report.canvas import save
     from pipeline.report.study import write_study_report
+    from pipeline.spec.measurements import load_measurements
+    from pipeline.spec.quantities import PROPERTIES
     path, ds = load_results(args.results)
     others = [load_results(name) for name in args.against or []]
-    out = Path(args.out or path.parent)
     try:
-        figures = write_study_report(ds, out)
-        if others:
-            tagged = [(d.attrs.get("resolution", p.stem), d) for p, d in [(path, ds), *others]]
-            figures["comparison_figure"] = str(anisotropy_comparison_figure(
-                tagged, out / "anisotropy_comparison.png"))
+        lab = load_measurements(args.lab) if args.lab else None
     except (OSError, ValueError) as err:
-        raise InputError(f"{path.name} is not a study dataset: {err}") from None
+        raise InputError(str(err)) from None
+    out = Path(args.out or path.parent)
+    tagged = _tags([(path, ds), *others])
+    for (other, _), (tag, d) in zip(others, tagged[1:]):
+        if not any(property_grid(d, n) is not None for n in PROPERTIES):
+            raise InputError(f"--against {other}: it holds none of the properties the "
+                             f"comparison draws ({', '.join(PROPERTIES)})")
+    try:
+        figures = write_study_report(ds, out, lab)
+        if others:
+            figures["comparison_figure"] = str(save(anisotropy_comparison_figure(tagged, lab),
+                                                    out / "anisotropy_comparison.png"))
+    except OSError as err:
+        raise InputError(f"--out {out}: cannot write the figures there: {err}") from None
     emit(args, "\n".join(f"{k}: {v}" for k, v in figures.items()), figures)
     return 0
+
+
+def _tags(loaded):
+    """A distinct legend label per (path, dataset): its study and resolution,
+    with the file's name when two would read alike."""
+    import json
+    tags = [f"{json.loads(d.attrs['study'])['name'] if 'study' in d.attrs else p.stem} "
+            f"{d.attrs.get('resolution', '')}".strip() for p, d in loaded]
+    return [(f"{t} ({p.parent.name}/{p.name})" if tags.count(t) > 1 else t, d)
+            for t, (p, d) in zip(tags, loaded)]

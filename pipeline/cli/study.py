@@ -1,31 +1,27 @@
 """Commands on a study: run, calibrate, test-one and the effects listing."""
-import sys
-
-from pipeline.cli.common import InputError, clean, emit
+from pipeline.cli.common import InputError, clean, emit, log
 
 
 def test_one_cmd(args):
     from pipeline.run import experiment
-    from pipeline.spec.microparameters import PAPER_TABLE3, to_model
-    from pipeline.spec.points import TestSpec
-    spec = TestSpec(test=args.test, angle_deg=args.angle,
-                    confinement_mpa=args.confinement, packing=args.packing,
-                    resolution=args.resolution)
-    try:
-        spec.validate()
-    except ValueError as err:
-        raise InputError(str(err)) from None
-    model = to_model(PAPER_TABLE3)
-    sys.stderr.write(f"running {args.test} at {args.angle:g} deg, packing {args.packing}, "
-                     f"'{args.resolution}' resolution ...\n")
+    spec, model, material = _one_point(args)
+    log(f"material: {material}")
+    log(f"running {spec.test} at {spec.angle_deg:g} deg, packing {spec.packing}, "
+        f"'{spec.resolution}' resolution ...")
     try:
         rec, result = experiment.run(spec, model)
     except experiment.SimulationUnstable as err:
         emit(args, f"failed: {err}", dict(status="failed", reason=str(err)))
         return 1
+    rec["material"] = material
     if args.figure:
+        from pipeline.report.canvas import save
         from pipeline.report.figures import test_figure
-        rec["figure"] = str(test_figure(result, args.figure))
+        try:
+            rec["figure"] = str(save(test_figure(result, f"material: {material}"),
+                                     args.figure))
+        except OSError as err:
+            raise InputError(f"--figure {args.figure}: cannot write it: {err}") from None
     lines = [f"{spec.test} at {spec.angle_deg:g} deg"
              + (f", confinement {spec.confinement_mpa:g} MPa" if spec.confinement_mpa else "")
              + f", packing {spec.packing}, {rec['resolution']} resolution "
@@ -50,6 +46,43 @@ def test_one_cmd(args):
     return 0
 
 
+def _one_point(args):
+    """(TestSpec, Model, which material in words) of test-one: a point of the
+    study with its settings and calibrated material, or without a study the
+    seed paper's Table 3 material with default settings."""
+    from pipeline.spec.microparameters import PAPER_TABLE3, to_model
+    from pipeline.spec.points import TestSpec
+    try:
+        spec = TestSpec(test=args.test, angle_deg=args.angle, confinement_mpa=args.confinement,
+                        packing=args.packing, resolution=args.resolution or "quick").validate()
+        if args.study is None:
+            return spec, to_model(PAPER_TABLE3), ("the seed paper's Table 3 as published "
+                                                  "(uncalibrated), default settings; "
+                                                  "--study runs a study's point")
+        from pipeline.calibrate.saved import load_saved, saved_path
+        from pipeline.spec.study import load_study
+        from pipeline.workflow.study import output_dir
+        study = load_study(args.study, args.resolution)
+        spec = study.spec(args.test, args.angle, args.confinement, args.packing).validate()
+    except ValueError as err:
+        raise InputError(str(err)) from None
+    folder = output_dir(study, args.out)
+    saved = load_saved(study, folder) if study.calibration else None
+    if saved is not None:
+        study = study.with_material(saved["material"])
+        material = (f"study {study.name}, calibrated "
+                    f"({saved_path(folder, study.resolution)})")
+    elif study.calibration:
+        material = (f"study {study.name} as written, UNCALIBRATED: no calibration saved at "
+                    f"'{study.resolution}' resolution in {folder} (`dem-study calibrate` "
+                    "makes one)")
+    else:
+        material = f"study {study.name} as written (it names no calibration data)"
+    if study.effects:
+        material += "; effects " + ", ".join(study.effects)
+    return spec, study.model(), material
+
+
 def run_cmd(args):
     from pipeline.run.sweep import study_tasks
     from pipeline.spec.study import load_study
@@ -61,8 +94,8 @@ def run_cmd(args):
     except ValueError as err:
         raise InputError(str(err)) from None
     n = len(study_tasks(study))
-    sys.stderr.write(f"study {study.name}: {n} virtual tests at '{study.resolution}' "
-                     f"resolution -> {sweep_dir(study, output_dir(study, args.out))}\n")
+    log(f"study {study.name}: {n} virtual tests at '{study.resolution}' resolution -> "
+        f"{sweep_dir(study, output_dir(study, args.out))}")
     from pipeline.run.scheduler import SchedulerUnreachable
     try:
         summary = run_study(study, args.out, args.workers or 2, args.scheduler,
@@ -70,13 +103,14 @@ def run_cmd(args):
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None
     except KeyboardInterrupt:
-        sys.stderr.write("\ninterrupted: finished tests are cached; run the same command "
-                         "again to resume\n")
+        log("\ninterrupted: finished tests are cached; run the same command again to resume")
         return 130
     text = _calibration_text(summary["calibration"]) if summary["calibration"] else ""
     text += (f"{summary['tasks']} tests: {summary['computed']} computed, {summary['cached']} "
              f"from cache, {summary['failed']} failed; {summary['wall_time_s']:.1f} s\n"
-             f"results: {summary['output']}")
+             f"results: {summary['output']}"
+             + (" (unchanged: the file there holds these numbers)"
+                if summary["output_unchanged"] else ""))
     for f in summary["failures"][:5]:
         text += (f"\n  failed: {f['test']} at {f['angle_deg']:g} deg, "
                  f"{f['confinement_mpa']:g} MPa, packing {f['packing']}: {f['reason']}")
@@ -87,11 +121,14 @@ def run_cmd(args):
 
 
 def _calibration_text(cal):
+    columns = list(cal["table"][0]["reference"]) if cal["table"] else []
     lines = ["calibration (model versus lab at the calibration angle):",
-             f"  {'quantity':<22}{'lab':>9}{'paper PFC2D':>13}{'model':>9}{'error':>9}"]
+             f"  {'quantity':<22}{'lab':>9}" + "".join(f"{c:>13}" for c in columns)
+             + f"{'model':>9}{'error':>9}"]
     for r in cal["table"]:
         lines.append(f"  {r['quantity'] + ' [' + r['units'] + ']':<22}{r['lab']:>9.2f}"
-                     f"{r['paper_pfc2d']:>13.2f}{r['model']:>9.2f}{r['error_pct']:>8.1f}%"
+                     + "".join(f"{r['reference'][c]:>13.2f}" for c in columns)
+                     + f"{r['model']:>9.2f}{r['error_pct']:>8.1f}%"
                      + (f"  ({r['note']})" if r.get("note") else ""))
     lines.append("  knobs: " + ", ".join(f"{k} {v:.4g}" for k, v in cal["knobs"].items()))
     return "\n".join(lines) + "\n"
@@ -112,7 +149,7 @@ def calibrate_cmd(args):
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
             result = ensure_calibrated(study, output_dir(study, args.out), client,
-                                       log=lambda m: sys.stderr.write(m + "\n"),
+                                       log=log,
                                        force=args.force)
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None

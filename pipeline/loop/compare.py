@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from pipeline.run.dataset import brazilian_peaks
 
 FAIL_Z = 2.0        # |z| above this marks a failing point
 
@@ -32,7 +33,9 @@ def _model_values(ds, m):
                              f"{', '.join(f'{c:g}' for c in ds.confinement.values)})")
         da = ds[m.quantity].sel(angle=m.angle_deg, confinement=m.confinement_mpa)
     elif m.test == "brazilian":
-        da = ds["tensile_strength"].sel(angle=m.angle_deg)
+        # every disc counts, those that broke at a platen too, as in the
+        # synthesized measurements the loop is proven on
+        da = brazilian_peaks(ds).sel(angle=m.angle_deg)
     else:
         da = ds[m.quantity].sel(angle=m.angle_deg)
     return np.asarray(da.values, float)

@@ -7,59 +7,85 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.loop.compare import FAIL_Z
+from pipeline.report.canvas import new_figure, save
+from pipeline.spec.quantities import QUANTITIES
 
 
-def where_it_fails_figure(rows, path, title="model - measurement"):
+TEST_LABELS = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian",
+               "envelope": "envelope"}
+
+
+def _key(r):
+    return (r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
+
+
+def _panel_title(sel):
+    """``Brazilian tensile strength [MPa]``: the tests and the quantity of a panel."""
+    tests = sorted({r["test"] for r in sel}, key=list(TEST_LABELS).index)
+    return (" / ".join(TEST_LABELS[t] for t in tests) + " "
+            + QUANTITIES[sel[0]["quantity"]].label + f" [{sel[0]['units']}]")
+
+
+def error_limit(*row_sets):
+    """The colour scale's half-range [relative]: the largest |error| of all the
+    row sets, so that maps drawn with it (before and after) read alike."""
+    return max([0.05] + [abs(r["rel_error"]) for rows in row_sets for r in rows
+                         if np.isfinite(r["rel_error"])])
+
+
+def where_it_fails_figure(rows, title="model - measurement", limit=None):
     """Per quantity, the relative error over angle x confinement (a row of
-    angles for Brazilian and envelope quantities), failing cells crossed."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    quantities = []
-    for r in rows:
-        key = (r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
-        if key not in quantities:
-            quantities.append(key)
-    fig, axes = plt.subplots(1, len(quantities), figsize=(3.3 * len(quantities), 3.4),
-                             squeeze=False)
-    lim = max(0.05, np.nanmax([abs(r["rel_error"]) for r in rows]))
-    for ax, q in zip(axes[0], quantities):
-        sel = [r for r in rows if ((r["test"] == "brazilian" and "brazilian_" or "")
-                                   + r["quantity"]) == q]
+    angles for Brazilian and envelope quantities), failing cells crossed;
+    ``limit`` fixes the colour scale (default: this figure's largest error)."""
+    quantities = list(dict.fromkeys(_key(r) for r in rows))
+    panels = []
+    for q in quantities:
+        sel = [r for r in rows if _key(r) == q]
         angles = sorted({r["angle_deg"] for r in sel})
         confs = sorted({r["confinement_mpa"] for r in sel
                         if not math.isnan(r["confinement_mpa"])}) or [math.nan]
+        panels.append((sel, angles, confs))
+    n_rows = max(len(c) for _, _, c in panels)
+    n_cols = max(len(a) for _, a, _ in panels)
+    # square cells: a one-row map is a strip, not a row stretched to full height
+    fig = new_figure(figsize=(max(3.0, 0.45 * n_cols + 1.0) * len(panels) + 1.2,
+                              0.45 * n_rows + 1.6), layout="constrained")
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    lim = limit if limit is not None else error_limit(rows)
+    for ax, (sel, angles, confs) in zip(axes, panels):
         grid = np.full((len(confs), len(angles)), np.nan)
         for r in sel:
             c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
             grid[c, angles.index(r["angle_deg"])] = 100 * r["rel_error"]
-        im = ax.imshow(grid, cmap="RdBu_r", vmin=-100 * lim, vmax=100 * lim, aspect="auto",
+        im = ax.imshow(grid, cmap="RdBu_r", vmin=-100 * lim, vmax=100 * lim, aspect="equal",
                        origin="lower")
         for r in sel:
             c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
             a = angles.index(r["angle_deg"])
-            ax.text(a, c, f"{100 * r['rel_error']:+.0f}", ha="center", va="center", fontsize=6)
+            dark = abs(r["rel_error"]) > 0.6 * lim
             if r["fails"]:
-                ax.plot(a, c, "x", color="k", ms=14, mew=1.2, alpha=0.6)
+                ax.plot(a, c, "x", color="0.85" if dark else "0.35", ms=16, mew=1.0)
+            ax.text(a, c, f"{100 * r['rel_error']:+.0f}", ha="center", va="center", fontsize=7,
+                    color="white" if dark else "black", fontweight="bold")
         ax.set_xticks(range(len(angles)), [f"{a:g}" for a in angles], fontsize=7)
-        ax.set_yticks(range(len(confs)),
-                      ["-" if math.isnan(c) else f"{c:g}" for c in confs], fontsize=7)
-        ax.set_xlabel("layering angle [deg]")
-        ax.set_title(f"{q} [{sel[0]['units']}]", fontsize=8)
-    axes[0][0].set_ylabel("confinement [MPa]")
-    fig.colorbar(im, ax=axes[0].tolist(), shrink=0.8, label="relative error [%]")
-    fig.suptitle(f"{title}: relative error, x = |z| > {FAIL_Z:g}", fontsize=9)
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+        # a Brazilian or envelope quantity has one value per angle: no confinement axis
+        ax.set_yticks([] if math.isnan(confs[0]) else range(len(confs)),
+                      [] if math.isnan(confs[0]) else [f"{c:g}" for c in confs], fontsize=7)
+        ax.set_xlabel("layering angle [deg]", fontsize=7)
+        ax.set_ylabel("confinement [MPa]" if not math.isnan(confs[0]) else "", fontsize=7)
+        ax.set_title(_panel_title(sel), fontsize=7)
+    fig.colorbar(im, ax=list(axes), label="relative error [%]", fraction=0.04,
+                 aspect=8 * max(1, n_rows))
+    fig.suptitle(f"{title}: relative error [%], x = |z| > {FAIL_Z:g}", fontsize=8)
+    return fig
 
 
 def write_diagnosis_report(result, folder, measurements_name, study):
     """diagnosis/report.md with its figure and ranking.csv; returns the paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    fig = where_it_fails_figure(result["points"], folder / "where_it_fails.png",
-                                title="calibrated model - measurement")
+    fig = save(where_it_fails_figure(result["points"], title="calibrated model - measurement"),
+               folder / "where_it_fails.png")
     cols = ("effect", "parameter", "score", "p_value", "implied_value", "implied_se",
             "explained_share", "aliasing", "verdict")
     table = folder / "ranking.csv"
@@ -94,16 +120,14 @@ def write_diagnosis_report(result, folder, measurements_name, study):
     return dict(report=str(report), figure=str(fig), table=str(table))
 
 
-def error_fall_figure(before, after, path, effect):
+def error_fall_figure(before, after, effect):
     """Per quantity, the relative error over angle before and after the effect
     was added (one line per confinement)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     groups = {}
     for b, a in zip(before, after):
         groups.setdefault((b["test"], b["quantity"]), []).append((b, a))
-    fig, axes = plt.subplots(1, len(groups), figsize=(3.3 * len(groups), 3.2), squeeze=False)
+    fig = new_figure(figsize=(3.3 * len(groups), 3.2))
+    axes = fig.subplots(1, len(groups), squeeze=False)
     for ax, ((test, q), pairs) in zip(axes[0], groups.items()):
         for conf in sorted({b["confinement_mpa"] for b, _ in pairs}, key=str):
             sel = sorted([(b, a) for b, a in pairs if str(b["confinement_mpa"]) == str(conf)],
@@ -116,13 +140,12 @@ def error_fall_figure(before, after, path, effect):
                     label=f"with {effect}" + label)
         ax.axhline(0, color="k", lw=0.6)
         ax.set_xlabel("layering angle [deg]")
-        ax.set_title(f"{test} {q} [{pairs[0][0]['units']}]", fontsize=8)
+        ax.set_title(f"{TEST_LABELS[test]} {QUANTITIES[q].label} [{pairs[0][0]['units']}]",
+                     fontsize=8)
     axes[0][0].set_ylabel("model - measured [%]")
     axes[0][0].legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def write_improve_report(res, folder):
@@ -134,10 +157,11 @@ def write_improve_report(res, folder):
     after = [dict(p, rel_error=e, z=z, fails=abs(z) > FAIL_Z)
              for p, e, z in zip(before, res["rel_error_after"], res["z_after"])]
     effect = res["effect"]
-    figs = [str(where_it_fails_figure(before, folder / "before.png", title="before")),
-            str(where_it_fails_figure(after, folder / "after.png",
-                                      title=f"after adding {effect}")),
-            str(error_fall_figure(before, after, folder / "error_fall.png", effect))]
+    lim = error_limit(before, after)
+    figs = [str(save(where_it_fails_figure(before, "before", lim), folder / "before.png")),
+            str(save(where_it_fails_figure(after, f"after adding {effect}", lim),
+                     folder / "after.png")),
+            str(save(error_fall_figure(before, after, effect), folder / "error_fall.png"))]
     table = folder / "improve.csv"
     table.write_text("test,angle_deg,confinement_mpa,quantity,units,measured,"
                      "rel_error_before,rel_error_after,z_before,z_after\n" + "".join(

@@ -1,12 +1,11 @@
 """Pictures of virtual tests: failure mode (the paper's Figure 6) and
-stress-strain curves."""
-import matplotlib
+stress-strain curves. Functions return a Figure; ``canvas.save`` writes it."""
+from matplotlib.collections import EllipseCollection, LineCollection
+from matplotlib.lines import Line2D
+from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-import numpy as np  # noqa: E402
+from pipeline.report.canvas import new_figure
 
 MINERAL_COLOURS = ("#c9b38f", "#e8eef5")     # mica (tan), quartz (pale)
 CRACK_COLOURS = {1: "#d62728", 2: "#1f4fbf"}  # tension red, shear blue
@@ -30,8 +29,7 @@ def draw_failure(ax, result, title=None):
         segs = np.stack([mid - d, mid + d], axis=1)
         ax.add_collection(LineCollection(segs, colors=[CRACK_COLOURS[m] for m in c["mode"]],
                                          linewidths=1.0))
-    lo = (pos - rad[:, None]).min(axis=0)
-    hi = (pos + rad[:, None]).max(axis=0)
+    lo, hi = specimen_bounds(pos, rad)
     pad = 0.04 * (hi - lo).max()
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
@@ -43,6 +41,25 @@ def draw_failure(ax, result, title=None):
     ax.set_title(title or f"{TEST_TITLES[result.test]} {result.angle_deg:g}\u00b0: "
                  f"{n_t} tensile, {n_s} shear cracks", fontsize=9)
     return ax
+
+
+def specimen_bounds(pos, rad):
+    """(lo, hi) corners of the specimen in the units of ``pos``: the extent of
+    its bulk (0.5-99.5 % of the disc centres, widened by 5 % and a radius), so
+    that a few discs ejected at failure do not shrink the picture."""
+    lo, hi = np.percentile(pos, 0.5, axis=0), np.percentile(pos, 99.5, axis=0)
+    pad = 0.05 * (hi - lo) + rad.max()
+    full_lo = (pos - rad[:, None]).min(axis=0)
+    full_hi = (pos + rad[:, None]).max(axis=0)
+    return np.maximum(full_lo, lo - pad), np.minimum(full_hi, hi + pad)
+
+
+def scale_bar(ax, width_mm):
+    """A bar of a round length, about a third of ``width_mm``, in the corner."""
+    length = next(v for v in (50, 20, 10, 5, 2, 1, 0.5) if v <= width_mm / 3)
+    ax.add_artist(AnchoredSizeBar(ax.transData, length, f"{length:g} mm", "lower left",
+                                  pad=0.3, borderpad=0.2, sep=2, frameon=False,
+                                  size_vertical=0.01 * width_mm, fontproperties=dict(size=6)))
 
 
 def _legend(ax):
@@ -78,15 +95,15 @@ def draw_stress_strain(ax, result):
                     if result.confinement else ""), fontsize=9)
 
 
-def test_figure(result, path):
-    """Failure mode beside the stress-strain curve, saved to ``path`` (PNG)."""
+def test_figure(result, subtitle=""):
+    """Failure mode beside the stress-strain curve of one virtual test."""
     ratio = 1.0 if result.test == "brazilian" else 2.0
-    fig, (a, b) = plt.subplots(1, 2, figsize=(9, 4.6 * max(1.0, ratio / 1.6)),
-                               gridspec_kw=dict(width_ratios=[1, 1.3]))
+    fig = new_figure(figsize=(9, 4.6 * max(1.0, ratio / 1.6)))
+    a, b = fig.subplots(1, 2, gridspec_kw=dict(width_ratios=[1, 1.3]))
     draw_failure(a, result)
     _legend(a)
     draw_stress_strain(b, result)
+    if subtitle:
+        fig.suptitle(subtitle, fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return fig

@@ -5,14 +5,12 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from pipeline.analysis.anisotropy import anisotropy_table  # noqa: E402
-from pipeline.report.anisotropy import anisotropy_figure  # noqa: E402
-from pipeline.report.figures import draw_failure  # noqa: E402
+from pipeline.analysis.anisotropy import anisotropy_table
+from pipeline.report.anisotropy import anisotropy_figure
+from pipeline.report.canvas import new_figure, save
+from pipeline.report.figures import draw_failure, scale_bar, specimen_bounds
 
 TABLE_COLUMNS = ("rank", "property", "units", "min", "angle_of_min", "max", "angle_of_max",
                  "anisotropy_ratio", "relative_range", "packing_spread", "angle_share",
@@ -28,12 +26,16 @@ def write_table(rows, path):
     return path
 
 
-def stress_strain_figure(ds, path, packing=0):
+def _resolution(ds):
+    return f"{ds.attrs['resolution']} resolution" if "resolution" in ds.attrs else ""
+
+
+def stress_strain_figure(ds, packing=0):
     """Axial stress-strain curves per angle, one panel per confinement."""
     confs = ds.confinement.values
-    fig, axes = plt.subplots(1, len(confs), figsize=(3.3 * len(confs), 3.2), squeeze=False,
-                             sharey=True)
-    colours = plt.cm.viridis(np.linspace(0, 0.9, len(ds.angle)))
+    fig = new_figure(figsize=(3.3 * len(confs), 3.4))
+    axes = fig.subplots(1, len(confs), squeeze=False, sharey=True)
+    colours = matplotlib.colormaps["viridis"](np.linspace(0, 0.9, len(ds.angle)))
     for ax, c in zip(axes[0], confs):
         for colour, a in zip(colours, ds.angle.values):
             e = ds.curve_axial_strain.sel(angle=a, confinement=c, packing=packing).values
@@ -43,10 +45,10 @@ def stress_strain_figure(ds, path, packing=0):
         ax.set_xlabel("axial strain [10$^{-3}$]")
     axes[0][0].set_ylabel("axial stress [MPa]")
     axes[0][-1].legend(fontsize=6, title="layering", title_fontsize=7)
+    fig.suptitle(f"{ds.attrs.get('title', 'study')}: stress-strain curves, packing {packing}",
+                 fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def failure_picture(ds, angle):
@@ -70,39 +72,50 @@ def failure_picture(ds, angle):
                    rad=sel["r"][keep], label=sel["mineral"][keep].astype(int)))
 
 
-def failure_modes_figure(ds, path):
+def failure_modes_figure(ds):
     """UCS failure picture at each angle (the paper's Figure 6), or None."""
     items = [(a, failure_picture(ds, a)) for a in ds.angle.values]
     items = [(a, r) for a, r in items if r is not None]
     if not items:
         return None
-    fig, axes = plt.subplots(1, len(items), figsize=(2.1 * len(items), 4.0), squeeze=False)
+    fig = new_figure(figsize=(2.1 * len(items), 4.3))
+    axes = fig.subplots(1, len(items), squeeze=False)
+    # one bar length for all panels, so that they compare at a glance
+    width = min(_width_mm(res) for _, res in items)
     for ax, (angle, res) in zip(axes[0], items):
         draw_failure(ax, res, title=f"{angle:g}\u00b0")
         ax.set_xticks([])
         ax.set_yticks([])
         ax.set_xlabel("")
         ax.set_ylabel("")
-    fig.suptitle("UCS failure modes: red tensile, blue shear cracks; tan mica, pale quartz",
-                 fontsize=8)
+        scale_bar(ax, width)
+    fig.suptitle(f"UCS failure modes, packing 0, {_resolution(ds)}: red tensile, blue shear "
+                 "cracks; tan mica, pale quartz", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def write_study_report(ds, folder):
-    """All figures and the anisotropy table; returns their paths."""
+def _width_mm(res):
+    lo, hi = specimen_bounds(res.final["pos"] * 1e3, res.final["rad"] * 1e3)
+    return hi[0] - lo[0]
+
+
+def write_study_report(ds, folder, measurements=None):
+    """All figures and the anisotropy table; returns their paths.
+    ``measurements`` (lab rows, e.g. the calibration data) are drawn over the
+    anisotropy curves."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     out = {}
     rows = anisotropy_table(ds)
     if rows:
         out["anisotropy_table"] = str(write_table(rows, folder / "anisotropy.csv"))
-        out["anisotropy_figure"] = str(anisotropy_figure(ds, folder / "anisotropy.png"))
+        out["anisotropy_figure"] = str(save(anisotropy_figure(ds, measurements),
+                                            folder / "anisotropy.png"))
     if "curve_axial_stress" in ds and np.isfinite(ds.curve_axial_stress.values).any():
-        out["stress_strain_figure"] = str(stress_strain_figure(ds, folder / "stress_strain.png"))
-    picture = failure_modes_figure(ds, folder / "failure_modes.png")
+        out["stress_strain_figure"] = str(save(stress_strain_figure(ds),
+                                               folder / "stress_strain.png"))
+    picture = failure_modes_figure(ds)
     if picture is not None:
-        out["failure_modes_figure"] = str(picture)
+        out["failure_modes_figure"] = str(save(picture, folder / "failure_modes.png"))
     return out

@@ -1,8 +1,10 @@
 """The study Dataset: one xarray Dataset per study, CF-style attributes, netCDF4.
 
-Dims: angle [deg], confinement [MPa] (0 = UCS), packing, plus crack_kind and
-record (stress-strain samples). Every data variable has ``units`` and
-``long_name``.
+Dims: angle [degree], confinement [MPa] (0 = UCS), packing, plus crack_kind and
+record (stress-strain samples). Every data variable has ``units`` (UDUNITS
+spellings, as CF asks) and ``long_name``. ``tensile_strength`` is NaN where the
+ISRM method rejects the disc (it broke at a platen, not by a central split);
+``tensile_strength_all`` keeps every disc's peak.
 """
 from datetime import datetime, timezone
 import json
@@ -17,7 +19,7 @@ from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
 from pipeline import __version__ as PIPELINE_VERSION
 from pipeline.run.properties import mohr_coulomb
 from pipeline.run.tasks import code_digest
-from pipeline.spec.quantities import QUANTITIES, RECORD_KEYS
+from pipeline.spec.quantities import QUANTITIES, RECORD_KEYS, cf_units
 from pipeline.spec.resolution import resolution as get_resolution
 
 CRACK_KINDS = tuple(f"{m}_{f}" for m in ("tension", "shear")
@@ -27,7 +29,7 @@ STATUS = {"ok": 0, "failed": 1, "missing": 2}
 
 
 def _declared(*names):
-    return {n: (QUANTITIES[n].units, QUANTITIES[n].long_name) for n in names}
+    return {n: (cf_units(QUANTITIES[n].units), QUANTITIES[n].long_name) for n in names}
 
 
 COMPRESSION = dict(
@@ -40,6 +42,8 @@ COMPRESSION = dict(
 )
 BRAZILIAN = dict(
     **_declared("tensile_strength"),
+    tensile_strength_all=("MPa", "Brazilian peak stress 2F/(pi D t) of every disc, those "
+                          "that broke at a platen included"),
     brazilian_steps=("1", "loading steps of the Brazilian test"),
     brazilian_central_cracks=("1", "cracks within D/4 of the disc centre at the peak load "
                               "(0: the disc broke from a platen contact, not by a "
@@ -98,9 +102,12 @@ def build_dataset(study, entries):
         if spec["test"] == "brazilian":
             v2["brazilian_status"][a, p] = status
             if ok:
-                v2["tensile_strength"][a, p] = rec[RECORD_KEYS["tensile_strength"]]
+                peak = rec[RECORD_KEYS["tensile_strength"]]
+                central = rec["central_cracks_at_peak"]
+                v2["tensile_strength_all"][a, p] = peak
+                v2["tensile_strength"][a, p] = peak if central else np.nan
                 v2["brazilian_steps"][a, p] = rec["steps"]
-                v2["brazilian_central_cracks"][a, p] = rec["central_cracks_at_peak"]
+                v2["brazilian_central_cracks"][a, p] = central
                 cracks2[a, p] = [rec["cracks"][k] for k in CRACK_KINDS]
                 idx = _resample(arr["curve_axial_stress"])
                 curves2["axial_strain"][a, p, :len(idx)] = arr["curve_axial_strain"][idx]
@@ -130,11 +137,16 @@ def build_dataset(study, entries):
         data[k] = (dims3, v3[k], dict(units=units, long_name=name))
     for k, (units, name) in BRAZILIAN.items():
         data[k] = (dims2, v2[k], dict(units=units, long_name=name))
+    data["tensile_strength"][2].update(
+        ancillary_variables="brazilian_central_cracks tensile_strength_all",
+        comment="NaN where the disc broke at a platen (brazilian_central_cracks = 0): the "
+                "ISRM method rejects such a test")
     for k in ("status", "brazilian_status"):
         data[k][2].update(flag_values=np.array([0, 1, 2], np.int8),
                           flag_meanings="ok failed missing")
     for k, v in (("cohesion", coh), ("friction_angle", phi)):
-        data[k] = (dims2, v, dict(units=QUANTITIES[k].units, long_name=QUANTITIES[k].long_name))
+        data[k] = (dims2, v, dict(units=cf_units(QUANTITIES[k].units),
+                                  long_name=QUANTITIES[k].long_name))
     data["crack_count"] = (dims3 + ("crack_kind",), cracks3,
                            dict(units="1", long_name="micro-cracks by mode and contact family"))
     data["brazilian_crack_count"] = (dims2 + ("crack_kind",), cracks2,
@@ -154,7 +166,7 @@ def build_dataset(study, entries):
                                                 "stress 2F/(pi D t)")))
     data.update(_failure_pictures(pictures, len(angles)))
     ds = xr.Dataset(data, coords=dict(
-        angle=("angle", angles, dict(units="deg", long_name="layering angle: dip of the "
+        angle=("angle", angles, dict(units="degree", long_name="layering angle: dip of the "
                                      "layers from the horizontal, load vertical")),
         confinement=("confinement", conf, dict(units="MPa", long_name="confining stress "
                                                "sigma_3 (0 = UCS)")),
@@ -164,8 +176,15 @@ def build_dataset(study, entries):
                                                         long_name="curve sample index"))))
     res = get_resolution(study.resolution)
     ds.attrs.update(
-        title=f"layered-rock DEM study {study.name}",
+        title=f"layered-rock DEM study {study.name}, {study.resolution} resolution",
         Conventions="CF-1.8",
+        institution=study.institution or "unspecified (the study's institution field)",
+        source=f"layered-rock-dem {PIPELINE_VERSION}: 2D flat-joint bonded-particle model "
+               f"{MODEL_VERSION}, virtual UCS, biaxial and Brazilian tests",
+        references=study.references or "none given (the study's references field)",
+        history=f"{datetime.now(timezone.utc).isoformat(timespec='seconds')} study "
+                f"{study.source and Path(study.source).name or study.name} run at "
+                f"'{study.resolution}' resolution",
         package_version=PIPELINE_VERSION, engine_version=ENGINE_VERSION,
         model_version=MODEL_VERSION, code_digest=code_digest(), git_commit=_git_commit(),
         study=study.to_json(), resolution=study.resolution,
@@ -227,14 +246,44 @@ def mohr_coulomb_grid(peak, conf):
     return coh, phi
 
 
+# when they were written, not what: a file that differs only in these is the same study
+PROVENANCE = ("created", "history", "git_commit")
+
+
 def write_netcdf(ds, path):
-    """Write atomically (a reader never sees a half-written file)."""
+    """Write atomically (a reader never sees a half-written file), compressed,
+    with string labels as CF character arrays. A file that already holds the
+    same study (equal but for ``PROVENANCE``) is left as it is, so re-running
+    a study does not touch its results. Returns (path, written)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    ds.to_netcdf(tmp, engine="netcdf4")
+    encoding = {k: dict(zlib=True, complevel=4) for k in ds.data_vars}
+    encoding.update({k: dict(dtype="S1") for k, v in ds.variables.items() if v.dtype.kind == "U"})
+    ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+    if path.is_file() and _same_study(tmp, path):
+        tmp.unlink()
+        return path, False
     os.replace(tmp, path)
-    return path
+    return path, True
 
 
-__all__ = ["build_dataset", "write_netcdf", "CRACK_KINDS", "STATUS"]
+def _same_study(new, old):
+    try:
+        with xr.open_dataset(new) as a, xr.open_dataset(old) as b:
+            attrs = [{k: v for k, v in d.attrs.items() if k not in PROVENANCE} for d in (a, b)]
+            return (attrs[0].keys() == attrs[1].keys()
+                    and all(np.array_equal(v, attrs[1][k]) for k, v in attrs[0].items())
+                    and a.drop_attrs(deep=False).identical(b.drop_attrs(deep=False)))
+    except (OSError, ValueError):
+        return False
+
+
+def brazilian_peaks(ds):
+    """(angle, packing) Brazilian peak stress of every disc, those that broke
+    at a platen included: ``tensile_strength_all`` (``tensile_strength`` in a
+    file written before the platen failures were set apart)."""
+    return ds["tensile_strength_all"] if "tensile_strength_all" in ds else ds.tensile_strength
+
+
+__all__ = ["build_dataset", "brazilian_peaks", "write_netcdf", "CRACK_KINDS", "STATUS"]

@@ -6,6 +6,7 @@ existing cluster instead: `dask scheduler` + `dask worker`, dask-jobqueue or
 dask-gateway. A lost worker's tasks are re-run by dask; results are keyed by
 task id, so no point is lost or duplicated.
 """
+import importlib.util
 import logging
 import os
 import sys
@@ -36,17 +37,29 @@ def open_client(workers=2, scheduler=None):
             raise SchedulerUnreachable(f"cannot reach the dask scheduler at {address!r}: "
                                        f"{err}") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
-    return Client(cluster), cluster
+                           dashboard_address=":0" if _has_bokeh() else None,
+                           silence_logs=logging.ERROR)
+    client = Client(cluster)
+    if client.dashboard_link and _has_bokeh():
+        sys.stderr.write(f"dask dashboard: {client.dashboard_link}\n")
+    return client, cluster
+
+
+def _has_bokeh():
+    """The dask dashboard needs bokeh (the ``dashboard`` extra)."""
+    return importlib.util.find_spec("bokeh") is not None
 
 
 class LazyClient:
     """A client opened on first use (a run served from the cache needs none)
     and closed with its cluster on exit: ``with LazyClient(2) as client:
-    client()``."""
+    client()``. Given an open ``client`` (e.g. a notebook's), it uses that one
+    and leaves it open."""
 
-    def __init__(self, workers=2, scheduler=None):
-        self.workers, self.scheduler, self.opened = workers, scheduler, None
+    def __init__(self, workers=2, scheduler=None, client=None):
+        self.workers, self.scheduler = workers, scheduler
+        self.opened = None if client is None else (client, None)
+        self.owned = client is None
 
     def __call__(self):
         if self.opened is None:
@@ -57,7 +70,7 @@ class LazyClient:
         return self
 
     def __exit__(self, *exc):
-        if self.opened is not None:
+        if self.opened is not None and self.owned:
             client, cluster = self.opened
             client.close()
             if cluster is not None:
@@ -83,14 +96,22 @@ class Progress:
             return
         frac = self.done / self.total
         bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        elapsed = time.perf_counter() - self.t0
+        left = self.total - self.done
+        # the longest tests go first, so this rate errs on the long side
+        eta = f", about {_duration(elapsed * left / self.done)} left" if left else ""
         line = (f"[{bar}] {self.done}/{self.total} done, {self.failed} failed, "
-                f"{self.total - self.done} remaining, {time.perf_counter() - self.t0:.0f} s")
+                f"{left} remaining, {_duration(elapsed)}{eta}")
         if self.tty:
             self.stream.write("\r" + line + ("\n" if self.done == self.total else ""))
         elif int(10 * frac) != self._last_decile:
             self._last_decile = int(10 * frac)
             self.stream.write(line + "\n")
         self.stream.flush()
+
+
+def _duration(seconds):
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
 
 
 # relative cost of the tests: the longest go first, so no worker is left

@@ -68,7 +68,9 @@ def _packing(key):
 
 
 def run_task(task):
-    """Run one task; returns a payload dict (record, curves, failure picture)."""
+    """Run one task; returns a payload dict (record, curves, failure picture,
+    and the model version and code digest that made it)."""
+    made_by = {"model_version": MODEL_VERSION, "code_digest": code_digest()}
     spec = spec_of(task)
     t0 = time.perf_counter()
     try:
@@ -78,11 +80,11 @@ def run_task(task):
         kind = ("unstable" if isinstance(err, experiment.SimulationUnstable)
                 else type(err).__name__)
         return {"status": "failed", "reason": f"{kind}: {err}",
-                "traceback": traceback.format_exc(limit=4), "spec": task["spec"]}
+                "traceback": traceback.format_exc(limit=4), "spec": task["spec"], **made_by}
     h = res.history
     arrays = {f"curve_{k}": np.asarray(h[k], float) for k in CURVE_KEYS}
     arrays.update(final_pos=res.final["pos"], final_rad=res.final["rad"],
                   final_label=res.final["label"])
     arrays.update({f"crack_{k}": v for k, v in res.cracks.items()})
     rec["task_time_s"] = time.perf_counter() - t0      # genesis and set-up included
-    return {"status": "ok", "record": rec, "arrays": arrays, "spec": task["spec"]}
+    return {"status": "ok", "record": rec, "arrays": arrays, "spec": task["spec"], **made_by}

@@ -18,7 +18,8 @@ import numpy as np
 import xarray as xr
 
 from pipeline.spec.points import Point
-from pipeline.spec.quantities import MEASURED_TESTS, PROPERTIES, QUANTITIES, quantities_of
+from pipeline.spec.quantities import (MEASURED_TESTS, PROPERTIES, QUANTITIES, cf_units,
+                                      quantities_of)
 
 COLUMNS = ("test", "angle_deg", "confinement_mpa", "quantity", "value", "std")
 
@@ -170,11 +171,11 @@ def to_dataset(measurements):
                 shape = (len(angles), len(confs)) if two_d else (len(angles),)
                 dims = ("angle", "confinement") if two_d else ("angle",)
                 data[name] = (dims, np.full(shape, np.nan),
-                              dict(units=m.units, long_name=f"measured {m.quantity}"
+                              dict(units=cf_units(m.units), long_name=f"measured {m.quantity}"
                                    + (" (standard deviation)" if suffix else "")))
             idx = (angles.index(m.angle_deg),) + ((confs.index(m.confinement_mpa),)
                                                   if two_d else ())
             data[name][1][idx] = val
     return xr.Dataset(data, coords=dict(
-        angle=("angle", np.array(angles, float), dict(units="deg")),
+        angle=("angle", np.array(angles, float), dict(units="degree")),
         confinement=("confinement", np.array(confs, float), dict(units="MPa"))))

@@ -14,23 +14,34 @@ class Quantity:
     units: str
     long_name: str
     limits: tuple           # allowed measured range (lo, hi]; 0 allowed for ratios
+    label: str              # short name for axes and tables
 
 
 QUANTITIES = {q.name: q for q in (
     Quantity("peak_stress", ("ucs", "triaxial"), "peak_stress_mpa", "MPa",
-             "peak axial stress sigma_1 (compression positive)", (0, 1e4)),
+             "peak axial stress sigma_1 (compression positive)", (0, 1e4), "peak stress"),
     Quantity("youngs_modulus", ("ucs", "triaxial"), "youngs_modulus_gpa", "GPa",
-             "Young's modulus, tangent at 50 % of peak (ISRM)", (0, 1e4)),
+             "Young's modulus, tangent at 50 % of peak (ISRM)", (0, 1e4), "Young's modulus"),
     Quantity("poisson_ratio", ("ucs", "triaxial"), "poisson_ratio", "1",
-             "Poisson's ratio at 40-60 % of peak", (0, 0.5)),
+             "Poisson's ratio at 40-60 % of peak", (0, 0.5), "Poisson's ratio"),
     Quantity("tensile_strength", ("brazilian",), "tensile_strength_mpa", "MPa",
-             "Brazilian tensile strength 2F/(pi D t)", (0, 1e3)),
+             "Brazilian tensile strength 2F/(pi D t)", (0, 1e3), "tensile strength"),
     Quantity("cohesion", ("envelope",), None, "MPa",
-             "cohesion from a linear Mohr-Coulomb fit of peak sigma_1 vs sigma_3", (0, 1e4)),
+             "cohesion from a linear Mohr-Coulomb fit of peak sigma_1 vs sigma_3", (0, 1e4),
+             "cohesion"),
     Quantity("friction_angle", ("envelope",), None, "deg",
-             "friction angle from the same Mohr-Coulomb fit", (0, 90)),
+             "friction angle from the same Mohr-Coulomb fit", (0, 90), "friction angle"),
 )}
 MEASURED_TESTS = ("ucs", "triaxial", "brazilian", "envelope")
+# tables and messages say "deg"; files follow CF, whose units are UDUNITS spellings
+_UDUNITS = {"deg": "degree"}
+
+
+def cf_units(units):
+    """``units`` as the UDUNITS vocabulary spells them (for netCDF attributes)."""
+    return _UDUNITS.get(units, units)
+
+
 # {quantity: key in a task record}
 RECORD_KEYS = {q.name: q.record_key for q in QUANTITIES.values() if q.record_key}
 

@@ -3,8 +3,9 @@ user units. ``load_study`` validates it completely before anything runs, and
 every error names the field and the allowed range. The fields, their defaults
 and ranges are described in docs/study-format.md.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import json
+import os
 from pathlib import Path
 import re
 import runpy
@@ -17,13 +18,15 @@ from pipeline.spec.knobs import scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.microparameters import to_material, to_model
 from pipeline.spec.points import TESTS, TestSpec, grid_problem, runnable_tests
+from pipeline.spec.quantities import PROPERTIES, QUANTITIES
 from pipeline.spec.resolution import resolution as get_resolution
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
-          "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws")
+          "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws",
+          "institution", "references")
 CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "brazilian_packings", "rounds",
-                      "start")
+                      "start", "reference_values")
 ROUNDS = 2           # default number of times the calibration stages repeat
 
 
@@ -46,9 +49,30 @@ class Study:
     calibration: dict = None
     effects: dict = None
     brazilian_jaws: str = "flat"
+    institution: str = ""
+    references: str = ""
+    source: str = None          # the study file, when loaded from one
 
     def to_json(self):
-        return json.dumps(self.__dict__, sort_keys=True)
+        """The study as JSON, with no path of this machine in it: the study
+        file by name, the calibration data relative to the study file."""
+        d = dict(self.__dict__)
+        if self.source:
+            d["source"] = Path(self.source).name
+            if self.calibration:
+                d["calibration"] = dict(self.calibration, measurements=os.path.relpath(
+                    self.calibration["measurements"], Path(self.source).resolve().parent))
+        return json.dumps(d, sort_keys=True)
+
+    def results_root(self):
+        """Where the study's results folder goes unless told: ``results/`` of
+        the project when the study file sits in its ``studies/`` folder, else
+        ``results/`` beside the study file; ``results/`` of the working
+        directory for a study made in code."""
+        if not self.source:
+            return Path("results")
+        home = Path(self.source).resolve().parent
+        return (home.parent if home.name == "studies" else home) / "results"
 
     def model(self):
         """The engine's Model of this study: its SI material and effects."""
@@ -149,7 +173,31 @@ def _calibration(value, base_dir):
     for k, v in start.items():
         _num(f"calibration.start.{k}", v, 0.0, 1e6, lo_open=True)
     return dict(measurements=str(path.resolve()), angle_deg=angle, packings=packings,
-                brazilian_packings=braz, rounds=rounds, start=dict(start))
+                brazilian_packings=braz, rounds=rounds, start=dict(start),
+                reference_values=_reference_values(value.get("reference_values", {})))
+
+
+def _reference_values(value):
+    """{column name: {property: value in its table units}}: other models' or
+    papers' values shown beside the calibration's in its table."""
+    if not isinstance(value, dict):
+        raise ValueError("study.calibration.reference_values must map a column name to "
+                         "{property: value}")
+    for column, values in value.items():
+        if not isinstance(column, str) or not re.fullmatch(r"[A-Za-z0-9_]+", column):
+            raise ValueError(f"study.calibration.reference_values: column name {column!r} "
+                             "must be letters, digits or _")
+        if not isinstance(values, dict):
+            raise ValueError(f"study.calibration.reference_values.{column} must map "
+                             f"properties ({', '.join(PROPERTIES)}) to values")
+        for name, v in values.items():
+            if name not in PROPERTIES:
+                raise ValueError(f"study.calibration.reference_values.{column}: unknown "
+                                 f"property {name!r}; allowed: {', '.join(PROPERTIES)}")
+            lo, hi = QUANTITIES[PROPERTIES[name].quantity].limits
+            _num(f"calibration.reference_values.{column}.{name}", v, lo, hi, lo_open=True,
+                 units=PROPERTIES[name].units)
+    return {c: dict(v) for c, v in value.items()}
 
 
 def validate_study(d, base_dir=None):
@@ -199,9 +247,9 @@ def validate_study(d, base_dir=None):
               for f in ("mica_thickness_mm", "quartz_thickness_mm"))
     speed = _speeds(d.get("platen_speed", Loading.platen_speed))
     seed = _num("seed", d.get("seed", 0), 0, 2 ** 31, integer=True)
-    desc = d.get("description", "")
-    if not isinstance(desc, str):
-        raise ValueError("study.description must be text")
+    for field in ("description", "institution", "references"):
+        if not isinstance(d.get(field, ""), str):
+            raise ValueError(f"study.{field} must be text")
     effects = check_effects(d.get("effects") or {})
     jaws = d.get("brazilian_jaws", "flat")
     check_jaws(jaws, "brazilian_jaws")
@@ -210,7 +258,8 @@ def validate_study(d, base_dir=None):
         scaled_material(d["material"], calibration["start"])   # names the bad knob
     return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
                  tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,
-                 speed, seed, desc, calibration, effects, jaws)
+                 speed, seed, d.get("description", ""), calibration, effects, jaws,
+                 d.get("institution", ""), d.get("references", ""))
 
 
 def _speeds(value):
@@ -236,5 +285,5 @@ def load_study(path, resolution=None):
         raise ValueError(f"study file {path.name}: {type(err).__name__}: {err}") from None
     if "STUDY" not in ns:
         raise ValueError(f"study file {path.name} defines no STUDY")
-    study = validate_study(ns["STUDY"], path.parent)
+    study = replace(validate_study(ns["STUDY"], path.parent), source=str(path.resolve()))
     return study.with_resolution(resolution) if resolution else study

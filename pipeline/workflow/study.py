@@ -11,12 +11,15 @@ from pipeline.report.study import write_study_report
 from pipeline.run.dataset import write_netcdf
 from pipeline.run.scheduler import LazyClient
 from pipeline.run.sweep import sweep
+from pipeline.spec.measurements import load_measurements
 from pipeline.spec.resolution import finest_first
 
 
 def output_dir(study, out=None):
-    """The study's folder: its calibrations, task cache and results."""
-    return Path(out or "results") / study.name
+    """The study's folder: its calibrations, task cache and results, in ``out``
+    or else in the study's results root (``Study.results_root``), whatever the
+    working directory."""
+    return Path(out or study.results_root()) / study.name
 
 
 def sweep_dir(study, folder):
@@ -27,7 +30,7 @@ def sweep_dir(study, folder):
 
 
 def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibrate=True,
-              log=None, cache=None, base_calibration=None):
+              log=None, cache=None, base_calibration=None, client=None):
     """Run (or resume) a study; returns a summary dict.
 
     A study that names calibration data is first calibrated (or its saved
@@ -39,6 +42,8 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibra
     several runs of one study, e.g. variants with effects; ``base_calibration``
     (a results folder) calibrates the study without its effects there and
     sweeps the effects on top, as synthetic data with a hidden effect needs.
+    An open dask ``client`` is used (and left open) instead of ``workers`` /
+    ``scheduler``.
     """
     t0 = time.perf_counter()
     folder = output_dir(study, out)
@@ -46,8 +51,8 @@ def run_study(study, out=None, workers=2, scheduler=None, progress=True, calibra
     log = log or (lambda msg: sys.stderr.write(msg + "\n"))
     old = signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
-        with LazyClient(workers, scheduler) as client:
-            return _run(study, folder, cache, client, progress, calibrate, log, t0,
+        with LazyClient(workers, scheduler, client) as lazy:
+            return _run(study, folder, cache, lazy, progress, calibrate, log, t0,
                         base_calibration)
     finally:
         signal.signal(signal.SIGTERM, old)
@@ -69,10 +74,12 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
                             {r["quantity"]: round(r["error_pct"], 2)
                              for r in calibration_table(calibration)}))
     results = sweep_dir(study, folder)
-    path = write_netcdf(ds, results / f"{study.name}.nc")
-    figures = write_study_report(ds, results)
+    path, written = write_netcdf(ds, results / f"{study.name}.nc")
+    lab = load_measurements(study.calibration["measurements"]) if study.calibration else None
+    figures = write_study_report(ds, results, lab)
     return dict(study=study.name, resolution=study.resolution, **counts,
-                output=str(path), figures=figures, wall_time_s=time.perf_counter() - t0,
+                output=str(path), output_unchanged=not written, figures=figures,
+                wall_time_s=time.perf_counter() - t0,
                 calibration=None if calibration is None else dict(
                     knobs=calibration["knobs"], runs_computed=calibration["runs_computed"],
                     table=calibration_table(calibration)))

@@ -7,22 +7,24 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from pipeline.run.dataset import brazilian_peaks
 from pipeline.spec.measurements import COLUMNS
 from pipeline.spec.points import compression_test
 from pipeline.workflow.study import run_study
 
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
-               progress=True):
+               progress=True, client=None):
     """Run ``study`` with the hidden ``effects`` on the calibration saved in the
     results folder ``base`` (sharing its task cache) and write its packing
-    means with noise to the measurements CSV ``out``. Returns a summary dict."""
+    means with noise to the measurements CSV ``out``. Returns a summary dict.
+    An open dask ``client`` is used instead of ``workers`` / ``scheduler``."""
     base = Path(base)
     tag = "_".join(f"{name}_" + "_".join(f"{k}{v:g}" for k, v in sorted(params.items()))
                    for name, params in sorted(effects.items())) or "none"
     summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
                         scheduler, progress=progress, cache=base / "tasks",
-                        base_calibration=base)
+                        base_calibration=base, client=client)
     with xr.open_dataset(summary["output"]) as ds:
         rows = synthetic_rows(ds.load(), noise, seed)
     note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
@@ -48,9 +50,9 @@ def synthetic_rows(ds, noise, seed):
             for q in quantities:
                 rows.append((test, a, c, q, float(ds[q].sel(angle=a, confinement=c)
                                                   .mean("packing"))))
-        if "tensile_strength" in ds and np.isfinite(ds.tensile_strength.sel(angle=a)).any():
+        if "tensile_strength" in ds and np.isfinite(brazilian_peaks(ds).sel(angle=a)).any():
             rows.append(("brazilian", a, math.nan, "tensile_strength",
-                         float(ds.tensile_strength.sel(angle=a).mean("packing"))))
+                         float(brazilian_peaks(ds).sel(angle=a).mean("packing"))))
     out = []
     for test, a, c, q, v in rows:
         if not math.isfinite(v):

@@ -1,6 +1,8 @@
 """Calibration: the knobs, the lab file checks, and recovery of known knobs
 from data the model itself produced (tiny resolution)."""
 import json
+from pathlib import Path
+import re
 
 import numpy as np
 import pytest
@@ -16,6 +18,7 @@ from pipeline.run.scheduler import open_client
 from pipeline.spec.study import load_study
 from conftest import STUDY
 
+QUARTZ = Path(__file__).parents[2] / "studies" / "quartz_schist.py"
 LAB = """test,angle_deg,confinement_mpa,quantity,value,std
 ucs,0,0,peak_stress,{ucs},
 ucs,0,0,youngs_modulus,{youngs_modulus},
@@ -72,13 +75,39 @@ def test_calibration_targets_need_every_quantity(tmp_path):
 
 def test_the_quartz_schist_lab_file_gives_table_4():
     from pathlib import Path
-    path = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
-    targets, confs = calibration_targets(path, 0.0)
+    study = load_study(Path(__file__).parents[2] / "studies" / "quartz_schist.py")
+    targets, confs = calibration_targets(study.calibration["measurements"], 0.0)
     assert confs == [2.0, 4.0, 6.0]
-    rows = calibration_table(dict(lab=targets, model=targets))
+    rows = calibration_table(dict(lab=targets, model=targets,
+                                  reference_values=study.calibration["reference_values"]))
     assert [r["lab"] for r in rows] == [59.84, 33, 11.11, 53.17, 6.65]
-    assert [r["paper_pfc2d"] for r in rows] == [57.5, 32.3, 10.54, 53.8, 6.77]
+    # the paper's own PFC2D column, as the study names it
+    assert [r["reference"]["paper_pfc2d"] for r in rows] == [57.5, 32.3, 10.54, 53.8, 6.77]
     assert all(r["error_pct"] == 0 for r in rows)
+
+
+def test_a_study_without_reference_values_has_no_reference_column():
+    targets = {q: 1.0 for q in PROPERTIES}
+    rows = calibration_table(dict(lab=targets, model=targets))
+    assert all(r["reference"] == {} for r in rows)
+    assert saved._table_csv(dict(lab=targets, model=targets)).splitlines()[0] == \
+        "quantity,lab,model,error_pct"
+
+
+@pytest.mark.parametrize("refs, message", [
+    ("paper", "must map a column name"),
+    ({"a b": {}}, "column name 'a b'"),
+    ({"paper": {"ucs_mpa": 1.0}}, "unknown property 'ucs_mpa'; allowed: ucs"),
+    ({"paper": {"friction_angle": 95.0}}, "reference_values.paper.friction_angle = 95.0 deg "
+                                          "is outside the allowed range (0, 90]"),
+])
+def test_bad_reference_values_are_refused_naming_the_field(refs, message):
+    import runpy
+    from pipeline.spec.study import validate_study
+    d = runpy.run_path(str(QUARTZ))["STUDY"]
+    d["calibration"] = dict(d["calibration"], reference_values=refs)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        validate_study(d, QUARTZ.parent)
 
 
 def test_a_bad_calibration_block_is_refused_before_anything_runs(tmp_path):

@@ -35,9 +35,30 @@ def test_tiny_ucs_prints_properties_and_json(tmp_path):
     out = cli("test-one", "--test", "ucs", "--angle", "45", "--resolution", "tiny",
               "--figure", str(fig), "--json")
     assert out.returncode == 0, out.stderr
-    rec = json.loads(out.stdout.strip().splitlines()[-1])
+    rec = json.loads(out.stdout)       # with --json, stdout is the JSON and nothing else
     assert rec["test"] == "ucs" and rec["angle_deg"] == 45 and rec["resolution"] == "tiny"
     assert rec["peak_stress_mpa"] > 0 and rec["youngs_modulus_gpa"] > 0
     assert rec["cracks"]["total"] == rec["cracks"]["tension"] + rec["cracks"]["shear"]
-    assert "MPa" in out.stdout and "GPa" in out.stdout
     assert fig.read_bytes()[:4] == b"\x89PNG"
+    # the material it ran is said, on stderr and in the result
+    assert "Table 3 as published (uncalibrated)" in out.stderr
+    assert "uncalibrated" in rec["material"]
+    text = cli("test-one", "--test", "brazilian", "--angle", "0", "--resolution", "tiny")
+    assert text.returncode == 0, text.stderr
+    assert "tensile strength" in text.stdout and "MPa" in text.stdout
+
+
+def test_a_study_point_runs_with_the_studys_material_and_says_which(tmp_path):
+    from conftest import copy_study
+    studies = tmp_path / "studies"
+    studies.mkdir()
+    path = copy_study(studies)
+    out = cli("test-one", "--study", str(path), "--test", "triaxial", "--angle", "60",
+              "--confinement", "4", "--json")
+    assert out.returncode == 0, out.stderr
+    rec = json.loads(out.stdout)
+    assert rec["resolution"] == "tiny"           # the study's, not the command's default
+    assert rec["material"] == "study tiny_study as written (it names no calibration data)"
+    assert "material: study tiny_study as written" in out.stderr
+    bad = cli("test-one", "--study", str(path), "--test", "ucs", "--angle", "100")
+    assert bad.returncode == 2 and "angle" in bad.stderr and "Traceback" not in bad.stderr

@@ -59,13 +59,13 @@ def test_synthesize_and_compare_commands(local_run, tmp_path):
            "platen_friction", "--param", "friction=0.4", "--noise", "0.0", "--out", str(syn),
            "--workdir", str(tmp_path / "work"), "--no-progress", "--json"]
     res = json.loads(subprocess.run(cmd, capture_output=True, text=True, check=True)
-                     .stdout.strip().splitlines()[-1])
+                     .stdout)
     assert res["rows"] == 8 and res["effects"] == {"platen_friction": {"friction": 0.4}}
     assert "hidden effect platen_friction" in syn.read_text().splitlines()[0]
     cmp_ = subprocess.run([sys.executable, "-m", "pipeline", "compare", summary["output"],
                            "--measurements", str(syn), "--out", str(tmp_path / "cmp"),
                            "--json"], capture_output=True, text=True, check=True)
-    result = json.loads(cmp_.stdout.strip().splitlines()[-1])
+    result = json.loads(cmp_.stdout)
     per = result["metrics"]["per_quantity"]
     # platen friction acts on the compression tests, not on the Brazilian disc
     assert per["peak_stress"]["rms_rel_error"] > 0.02
@@ -84,7 +84,7 @@ def test_synthesize_measures_only_the_chosen_points(tmp_path):
             "--workdir", str(tmp_path / "work"), "--no-progress"]
     res = json.loads(subprocess.run(base + ["--angles", "0", "--tests", "ucs", "--json"],
                                     capture_output=True, text=True, check=True)
-                     .stdout.strip().splitlines()[-1])
+                     .stdout)
     assert res["rows"] == 2
     rows = [m for m in load_measurements(syn)]
     assert {(m.test, m.angle_deg, m.quantity) for m in rows} == {

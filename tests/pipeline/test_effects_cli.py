@@ -12,7 +12,7 @@ from pipeline.spec.study import load_study
 def test_effects_lists_parameters_units_and_references():
     out = subprocess.run([sys.executable, "-m", "pipeline", "effects", "--json"],
                          capture_output=True, text=True, check=True).stdout
-    listing = json.loads(out.strip().splitlines()[-1])
+    listing = json.loads(out)
     names = [e["name"] for e in listing]
     assert names[:5] == ["weak_bedding", "foliation_stiffness", "strength_scatter",
                          "foliation_microcracks", "platen_friction"]
@@ -20,7 +20,9 @@ def test_effects_lists_parameters_units_and_references():
         assert e["reference"] and e["parameters"]
         for p in e["parameters"]:
             assert p["lo"] <= p["off"] <= p["hi"] and p["units"]
-    assert "anisotropy_ratio [1] in [0.2, 5], off at 1" in out
+    text = subprocess.run([sys.executable, "-m", "pipeline", "effects"],
+                          capture_output=True, text=True, check=True).stdout
+    assert "anisotropy_ratio [1] in [0.2, 5], off at 1" in text
 
 
 def test_a_study_with_effects_hashes_them_and_records_them(tmp_path):

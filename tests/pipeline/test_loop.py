@@ -75,7 +75,7 @@ def _command_json(command, work, *options):
                           "--measurements", str(work / "hidden.csv"), *options,
                           "--out", str(work), "--json"],
                          capture_output=True, text=True, check=True)
-    return json.loads(res.stdout.strip().splitlines()[-1])
+    return json.loads(res.stdout)
 
 
 def test_the_diagnose_command_writes_its_report(hidden_friction, work):

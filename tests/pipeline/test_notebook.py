@@ -1,5 +1,4 @@
 """The quartz-schist analysis notebook runs top to bottom on a study dataset."""
-import os
 from pathlib import Path
 
 import pytest
@@ -12,19 +11,24 @@ def test_analysis_notebook_runs_on_a_tiny_dataset(local_run, tmp_path, monkeypat
     nbclient = pytest.importorskip("nbclient")
     _, summary = local_run
     monkeypatch.setenv("QS_DATASET", summary["output"])
-    monkeypatch.setenv("QS_FIGURES", str(tmp_path))
     nb = nbformat.read(NOTEBOOK, as_version=4)
+    before = sorted(p.name for p in NOTEBOOK.parent.iterdir())
     nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
                             resources={"metadata": {"path": str(NOTEBOOK.parent)}}).execute()
+    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
+    assert not errors, errors
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
                    for o in c.get("outputs", []))
     assert "tiny_study.nc: resolution tiny" in text
     assert "UCS minimum at" in text
-    # the figures were drawn from the netCDF alone
-    assert (tmp_path / "failure_modes_notebook.png").stat().st_size > 10_000
-    assert (tmp_path / "stress_strain_notebook.png").stat().st_size > 10_000
-    errors = [o for c in nb.cells for o in c.get("outputs", []) if o.output_type == "error"]
-    assert not errors, errors
+    # every figure cell shows its figure inline (importing the report must not
+    # switch the notebook's backend), drawn from the netCDF alone
+    figure_cells = [c for c in nb.cells if c.cell_type == "code"
+                    and ("figure(" in c.source or "plt.subplots" in c.source)]
+    assert len(figure_cells) == 4
+    for cell in figure_cells:
+        assert any("image/png" in o.get("data", {}) for o in cell.outputs), cell.source
+    assert sorted(p.name for p in NOTEBOOK.parent.iterdir()) == before   # nothing written
 
 
 def test_diagnosis_notebook_walks_the_loop_on_a_tiny_study(tmp_path, monkeypatch):
@@ -44,6 +48,8 @@ def test_diagnosis_notebook_walks_the_loop_on_a_tiny_study(tmp_path, monkeypatch
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code"
                    for o in c.get("outputs", []))
     assert "hidden: weak_bedding with strength_ratio = 0.525" in text
+    where = next(c for c in nb.cells if "where_it_fails_figure(diag" in c.source)
+    assert any("image/png" in o.get("data", {}) for o in where.outputs)
     assert "verdict: missing effect: weak_bedding" in text
     assert "added weak_bedding: strength_ratio =" in text
     folder = tmp_path / "diag_tiny" / "diagnosis_walkthrough"

@@ -101,7 +101,7 @@ def test_interrupted_cli_resumes_with_only_the_missing_tasks(tmp_path):
     assert 2 <= done < 6 and "resume" in err
     again = _cli("run", str(STUDY), "--out", str(out), "--json", "--no-progress")
     stdout, err = again.communicate(timeout=600)
-    summary = json.loads(stdout.strip().splitlines()[-1])
+    summary = json.loads(stdout)
     assert summary["cached"] == done and summary["computed"] == 6 - done
 
 
@@ -138,7 +138,7 @@ def test_plot_command_redraws_the_figures(local_run, tmp_path):
                           "--out", str(tmp_path), "--json"], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr
-    figures = json.loads(out.stdout.strip().splitlines()[-1])
+    figures = json.loads(out.stdout)
     with open(figures["anisotropy_table"]) as f:
         header = f.readline()
     assert header.startswith("rank,property,units,min,angle_of_min")
@@ -147,7 +147,7 @@ def test_plot_command_redraws_the_figures(local_run, tmp_path):
                            "--against", local_run[1]["output"], "--out", str(tmp_path),
                            "--json"], capture_output=True, text=True, timeout=300)
     assert both.returncode == 0, both.stderr
-    drawn = json.loads(both.stdout.strip().splitlines()[-1])
+    drawn = json.loads(both.stdout)
     assert Path(drawn["comparison_figure"]).read_bytes()[:4] == b"\x89PNG"
     missing = subprocess.run([sys.executable, "-m", "pipeline", "plot", local_run[1]["output"],
                               "--against", str(tmp_path / "other.nc")],
