@@ -44,7 +44,8 @@ def stress_strain_figure(ds, packing=0):
         ax.set_title("UCS" if c == 0 else f"\u03c3\u2083 = {c:g} MPa", fontsize=9)
         ax.set_xlabel("axial strain [10$^{-3}$]")
     axes[0][0].set_ylabel("axial stress [MPa]")
-    axes[0][-1].legend(fontsize=6, title="layering", title_fontsize=7)
+    # below the curves' post-peak ends: the one corner no curve crosses
+    axes[0][-1].legend(fontsize=6, title="layering", title_fontsize=7, loc="lower right")
     fig.suptitle(f"{ds.attrs.get('title', 'study')}: stress-strain curves, packing {packing}",
                  fontsize=8)
     fig.tight_layout()
