@@ -281,8 +281,8 @@ def _same_study(new, old):
 
 def brazilian_peaks(ds):
     """(angle, packing) Brazilian peak stress of every disc, those that broke
-    at a platen included: ``tensile_strength_all`` (``tensile_strength`` in a
-    file written before the platen failures were set apart)."""
+    at a platen included: ``tensile_strength_all``, or ``tensile_strength`` in
+    a file without it (which then holds every disc)."""
     return ds["tensile_strength_all"] if "tensile_strength_all" in ds else ds.tensile_strength
 
 
