@@ -8,6 +8,7 @@ from pathlib import Path
 
 from dem_core import MODEL_VERSION
 from pipeline.calibrate.stages import PLATEN_NOTE, STAGES, calibrate
+from pipeline.run.cache import json_default
 from pipeline.spec.quantities import PROPERTIES
 from pipeline.spec.resolution import RESOLUTIONS, finest_first
 from pipeline.spec.study import ROUNDS
@@ -48,7 +49,7 @@ def save(result, folder):
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     json_path = saved_path(folder, result["resolution"])
-    json_path.write_text(json.dumps(result, indent=1, sort_keys=True, default=_plain))
+    json_path.write_text(json.dumps(result, indent=1, sort_keys=True, default=json_default))
     json_path.with_suffix(".csv").write_text(_table_csv(result))
     for res in finest_first():
         path = saved_path(folder, res)
@@ -58,12 +59,6 @@ def save(result, folder):
             (folder / "calibration.csv").write_text(_table_csv(finest))
             break
     return json_path
-
-
-def _plain(v):
-    if hasattr(v, "item"):
-        return v.item()
-    raise TypeError(f"not JSON serialisable: {type(v)}")
 
 
 def calibration_key(study):

@@ -5,6 +5,7 @@ import json
 import math
 import sys
 
+from pipeline.run.cache import json_default
 
 STUDY_DIMS = ("angle", "packing")
 
@@ -22,7 +23,7 @@ def emit(args, text, payload):
     """The command's result on stdout: the text, or with --json the payload as
     one JSON object and nothing else (messages and progress go to stderr)."""
     if getattr(args, "json", False):
-        sys.stdout.write(json.dumps(_finite(payload), default=jsonable, allow_nan=False)
+        sys.stdout.write(json.dumps(_finite(payload), default=json_default, allow_nan=False)
                          + "\n")
     elif text:
         sys.stdout.write(text.rstrip("\n") + "\n")
@@ -45,16 +46,6 @@ def _finite(v):
     if hasattr(v, "__fspath__"):
         return str(v)
     return v
-
-
-def jsonable(v):
-    if hasattr(v, "item"):
-        return v.item()
-    raise TypeError(f"not JSON serialisable: {type(v)}")
-
-
-def clean(rec):
-    return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in rec.items()}
 
 
 def load_results(name):

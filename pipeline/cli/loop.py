@@ -1,7 +1,6 @@
 """Commands of the model-versus-measurement loop and the results: compare,
 synthesize, diagnose, improve and plot."""
-from pipeline.cli.common import (InputError, checked, clean, emit, load_results, log, numbers,
-                                 params)
+from pipeline.cli.common import InputError, checked, emit, load_results, log, numbers, params
 
 
 def compare_cmd(args):
@@ -37,7 +36,7 @@ def compare_cmd(args):
                      f"{100 * s['rms_rel_error']:>15.1f}%{s['max_abs_z']:>9.2f}")
     lines += [f"table: {table}", f"figure: {figure}"]
     emit(args, "\n".join(lines), dict(metrics=m, table=str(table), figure=str(figure),
-                                      rows=[clean(r) for r in rows]))
+                                      rows=rows))
     return 0
 
 
@@ -155,7 +154,7 @@ def plot_cmd(args):
         raise InputError(str(err)) from None
     out = Path(args.out or path.parent)
     tagged = _tags([(path, ds), *others])
-    for (other, _), (tag, d) in zip(others, tagged[1:]):
+    for (other, _), (_, d) in zip(others, tagged[1:]):
         if not any(property_grid(d, n) is not None for n in PROPERTIES):
             raise InputError(f"--against {other}: it holds none of the properties the "
                              f"comparison draws ({', '.join(PROPERTIES)})")

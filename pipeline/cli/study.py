@@ -1,5 +1,5 @@
 """Commands on a study: run, calibrate, test-one and the effects listing."""
-from pipeline.cli.common import InputError, clean, emit, log
+from pipeline.cli.common import InputError, emit, log
 
 
 def test_one_cmd(args):
@@ -42,7 +42,7 @@ def test_one_cmd(args):
                  f"(stopped: {rec['stop_reason']})")
     if args.figure:
         lines.append(f"  figure: {rec['figure']}")
-    emit(args, "\n".join(lines), clean(rec))
+    emit(args, "\n".join(lines), rec)
     return 0
 
 

@@ -34,14 +34,13 @@ def _axes(fig, n):
 def _finish(fig, axes, title):
     """One legend for the figure, below the panels (inside, it hid data), and
     the title."""
-    handles, labels = {}, {}
+    handles = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels()):
-            if lab not in labels:
-                handles[lab], labels[lab] = h, lab
+            handles.setdefault(lab, h)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
-    fig.legend(list(handles.values()), list(labels), loc="lower center", ncol=len(labels),
+    fig.legend(list(handles.values()), list(handles), loc="lower center", ncol=len(handles),
                fontsize=7, frameon=False)
     return fig
 

@@ -54,14 +54,14 @@ def where_it_fails_figure(rows, title="model - measurement", limit=None):
     lim = limit if limit is not None else error_limit(rows)
     for ax, (sel, angles, confs) in zip(axes, panels):
         grid = np.full((len(confs), len(angles)), np.nan)
-        for r in sel:
-            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
-            grid[c, angles.index(r["angle_deg"])] = 100 * r["rel_error"]
+        # (row, column) of each point: its confinement (one row if none) and angle
+        cells = [(0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"]),
+                  angles.index(r["angle_deg"]), r) for r in sel]
+        for c, a, r in cells:
+            grid[c, a] = 100 * r["rel_error"]
         im = ax.imshow(grid, cmap="RdBu_r", vmin=-100 * lim, vmax=100 * lim, aspect="equal",
                        origin="lower")
-        for r in sel:
-            c = 0 if math.isnan(r["confinement_mpa"]) else confs.index(r["confinement_mpa"])
-            a = angles.index(r["angle_deg"])
+        for c, a, r in cells:
             dark = abs(r["rel_error"]) > 0.6 * lim
             if r["fails"]:
                 ax.plot(a, c, "x", color="0.85" if dark else "0.35", ms=16, mew=1.0)

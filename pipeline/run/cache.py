@@ -18,7 +18,7 @@ def write_cached(cache_dir, tid, payload):
     cache_dir = Path(cache_dir)
     cache_dir.mkdir(parents=True, exist_ok=True)
     meta = {k: v for k, v in payload.items() if k != "arrays"}
-    blob = json.dumps(meta, sort_keys=True, default=_plain)
+    blob = json.dumps(meta, sort_keys=True, default=json_default)
     arrays = dict(payload.get("arrays", {}))
     arrays["meta"] = np.frombuffer(blob.encode(), np.uint8)
     arrays["meta_sha256"] = np.frombuffer(hashlib.sha256(blob.encode()).digest(), np.uint8)
@@ -78,9 +78,8 @@ def _meta(path):
         return None
 
 
-def _plain(v):
+def json_default(v):
+    """``json.dumps``' fallback for numpy values: the Python number they hold."""
     if hasattr(v, "item"):
         return v.item()
-    if isinstance(v, tuple):
-        return list(v)
     raise TypeError(f"not JSON serialisable: {type(v)}")

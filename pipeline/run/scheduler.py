@@ -36,11 +36,12 @@ def open_client(workers=2, scheduler=None):
         except (OSError, TimeoutError) as err:
             raise SchedulerUnreachable(f"cannot reach the dask scheduler at {address!r}: "
                                        f"{err}") from None
+    dashboard = _has_bokeh()
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0" if _has_bokeh() else None,
+                           dashboard_address=":0" if dashboard else None,
                            silence_logs=logging.ERROR)
     client = Client(cluster)
-    if client.dashboard_link and _has_bokeh():
+    if dashboard and client.dashboard_link:
         sys.stderr.write(f"dask dashboard: {client.dashboard_link}\n")
     return client, cluster
 

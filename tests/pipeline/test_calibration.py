@@ -14,6 +14,7 @@ from pipeline.spec.knobs import KNOBS, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS, Point
 from pipeline.spec.quantities import PROPERTIES
+from pipeline.run.cache import json_default
 from pipeline.run.scheduler import open_client
 from pipeline.spec.study import load_study
 from conftest import STUDY
@@ -156,7 +157,7 @@ the hidden knobs."""
     assert result["runs_computed"] > 0 and result["evaluations"] >= 3
     assert set(result["jacobians"]) <= {"deformability", "strength"}
     assert all(np.shape(j) == (1, 1) for j in result["jacobians"].values())
-    json.dumps(result, default=saved._plain)       # saveable as it is
+    json.dumps(result, default=json_default)       # saveable as it is
 
 
 def test_a_finer_resolution_starts_from_the_saved_coarser_calibration(tmp_path):
