@@ -1,5 +1,6 @@
 """Does the model converge as its particles shrink? One physical material (the
-quartz schist's paper-resolution calibration) at four particle sizes:
+quartz schist's calibration at ``--material`` resolution, paper by default) at
+four particle sizes:
 
     tiny  (radii x 4), quick (x 2), paper (0.4-0.6 mm), fine (x 0.5, ~24,000 discs)
 
@@ -27,7 +28,8 @@ have a test), so a costly part can run on its own: ``--resolutions fine
 
 Usage: python benchmarks/convergence.py [--resolutions tiny quick paper fine]
        [--strength-resolutions quick paper fine] [--parts elastic strength]
-       [--packings 3] [--merge CSV] [--out results/quartz_schist] [--json]
+       [--packings 3] [--material paper] [--merge CSV] [--out results/quartz_schist]
+       [--json]
 """
 import argparse
 import csv
@@ -63,8 +65,8 @@ def _one(job):
     from pipeline.run import experiment
     from pipeline.run.packings import packing
     from pipeline.run.properties import tangent_modulus
-    part, name, test, angle, k = job
-    study, material = study_and_material("paper")
+    part, name, test, angle, k, calibration = job
+    study, material = study_and_material(calibration)
     spec = _spec(study, name, test, angle, k)
     model = Model.of(material)
     pk = packing(experiment.packing_key(spec))
@@ -86,13 +88,14 @@ def _one(job):
                                                     and rec["central_cracks_at_peak"] == 0))
 
 
-def _jobs(resolutions, strength_resolutions, parts, packings):
+def _jobs(resolutions, strength_resolutions, parts, packings, calibration):
     jobs = []
     for name in resolutions:
         if "elastic" in parts:
-            jobs += [("elastic", name, "ucs", a, k) for a in ANGLES for k in range(packings)]
+            jobs += [("elastic", name, "ucs", a, k, calibration) for a in ANGLES
+                     for k in range(packings)]
         if "strength" in parts and name in strength_resolutions:
-            jobs += [("strength", name, t, a, k) for t in ("ucs", "brazilian")
+            jobs += [("strength", name, t, a, k, calibration) for t in ("ucs", "brazilian")
                      for a in STRENGTH_ANGLES for k in range(packings)]
     return sorted(jobs, key=lambda j: -COST[j[1]])
 
@@ -121,10 +124,10 @@ def _read(path):
                 for r in csv.DictReader(f)]
 
 
-def summarise(rows):
+def summarise(rows, calibration):
     e = _stats(rows, "elastic", "ucs")
     ucs_mpa = _stats(rows, "strength", "ucs")
-    out = dict(material="quartz schist, paper-resolution calibration",
+    out = dict(material=f"quartz schist, {calibration}-resolution calibration",
                e90_over_e0={r: v["90"][0] / v["0"][0] for r, v in e.items()
                             if "0" in v and "90" in v},
                e_gpa=e, ucs_mpa=ucs_mpa, brazilian_mpa=_stats(rows, "strength", "brazilian"),
@@ -190,14 +193,18 @@ def main():
     ap.add_argument("--parts", nargs="+", choices=("elastic", "strength"),
                     default=["elastic", "strength"])
     ap.add_argument("--packings", type=int, default=3)
+    ap.add_argument("--material", choices=("quick", "paper"), default="paper",
+                    help="whose saved calibration is the one material (its runs in --merge "
+                    "files must be of the same)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--merge", nargs="+", default=[], help="convergence.csv of earlier runs")
     ap.add_argument("--out", default=str(RESULTS), help="folder for the json, csv and png")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON only")
     args = ap.parse_args()
-    require("paper")
+    require(args.material)
     rows = [r for path in args.merge for r in _read(path)]
-    jobs = _jobs(args.resolutions, args.strength_resolutions, args.parts, args.packings)
+    jobs = _jobs(args.resolutions, args.strength_resolutions, args.parts, args.packings,
+                 args.material)
     with ProcessPoolExecutor(args.workers) as pool:
         for r in pool.map(_one, jobs):
             rows = [q for q in rows if _key(q) != _key(r)] + [r]
@@ -206,7 +213,7 @@ def main():
                       f"deg packing {r['packing']}: {r['value']:8.2f} {r['units']} "
                       f"({r['discs']} discs, {r['cracks']} cracks, {r['steps']} steps)",
                       flush=True)
-    summary = summarise(rows)
+    summary = summarise(rows, args.material)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "convergence.json").write_text(json.dumps(summary, indent=1) + "\n")

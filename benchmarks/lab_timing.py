@@ -13,9 +13,12 @@ from pipeline.run import experiment as vt
 from pipeline.spec.points import TestSpec
 from pipeline.spec.microparameters import to_material
 
-ROCK = {fam: dict(emod_gpa=40.0, kratio=2.0, tensile_strength_mpa=12.0, cohesion_mpa=60.0,
-                  friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9)
-        for fam in ("mica_mica", "quartz_quartz", "mica_quartz")}
+BONDS = dict(tensile_strength_mpa=12.0, cohesion_mpa=60.0, friction_angle_deg=30.0,
+             friction=0.5, bonded_fraction=0.9)
+ROCK = {fam: dict(BONDS, emod_gpa=40.0, kratio=2.0) for fam in ("mica_mica", "quartz_quartz")}
+# the same mineral throughout: the interface adds no compliance of its own
+ROCK["mica_quartz"] = dict(BONDS, normal_stiffness_gpa_per_m=float("inf"),
+                           shear_stiffness_gpa_per_m=float("inf"))
 ROCK["installation_gap_ratio"] = 0.1
 
 

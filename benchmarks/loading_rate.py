@@ -5,7 +5,8 @@ quasi-static when slowing it down no longer moves the results beyond the
 packing scatter.
 
 Usage: python benchmarks/loading_rate.py [--speeds 0.01 0.02 0.04] [--angles 0 60]
-       [--packings 0 1 2] [--cases ucs:0 triaxial:2] [--resolution quick] [--json out.json]
+       [--packings 0 1 2] [--cases ucs:0 triaxial:2] [--resolution quick]
+       [--boundary walls|membrane] [--json out.json]
 """
 import argparse
 import json
@@ -23,9 +24,11 @@ CASES = ("ucs:0", "triaxial:6", "brazilian:0")
 def _one(job):
     from dem_core.model import Model
     from pipeline.run.experiment import run
-    resolution, test, conf, angle, packing, speed = job
+    resolution, test, conf, angle, packing, speed, boundary = job
     study, material = study_and_material(resolution)
     spec = replace(study.spec(test, angle, conf, packing), platen_speed=speed)
+    if test == "triaxial" and boundary:
+        spec = replace(spec, lateral_boundary=boundary)
     rec, _ = run(spec, Model.of(material))
     value = rec.get("tensile_strength_mpa", rec.get("peak_stress_mpa"))
     return dict(test=test, confinement=conf, angle=angle, packing=packing, speed=speed,
@@ -41,13 +44,15 @@ def main():
     ap.add_argument("--resolution", default="quick")
     ap.add_argument("--cases", nargs="+", default=list(CASES),
                     help="test:confinement_mpa, e.g. triaxial:2")
+    ap.add_argument("--boundary", choices=("walls", "membrane"),
+                    help="the biaxial test's lateral boundary (default: the study's)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json")
     args = ap.parse_args()
     require(args.resolution)
     cases = [(c.split(":")[0], float(c.split(":")[1])) for c in args.cases]
-    jobs = [(args.resolution, t, c, a, p, s) for s in args.speeds for a in args.angles
-            for p in args.packings for t, c in cases]
+    jobs = [(args.resolution, t, c, a, p, s, args.boundary) for s in args.speeds
+            for a in args.angles for p in args.packings for t, c in cases]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = []
         for row in pool.map(_one, jobs):

@@ -18,10 +18,13 @@ from pipeline.run.scheduler import open_client
 from pipeline.spec.study import validate_study
 from pipeline.run.cache import read_cached
 
-ROCK = dict(emod_gpa=40.0, kratio=2.0, tensile_strength_mpa=12.0, cohesion_mpa=60.0,
-            friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9)
+BONDS = dict(tensile_strength_mpa=12.0, cohesion_mpa=60.0, friction_angle_deg=30.0,
+             friction=0.5, bonded_fraction=0.9)
+ROCK = dict(BONDS, emod_gpa=40.0, kratio=2.0)
+INTERFACE = dict(BONDS, cohesion_mpa=40.0, normal_stiffness_gpa_per_m=5e4,
+                 shear_stiffness_gpa_per_m=2.5e4)
 GRID = dict(name="scaling", material=dict(mica_mica=ROCK, quartz_quartz=ROCK,
-                                          mica_quartz=dict(ROCK, cohesion_mpa=40.0),
+                                          mica_quartz=INTERFACE,
                                           installation_gap_ratio=0.1),
             angles_deg=[0, 30, 60, 90], confinements_mpa=[0], packings=2,
             tests=["ucs", "brazilian"], resolution="quick")

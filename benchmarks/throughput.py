@@ -20,14 +20,9 @@ SIZES = {"1.5k": 2.0, "6k": 1.0, "24k": 0.5, "100k": 0.25}
 
 
 def _material():
-    from dem_core.material import FamilyParams, Material
-    mpa, gpa = 1e6, 1e9
-    # the paper's Table 3 families (mica, quartz, mica-quartz "contact")
-    mica = FamilyParams(7.3 * gpa, 3.0, 13 * mpa, 85 * mpa, 10.0, 0.08, 0.86)
-    quartz = FamilyParams(2.4 * gpa, 2.0, 10 * mpa, 75 * mpa, 8.0, 0.08, 0.86)
-    contact = FamilyParams(0.7 * gpa, 2.0, 7 * mpa, 30 * mpa, 5.0, 0.02, 0.86)
-    return Material(mica, quartz, contact, installation_gap_ratio=0.1,
-                    wall_emod=7.3 * gpa)
+    from pipeline.spec.microparameters import PAPER_TABLE3, to_material
+    # the paper's Table 3 families, with platens as stiff as the mica
+    return to_material(dict(PAPER_TABLE3, platen_emod_gpa=7.3))
 
 
 def _loaded_specimen(packing, material):

@@ -5,7 +5,7 @@ import numpy as np
 
 from dem_core.kernels.flat_joint import BONDED, UNBONDED
 from dem_core.kernels.groups import Bonds
-from dem_core.kernels.neighbors import contact_family, find_pairs
+from dem_core.kernels.neighbors import contact_family, find_pairs, pair_stiffnesses
 from dem_core.material import family_arrays
 
 
@@ -74,8 +74,8 @@ def build_flat_joints(pos, rad, rot, label, pairs, gaps, draws, material):
     fam = np.array([contact_family(a, b) for a, b in zip(label[pi], label[pj])],
                    np.int8) if len(pi) else np.zeros(0, np.int8)
     arr = family_arrays(material)
-    emod = arr["emod"][fam]
-    kn = emod / (rad[pi] + rad[pj])
+    kn, ks = pair_stiffnesses(rad, label, pi, pj, fam, arr["emod"], arr["kratio"],
+                              arr["interface_cn"], arr["interface_cs"])
     bf = arr["bonded_fraction"][fam]
     if material.bonded_fraction_mode == "contact":
         bonded = np.repeat((draws[:, 0] < bf)[:, None], nr, axis=1)
@@ -87,7 +87,7 @@ def build_flat_joints(pos, rad, rot, label, pairs, gaps, draws, material):
         i=pi.astype(np.int32), j=pj.astype(np.int32), g0=gaps.astype(float),
         th0=(rot[pj] - rot[pi]).astype(float),
         rbar=material.radius_multiplier * np.minimum(rad[pi], rad[pj]),
-        kn=kn, ks=kn / arr["kratio"][fam], sigb=arr["tensile_strength"][fam],
+        kn=kn, ks=ks, sigb=arr["tensile_strength"][fam],
         cb=arr["cohesion"][fam], tanphi=tanphi, mu=arr["friction"][fam],
         family=fam, state=state, fs=np.zeros((len(pi), nr)),
         active=np.ones(len(pi), np.uint8), kind=np.zeros(len(pi), np.int8),

@@ -12,12 +12,13 @@ import math
 import numpy as np
 
 from dem_core.kernels.placement import place_discs
-from dem_core.material import FamilyParams, Material
+from dem_core.material import FamilyParams, Material, welded_interface
 from dem_core.simulation import Simulation
 
 PACKING_EMOD = 1e9          # packing-stage contact modulus [Pa]
 PACKING_POROSITY = 0.16     # 2D dense random discs
 PACKING_STRESS = 1e5        # isotropic stress at bonding [Pa] (~0.1-1 % of UCS)
+SERVO_SETTLE_STEPS = 1500
 
 
 @dataclass(frozen=True)
@@ -46,7 +47,7 @@ class Packing:
 def _packing_material():
     fam = FamilyParams(emod=PACKING_EMOD, kratio=1.0, tensile_strength=1.0, cohesion=1.0,
                        friction_angle_deg=0.0, friction=0.0, bonded_fraction=0.0)
-    return Material(fam, fam, fam, damping=0.7)
+    return Material(fam, fam, welded_interface(fam), damping=0.7)
 
 
 def _box(sim, width, height):
@@ -120,8 +121,11 @@ def pack_box(width, height, rmin, rmax, seed, porosity=PACKING_POROSITY,
             break
         scale *= 1.0 + 0.5 * (stress - p) / PACKING_EMOD
         sim.set_radii(scale * rad)
-        sim.run(500)
-        steps += 500
+        # near jamming the pack rearranges for a while after each change: read
+        # too soon, its stress undershoots and the servo drifts (500 steps
+        # left 2 of 4 tiny packings 10-30 % off the target)
+        sim.run(SERVO_SETTLE_STEPS)
+        steps += SERVO_SETTLE_STEPS
     order = _spatial_order(sim.pos, 2.0 * rmax)
     pos = sim.pos[order]
     rad = sim.rad[order]

@@ -1,5 +1,6 @@
 """Microparameters of the three contact families (SI units)."""
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
+import math
 
 import numpy as np
 
@@ -11,10 +12,7 @@ BONDED_FRACTION_MODES = ("contact", "element")
 
 
 # SI ranges: the engine checks every material it is given against them
-FAMILY_PARAMETERS = (
-    Parameter("emod", None, 0.0, 1e13, "Pa", "flat-joint effective modulus E*", lo_open=True),
-    Parameter("kratio", None, 0.0, 100.0, "1", "normal to shear stiffness ratio k_n/k_s",
-              lo_open=True),
+STRENGTH_PARAMETERS = (
     Parameter("tensile_strength", None, 0.0, 1e12, "Pa", "bond tensile strength",
               lo_open=True),
     Parameter("cohesion", None, 0.0, 1e12, "Pa", "bond cohesion", lo_open=True),
@@ -23,6 +21,18 @@ FAMILY_PARAMETERS = (
               "residual friction coefficient of slits and broken elements"),
     Parameter("bonded_fraction", 0.86, 0.0, 1.0, "1", "share of bonded contacts or elements"),
 )
+FAMILY_PARAMETERS = (
+    Parameter("emod", None, 0.0, 1e13, "Pa", "flat-joint effective modulus E*", lo_open=True),
+    Parameter("kratio", None, 0.0, 100.0, "1", "normal to shear stiffness ratio k_n/k_s",
+              lo_open=True),
+) + STRENGTH_PARAMETERS
+# inf: a welded interface, with no compliance of its own
+INTERFACE_PARAMETERS = (
+    Parameter("kn", None, 0.0, math.inf, "Pa/m",
+              "interface normal stiffness per unit area", lo_open=True),
+    Parameter("ks", None, 0.0, math.inf, "Pa/m",
+              "interface shear stiffness per unit area", lo_open=True),
+) + STRENGTH_PARAMETERS
 GLOBAL_PARAMETERS = (
     Parameter("density", 2900.0, 0.0, 1e5, "kg/m3", "disc density", lo_open=True),
     Parameter("n_elements", 4, 1, 16, "1", "elements per flat joint", integer=True),
@@ -32,7 +42,7 @@ GLOBAL_PARAMETERS = (
               "largest gap bonded at installation, as a share of the packing's mean radius"),
     Parameter("damping", 0.7, 0.0, 0.99, "1", "local damping coefficient"),
     Parameter("wall_emod", 0.0, 0.0, 1e13, "Pa",
-              "platen-disc contact modulus (0: the stiffest family's E*)"),
+              "platen-disc contact modulus (0: the stiffer mineral's E*)"),
 )
 
 
@@ -64,8 +74,44 @@ class FamilyParams:
 
 
 @dataclass(frozen=True)
+class InterfaceParams:
+    """Microparameters of the mica-quartz interface, a surface of its own.
+
+    A contact across it is the half of each disc in series with the interface:
+    per unit area its normal compliance is R_i / E*_i + R_j / E*_j + 1 / kn (and
+    the same in shear, with E*/kratio and ks), so the interface keeps its
+    compliance and strength whatever the particle size.
+
+    Attributes
+    ----------
+    kn, ks : normal and shear stiffness per unit area [Pa/m]; inf: welded.
+    tensile_strength, cohesion, friction_angle_deg, friction, bonded_fraction :
+        as FamilyParams, for the bonds across the interface.
+    """
+    kn: float
+    ks: float
+    tensile_strength: float
+    cohesion: float
+    friction_angle_deg: float
+    friction: float
+    bonded_fraction: float = 0.86
+
+    def validate(self, owner):
+        for p in INTERFACE_PARAMETERS:
+            p.check(getattr(self, p.name), f"{owner}.{p.name}")
+
+
+def welded_interface(family):
+    """An interface with ``family``'s bonds and no compliance of its own: a
+    material of one mineral throughout, whatever the labels say."""
+    strengths = {p.name: getattr(family, p.name) for p in STRENGTH_PARAMETERS}
+    return InterfaceParams(kn=math.inf, ks=math.inf, **strengths)
+
+
+@dataclass(frozen=True)
 class Material:
-    """A layered flat-jointed material: one FamilyParams per contact family.
+    """A layered flat-jointed material: the two minerals' FamilyParams (their
+    contacts with their own kind) and the InterfaceParams of mica-quartz.
 
     ``bonded_fraction_mode`` says how the bonded fraction is applied: "contact"
     (PFC flat-jointed material: a contact is wholly bonded or a slit) or
@@ -73,14 +119,14 @@ class Material:
     """
     mica_mica: FamilyParams
     quartz_quartz: FamilyParams
-    mica_quartz: FamilyParams
+    mica_quartz: InterfaceParams
     density: float = 2900.0
     n_elements: int = 4
     radius_multiplier: float = 1.0
     installation_gap_ratio: float = 0.0
     bonded_fraction_mode: str = "contact"
     damping: float = 0.7
-    wall_emod: float = field(default=0.0)   # 0: the stiffest family's E*
+    wall_emod: float = field(default=0.0)   # 0: the stiffer mineral's E*
 
     def validate(self):
         for name in FAMILIES:
@@ -102,14 +148,24 @@ class Material:
     def platen_emod(self):
         if self.wall_emod > 0.0:
             return self.wall_emod
-        return max(self.family(f).emod for f in range(3))
+        return max(self.mica_mica.emod, self.quartz_quartz.emod)
 
     def replace(self, **changes):
         return replace(self, **changes)
 
 
 def family_arrays(material):
-    """Per-family arrays (index = family id) used by the kernels."""
+    """The kernels' arrays. Strengths and friction per family (index = family
+    id); ``emod`` and ``kratio`` per mineral (index = label); ``interface_cn``
+    and ``interface_cs`` the compliance per family beyond the two half discs
+    [m/Pa] (the interface's 1/kn and 1/ks, zero within a mineral)."""
     fams = [material.family(f) for f in range(3)]
-    return {name.name: np.array([getattr(f, name.name) for f in fams], float)
-            for name in fields(FamilyParams)}
+    out = {p.name: np.array([getattr(f, p.name) for f in fams], float)
+           for p in STRENGTH_PARAMETERS}
+    minerals = (material.mica_mica, material.quartz_quartz)
+    out["emod"] = np.array([m.emod for m in minerals], float)
+    out["kratio"] = np.array([m.kratio for m in minerals], float)
+    out["interface_cn"] = np.array([0.0, 0.0, 1.0 / material.mica_quartz.kn])
+    out["interface_cs"] = np.array([0.0, 0.0, 1.0 / material.mica_quartz.ks])
+    return out
+

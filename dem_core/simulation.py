@@ -89,7 +89,7 @@ class Simulation:
         self._lin = Linear(*linear_candidates(
             self.pos, self.rad, self.label, self.skin, self._fj_start, self.fj.j,
             self.fj.active, lin.i, lin.j, lin.fs, self._fam["emod"], self._fam["kratio"],
-            self._fam["friction"]))
+            self._fam["interface_cn"], self._fam["interface_cs"], self._fam["friction"]))
         self._ref_pos = self.pos.copy()
         self._rebuild_walls()
 

@@ -2,7 +2,7 @@
 import numpy as np
 
 from dem_core.flat_joints import build_flat_joints
-from dem_core.material import FamilyParams, Material
+from dem_core.material import FamilyParams, Material, welded_interface
 from dem_core.simulation import Simulation
 
 GPa = 1e9
@@ -20,7 +20,7 @@ def family(**kw):
 def material(**kw):
     fam_kw = {k: kw.pop(k) for k in list(kw) if k in FamilyParams.__dataclass_fields__}
     f = family(**fam_kw)
-    return Material(f, f, f, **kw)
+    return Material(f, f, welded_interface(f), **kw)
 
 
 def bonded_cluster(pos, rad, mat, bonded=True, label=None):

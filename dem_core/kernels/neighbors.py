@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from dem_core.jit import jit
+from dem_core.jit import jit, jit_inline
 
 
 @jit
@@ -101,12 +101,36 @@ def _find(start, cols, i, j):
     return -1
 
 
+@jit_inline
+def pair_stiffness(ri, rj, li, lj, f, emod, kratio, interface_cn, interface_cs):
+    """Normal and shear stiffness per unit area [Pa/m] of a contact of discs
+    of radii ``ri``, ``rj``, labels ``li``, ``lj`` and family ``f``: the two
+    half discs in series (E* per mineral label), plus the interface's own
+    compliance where the pair crosses one (zero within a mineral)."""
+    cn = ri / emod[li] + rj / emod[lj] + interface_cn[f]
+    cs = ri * kratio[li] / emod[li] + rj * kratio[lj] / emod[lj] + interface_cs[f]
+    return 1.0 / cn, 1.0 / cs
+
+
+@jit
+def pair_stiffnesses(rad, label, pi, pj, family, emod, kratio, interface_cn, interface_cs):
+    """pair_stiffness of every pair (pi[k], pj[k]) [Pa/m]."""
+    kn = np.empty(pi.shape[0])
+    ks = np.empty(pi.shape[0])
+    for k in range(pi.shape[0]):
+        i = pi[k]
+        j = pj[k]
+        kn[k], ks[k] = pair_stiffness(rad[i], rad[j], label[i], label[j], family[k], emod,
+                                      kratio, interface_cn, interface_cs)
+    return kn, ks
+
+
 @jit
 def linear_candidates(pos, rad, label, skin, fj_start, fj_j, fj_active,
-                      old_i, old_j, old_fs, fam_emod, fam_kratio, fam_mu):
+                      old_i, old_j, old_fs, emod, kratio, interface_cn, interface_cs, fam_mu):
     """Pairs within ``skin`` that have no active flat joint, with their linear
-    stiffness from the pair's contact family and the shear force they carried
-    in the previous list."""
+    stiffness (pair_stiffness over the contact width) and the shear force they
+    carried in the previous list."""
     n = pos.shape[0]
     pi, pj = find_pairs(pos, rad, skin)
     keep = np.ones(pi.shape[0], np.bool_)
@@ -134,8 +158,11 @@ def linear_candidates(pos, rad, label, skin, fj_start, fj_j, fj_active,
         lj[q] = j
         f = contact_family(label[i], label[j])
         # PFC deformability: k_n = A E* / L with A = 2 min(R) (unit thickness)
-        kn[q] = fam_emod[f] * 2.0 * min(rad[i], rad[j]) / (rad[i] + rad[j])
-        ks[q] = kn[q] / fam_kratio[f]
+        kn_a, ks_a = pair_stiffness(rad[i], rad[j], label[i], label[j], f, emod, kratio,
+                                    interface_cn, interface_cs)
+        area = 2.0 * min(rad[i], rad[j])
+        kn[q] = kn_a * area
+        ks[q] = ks_a * area
         mu[q] = fam_mu[f]
         o = _find(old_start, old_j, i, j)
         if o >= 0:

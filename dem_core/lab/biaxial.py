@@ -7,6 +7,7 @@ specimen may bulge or slide along its layers as it does in a triaxial cell).
 """
 import numpy as np
 
+from dem_core.lab.gauge import Gauge, central_region
 from dem_core.lab.loading import Loading, add_platens, bounds, drive, platen_gap, result
 
 CONFINE_TOLERANCE = 0.02
@@ -67,7 +68,7 @@ class _Membrane:
 
 
 def biaxial(sim, angle_deg, confinement, loading=Loading(), platen_friction=0.0,
-            max_confine_steps=200_000, boundary="walls"):
+            max_confine_steps=200_000, boundary="membrane"):
     """Confine isotropically to ``confinement`` [Pa], then load axially with
     sigma_3 held by the lateral ``boundary`` ("walls" or "membrane"). The
     result's ``info`` reports how well sigma_3 held."""
@@ -98,7 +99,9 @@ def biaxial(sim, angle_deg, confinement, loading=Loading(), platen_friction=0.0,
     def lateral(s):
         return -(sides.width(s) - width_c) / width_c, sides.stress(s)
 
-    hist, reason, steps, wall = drive(sim, loading, height_c, sides.width, lateral)
+    lo_c, hi_c = bounds(sim)
+    hist, reason, steps, wall = drive(sim, loading, height_c, sides.width, lateral,
+                                      gauge=Gauge(pos0, central_region(pos0, lo_c, hi_c)))
     # the axial strain counts from the confined state; stresses are total stresses
     upto = int(np.argmax(hist["axial_stress"])) + 1
     err = np.abs(hist["lateral_stress"] / confinement - 1.0)

@@ -62,10 +62,12 @@ class Loading:
 class LabResult:
     """Outcome of one virtual test (SI units, compression positive).
 
-    ``history`` holds equal-length arrays: step, time [s], axial_strain,
-    axial_stress [Pa], top_stress and bottom_stress [Pa], lateral_strain,
-    lateral_stress [Pa], cracks, kinetic_energy [J/m], platen_contacts (discs
-    touching the top and bottom platens, mean). ``cracks`` is the
+    ``history`` holds equal-length arrays: step, time [s], axial_strain
+    (platen travel over the height), axial_stress [Pa], top_stress and
+    bottom_stress [Pa], lateral_strain, lateral_stress [Pa], cracks,
+    kinetic_energy [J/m], platen_contacts (discs touching the top and bottom
+    platens, mean); the compression tests add gauge_axial_strain and
+    gauge_lateral_strain (the central gauge, dem_core.lab.gauge). ``cracks`` is the
     engine's crack log plus ``length`` [m]. ``final`` holds pos, rad, label
     at the end; ``initial_pos`` the positions before loading.
     """
@@ -140,23 +142,28 @@ def platen_speed(loading, step, onset):
     return max(loading.platen_speed, min(reached, down))
 
 
+GAUGE_KEYS = ("gauge_axial_strain", "gauge_lateral_strain")
+
+
 def any_crack(sim):
     return sim.n_cracks > 0
 
 
-def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack):
+def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack, gauge=None):
     """Drive the platens to failure and record the history.
 
     ``width_fn(sim)`` gives the length the platen force is spread over;
     ``lateral_fn(sim)`` gives (lateral_strain, lateral_stress);
     ``failing(sim)`` says whether the specimen has begun to fail, so that a
     stress drop ends the test (a drop before it is a rearrangement: seating,
-    rolling, crushing under a platen).
+    rolling, crushing under a platen); ``gauge(pos)``, when given, the
+    interior's (axial, lateral) strain, recorded as ``gauge_axial_strain`` and
+    ``gauge_lateral_strain``.
     Returns (history dict, stop reason, loading steps, wall time).
     """
     keys = ("step", "time", "axial_strain", "axial_stress", "top_stress", "bottom_stress",
             "lateral_strain", "lateral_stress", "cracks", "kinetic_energy", "platen_contacts")
-    hist = {k: [] for k in keys}
+    hist = {k: [] for k in keys + (GAUGE_KEYS if gauge else ())}
     peak = 0.0
     steps = 0
     onset = None                          # step at which cracking started
@@ -182,6 +189,9 @@ def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack):
                                  0.5 * (sim.wall_contacts("top")
                                         + sim.wall_contacts("bottom")))):
             hist[k].append(val)
+        if gauge:
+            for k, val in zip(GAUGE_KEYS, gauge(sim.pos)):
+                hist[k].append(val)
         peak = max(peak, stress)
         if peak > 0 and stress < loading.stop_fraction * peak and failing(sim):
             reason = "post_peak"

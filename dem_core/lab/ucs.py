@@ -1,17 +1,8 @@
 """Uniaxial compression between rigid frictionless platens (ISRM 1979)."""
 import numpy as np
 
+from dem_core.lab.gauge import Gauge, central_region
 from dem_core.lab.loading import Loading, add_platens, bounds, drive, result
-
-
-def central_lateral_strain(pos0, pos, region):
-    """Lateral strain (compression positive) from a least-squares fit of the
-    horizontal displacement field u_x = a + b x + c y over the discs of
-    ``region``: eps_lat = -du_x/dx."""
-    p0 = pos0[region]
-    a = np.column_stack([np.ones(len(p0)), p0[:, 0], p0[:, 1]])
-    coef, *_ = np.linalg.lstsq(a, pos[region, 0] - p0[:, 0], rcond=None)
-    return -coef[1]
 
 
 def side_lateral_strain(pos0, pos, left, right, width0):
@@ -31,18 +22,11 @@ def side_discs(pos, rad, lo, hi, share=0.6):
     return left, right
 
 
-def central_region(pos, lo, hi, share=0.6):
-    """Discs in the central ``share`` of the specimen in both directions."""
-    c = 0.5 * (lo + hi)
-    half = 0.5 * share * (hi - lo)
-    return np.flatnonzero(np.all(np.abs(pos - c) <= half, axis=1))
-
-
 def ucs(sim, angle_deg, loading=Loading(), platen_friction=0.0):
     """Uniaxial compressive test of a bonded specimen; returns a LabResult.
 
-    ``lateral_strain`` is measured on the specimen's sides;
-    ``lateral_strain_central`` is the least-squares strain of the central 60 %.
+    ``lateral_strain`` is measured on the specimen's sides, the gauge strains
+    over its central 60 %.
     """
     loading.validate()
     lo, hi = bounds(sim)
@@ -50,16 +34,13 @@ def ucs(sim, angle_deg, loading=Loading(), platen_friction=0.0):
     height0 = add_platens(sim, friction=platen_friction)
     sim.dt = sim.critical_timestep() * loading.timestep_scale
     pos0 = sim.pos.copy()
-    region = central_region(pos0, lo, hi)
     left, right = side_discs(pos0, sim.rad, lo, hi)
-    central = []
 
     def lateral(s):
-        central.append(central_lateral_strain(pos0, s.pos, region))
         return side_lateral_strain(pos0, s.pos, left, right, width0), 0.0
 
-    hist, reason, steps, wall = drive(sim, loading, height0, lambda s: width0, lateral)
-    hist["lateral_strain_central"] = np.asarray(central)
+    hist, reason, steps, wall = drive(sim, loading, height0, lambda s: width0, lateral,
+                                      gauge=Gauge(pos0, central_region(pos0, lo, hi)))
     geometry = dict(shape="rectangle", width=width0, height=height0)
     return result(sim, "ucs", angle_deg, 0.0, geometry, hist, reason, steps, wall, pos0,
                   platen_speed=loading.platen_speed)

@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from dem_core import MODEL_VERSION
-from pipeline.calibrate.stages import PLATEN_NOTE, STAGES, calibrate
+from pipeline.calibrate.stages import PLATEN_NOTE, STAGES, TOLERANCE, calibrate
 from pipeline.run.cache import json_default
 from pipeline.spec.quantities import PROPERTIES
 from pipeline.spec.resolution import RESOLUTIONS, finest_first
@@ -16,20 +16,39 @@ from pipeline.spec.study import ROUNDS
 
 def calibration_table(result):
     """Rows of the calibration's comparison (the seed paper's Table 4 layout):
-    quantity, units, lab, model, error_pct (model versus lab), ``reference``
-    ({column: value} of the study's reference_values, NaN where a column lacks
-    the quantity) and a ``note`` on a tensile strength from a disc that broke
-    at a platen."""
+    quantity, units, lab, model, error_pct (model versus lab), ``missed``
+    (beyond TOLERANCE), ``reference`` ({column: value} of the study's
+    reference_values, NaN where a column lacks the quantity) and a ``note`` on a
+    tensile strength from a disc that broke at a platen."""
     references = result.get("reference_values") or {}
     rows = []
     for q, prop in PROPERTIES.items():
         lab, model = result["lab"][q], result["model"][q]
-        rows.append(dict(quantity=q, units=prop.units, lab=lab, model=model,
-                         error_pct=100.0 * (model - lab) / lab,
+        error = 100.0 * (model - lab) / lab
+        rows.append(dict(quantity=q, units=prop.units, lab=lab, model=model, error_pct=error,
+                         missed=not abs(error) <= 100.0 * TOLERANCE,
                          reference={c: v.get(q, math.nan) for c, v in references.items()}))
         if q == "tensile_strength" and result["model"].get("brazilian_platen_failures"):
             rows[-1]["note"] = PLATEN_NOTE
     return rows
+
+
+def misfits(result, tolerance=TOLERANCE):
+    """{quantity: error_pct} of the quantities the calibration missed by more
+    than ``tolerance`` (a share), in the table's order; empty when it fits."""
+    return {r["quantity"]: round(r["error_pct"], 2) for r in calibration_table(result)
+            if not abs(r["error_pct"]) <= 100.0 * tolerance}
+
+
+def misfit_text(result):
+    """One line naming what a calibration missed, or "" when it fits."""
+    missed = misfits(result)
+    if not missed:
+        return ""
+    return (f"the '{result['resolution']}' calibration missed the lab by more than "
+            f"{100 * TOLERANCE:g} %: " + ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())
+            + " (at this resolution the model cannot represent the rock's lab values; "
+            "docs/modelling.md, Calibration)")
 
 
 def _table_csv(result):
@@ -73,13 +92,11 @@ def calibration_key(study):
         resolution=study.resolution,
         radii=study.radii_mm, mica=study.mica_thickness_mm,
         quartz=study.quartz_thickness_mm, speed=study.platen_speed, seed=study.seed,
-        stages=STAGES, model=MODEL_VERSION)
+        stages=STAGES, model=MODEL_VERSION, boundary=study.lateral_boundary)
     if study.effects:
         inputs["effects"] = study.effects
     if study.brazilian_jaws != "flat":
         inputs["jaws"] = study.brazilian_jaws
-    if study.lateral_boundary != "walls":
-        inputs["boundary"] = study.lateral_boundary
     if cal["brazilian_packings"] != cal["packings"]:
         inputs["brazilian_packings"] = cal["brazilian_packings"]
     if cal["rounds"] != ROUNDS:
@@ -169,6 +186,7 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
         saved = load_saved(study, folder)
         if saved is not None:
             log(f"calibration: using {saved_path(folder, study.resolution)}")
+            _warn_misfit(saved, log)
             return dict(saved, reference_values=references)
     cal = study.calibration
     warm = warm_start(study, folder)
@@ -188,4 +206,11 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
     result["reference_knobs"] = reference_knobs(study, folder)
     result["reference_values"] = references
     save(result, folder)
+    _warn_misfit(result, log)
     return result
+
+
+def _warn_misfit(result, log):
+    text = misfit_text(result)
+    if text:
+        log("WARNING " + text)

@@ -17,7 +17,7 @@ from scipy import optimize
 
 from pipeline.calibrate.evaluation import AngleEvaluator
 from pipeline.spec.knobs import KNOBS, scaled_material
-from pipeline.spec.measurements import calibration_targets
+from pipeline.spec.measurements import calibration_targets, derived_envelopes, load_measurements
 from pipeline.spec.points import TESTS
 from pipeline.spec.study import ROUNDS
 
@@ -38,6 +38,9 @@ WALL = 10.0          # misfit reported for a point outside the knobs' ranges
 DIFF_STEP = 0.1      # finite-difference step in log knob (10 %)
 GOAL = 0.035         # a stage stops once every misfit is within 3.5 %: one packing's
                      # peak stress moves by about that between neighbouring parameters
+# a calibration within it stands for the rock; beyond it the model misses the lab
+# at the calibration angle itself, and the loop refuses to diagnose it
+TOLERANCE = 0.05
 # a disc that peaked with no central crack broke at a loading point: the ISRM
 # method rejects the test, and its peak is a contact strength
 PLATEN_NOTE = "a Brazilian disc broke at a platen: its peak is not the tensile strength"
@@ -145,7 +148,7 @@ class _Stage:
 
 def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
               brazilian_packings=None, start=None, jacobians=None, rounds=ROUNDS,
-              tolerance=0.05, max_evals=8, stages=STAGES, log=print):
+              tolerance=TOLERANCE, max_evals=8, stages=STAGES, log=print):
     """Fit the KNOBS to the lab values at ``angle``, stage by stage, repeating the
     stages (at most ``rounds`` times) until every quantity is within
     ``tolerance``. The model values are means over ``packings`` packings, the
@@ -156,6 +159,10 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     from a calibration at a coarser resolution."""
     t0 = time.perf_counter()
     targets, confs = calibration_targets(measurements, angle)
+    if any(m.angle_deg == angle for m in derived_envelopes(load_measurements(measurements))):
+        log(f"  cohesion {targets['cohesion']:.4g} MPa and friction angle "
+            f"{targets['friction_angle']:.4g} deg at {angle:g} deg: the Mohr-Coulomb fit of "
+            "the file's peak stresses (it has no envelope rows there)")
     ev = AngleEvaluator(study, client, cache_dir, angle, confs, packings, brazilian_packings)
     knobs = {k: 1.0 for k in KNOBS}
     knobs.update(start or {})

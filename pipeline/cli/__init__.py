@@ -18,6 +18,8 @@ STUDY_HELP = "study script: a Python file that defines STUDY (docs/study-format.
 JSON_HELP = "print the result as one JSON object on stdout, and nothing else there"
 MEASUREMENTS_HELP = ("measurements CSV: test, angle_deg, confinement_mpa, quantity, value, "
                      "std (docs/study-format.md)")
+ACCEPT_MISFIT_HELP = ("go on with a calibration that missed the lab by more than its "
+                      "tolerance (its misfit is then part of what the diagnosis sees)")
 RESULTS_HELP = ("results folder (default: results/ of the project whose studies/ folder "
                 "holds the study, else results/ beside the study file)")
 
@@ -82,12 +84,14 @@ def build_parser():
     dia.add_argument("--measurements", required=True, help=MEASUREMENTS_HELP)
     dia.add_argument("--effects", help="comma-separated candidates (default: all of "
                      "`dem-study effects`)")
+    dia.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
     dia.set_defaults(func=diagnose_cmd)
     imp = _study_command(sub, "improve", "add an effect, fit it with the calibration "
                          "knobs, re-run, and show the error before and after")
     imp.add_argument("--measurements", required=True, help=MEASUREMENTS_HELP)
     imp.add_argument("--effect", required=True, help="the effect to add, one of "
                      "`dem-study effects` (e.g. the diagnosis' first)")
+    imp.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")
@@ -115,7 +119,7 @@ def build_parser():
     one.add_argument("--resolution", help="tiny, quick or paper (default: the study's, "
                      "else quick)")
     one.add_argument("--boundary", help="what holds sigma_3 in a triaxial test: walls or "
-                     "membrane (default: the study's, else walls)")
+                     "membrane (default: the study's, else the membrane)")
     one.add_argument("--out", help=RESULTS_HELP + "; where the study's saved calibration is")
     one.add_argument("--figure", help="write the failure / stress-strain figure (PNG)")
     one.add_argument("--json", action="store_true", help=JSON_HELP)

@@ -8,11 +8,17 @@ def compare_cmd(args):
     from pipeline.loop.compare import compare, metrics
     from pipeline.report.canvas import save
     from pipeline.report.diagnosis import where_it_fails_figure
-    from pipeline.spec.measurements import load_measurements
+    from pipeline.spec.measurements import derived_envelopes, load_measurements
     checked("--default-std", args.default_std, 0.0, 1.0, lo_open=True)
     path, ds = load_results(args.results)
     try:
-        rows = compare(ds, load_measurements(args.measurements), args.default_std)
+        measured = load_measurements(args.measurements)
+        derived = derived_envelopes(measured)
+        if derived:
+            log("cohesion and friction angle at "
+                + ", ".join(f"{a:g}" for a in sorted({m.angle_deg for m in derived}))
+                + " deg: the Mohr-Coulomb fit of the file's peak stresses (no envelope rows)")
+        rows = compare(ds, measured + derived, args.default_std)
     except (OSError, ValueError, KeyError) as err:
         raise InputError(str(err)) from None
     out = Path(args.out or path.parent / "compare")
@@ -34,6 +40,11 @@ def compare_cmd(args):
     for q, s in m["per_quantity"].items():
         lines.append(f"  {q:<20}{s['points']:>7}{s['failing']:>8}"
                      f"{100 * s['rms_rel_error']:>15.1f}%{s['max_abs_z']:>9.2f}")
+    for q, s in m["per_quantity"].items():
+        if s.get("replicated_points"):
+            lines.append(f"  {q}: scatter between specimens {100 * s['specimen_scatter_rel']:.1f} "
+                         f"% ({s['replicated_points']} replicated points), between the model's "
+                         f"packings {100 * s['packing_scatter_rel']:.1f} %")
     lines += [f"table: {table}", f"figure: {figure}"]
     emit(args, "\n".join(lines), dict(metrics=m, table=str(table), figure=str(figure),
                                       rows=rows))
@@ -82,18 +93,33 @@ def _loop_inputs(args, effect_names):
 
 def _on_calibrated(args, study, folder, what, work):
     """``work(calibrated study, client)`` on a lazily opened cluster, after the
-    study's calibration (loaded, or run); its dict result gains ``study``."""
-    from pipeline.calibrate.saved import ensure_calibrated
+    study's calibration (loaded, or run); its dict result gains ``study`` and
+    ``calibration_misfits_pct``. A calibration that missed its tolerance is
+    refused (InputError) unless ``--accept-misfit``: the loop would read the
+    calibration's own misfit as a missing effect."""
+    from pipeline.calibrate.saved import ensure_calibrated, misfit_text, misfits
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
+    missed = {}
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
             if study.calibration:
-                study = study.with_material(
-                    ensure_calibrated(study, folder, client, log)["material"])
+                calibration = ensure_calibrated(study, folder, client, log)
+                missed = misfits(calibration)
+                if missed and not args.accept_misfit:
+                    raise InputError(misfit_text(calibration) + "; the diagnosis would "
+                                     "read that misfit as a missing effect: calibrate at a "
+                                     "finer resolution, or give --accept-misfit")
+                study = study.with_material(calibration["material"])
             log(what + " ...")
-            return dict(work(study, client()), study=study)
+            return dict(work(study, client()), study=study, calibration_misfits_pct=missed)
     except (SchedulerUnreachable, ValueError) as err:
         raise InputError(str(err)) from None
+
+
+def _misfit_warning(result):
+    missed = result["calibration_misfits_pct"]
+    return ["WARNING the calibration missed the lab (accepted): "
+            + ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())] if missed else []
 
 
 def diagnose_cmd(args):
@@ -109,7 +135,7 @@ def diagnose_cmd(args):
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
-    lines = [f"verdict: {result['verdict']['verdict']}"]
+    lines = _misfit_warning(result) + [f"verdict: {result['verdict']['verdict']}"]
     for r in result["ranking"]:
         lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
                      f"{r['parameter']} = {r['implied_value']:.3g} +- {r['implied_se']:.2g}  "
@@ -128,12 +154,16 @@ def improve_cmd(args):
                                                     folder / "tasks"))
     res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
-    text = (f"{args.effect}: {res['parameter']} = {res['value']:.3g} +- "
-            f"{res['value_se']:.2g}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
-            f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
-            f"{res['runs_computed']} virtual tests)\n"
-            f"report: {paths['report']}\ntable: {paths['table']}\n"
-            f"figures: {', '.join(paths['figures'])}")
+    if res["kept_start"]:
+        head = f"{args.effect} made no fit better: the model without it is kept"
+    else:
+        head = f"{args.effect}: {res['parameter']} = {res['value']:.3g} +- {res['value_se']:.2g}"
+    text = "".join(w + "\n" for w in _misfit_warning(res)) + (
+        f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
+        f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
+        f"{res['runs_computed']} virtual tests)\n"
+        f"report: {paths['report']}\ntable: {paths['table']}\n"
+        f"figures: {', '.join(paths['figures'])}")
     emit(args, text, dict(res, **paths))
     return 0
 

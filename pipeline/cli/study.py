@@ -4,6 +4,10 @@ from dataclasses import replace
 from pipeline.cli.common import InputError, emit, log
 
 
+def _share(rec, key):
+    return f"{rec[key] / rec['peak_stress_mpa']:.0%}"
+
+
 def test_one_cmd(args):
     from pipeline.run import experiment
     spec, model, material = _one_point(args)
@@ -32,8 +36,13 @@ def test_one_cmd(args):
         lines.append(f"  tensile strength   {rec['tensile_strength_mpa']:8.2f} MPa")
     else:
         lines += [f"  peak stress        {rec['peak_stress_mpa']:8.2f} MPa",
-                  f"  Young's modulus    {rec['youngs_modulus_gpa']:8.2f} GPa (tangent at 50 %)",
-                  f"  Poisson's ratio    {rec['poisson_ratio']:8.3f}"]
+                  f"  Young's modulus    {rec['youngs_modulus_gpa']:8.2f} GPa (tangent at 50 %, "
+                  "central gauge)",
+                  f"  Poisson's ratio    {rec['poisson_ratio']:8.3f}",
+                  f"  crack initiation   {rec['crack_initiation_stress_mpa']:8.2f} MPa "
+                  f"({_share(rec, 'crack_initiation_stress_mpa')} of the peak)",
+                  f"  crack damage       {rec['crack_damage_stress_mpa']:8.2f} MPa "
+                  f"({_share(rec, 'crack_damage_stress_mpa')} of the peak)"]
     if "confinement_error_to_peak" in rec:
         lines.append(f"  sigma_3 held to    {100 * rec['confinement_error_to_peak']:8.2f} % "
                      "up to peak")
@@ -57,7 +66,7 @@ def _one_point(args):
     try:
         spec = TestSpec(test=args.test, angle_deg=args.angle, confinement_mpa=args.confinement,
                         packing=args.packing, resolution=args.resolution or "quick",
-                        lateral_boundary=args.boundary or "walls").validate()
+                        lateral_boundary=args.boundary or "").validate()
         if args.study is None:
             return spec, to_model(PAPER_TABLE3), ("the seed paper's Table 3 as published "
                                                   "(uncalibrated), default settings; "
@@ -135,6 +144,7 @@ def run_cmd(args):
 
 
 def _calibration_text(cal):
+    from pipeline.calibrate.stages import TOLERANCE
     columns = list(cal["table"][0]["reference"]) if cal["table"] else []
     lines = ["calibration (model versus lab at the calibration angle):",
              f"  {'quantity':<22}{'lab':>9}" + "".join(f"{c:>13}" for c in columns)
@@ -143,13 +153,17 @@ def _calibration_text(cal):
         lines.append(f"  {r['quantity'] + ' [' + r['units'] + ']':<22}{r['lab']:>9.2f}"
                      + "".join(f"{r['reference'][c]:>13.2f}" for c in columns)
                      + f"{r['model']:>9.2f}{r['error_pct']:>8.1f}%"
+                     + ("  MISSED" if r["missed"] else "")
                      + (f"  ({r['note']})" if r.get("note") else ""))
     lines.append("  knobs: " + ", ".join(f"{k} {v:.4g}" for k, v in cal["knobs"].items()))
+    if any(r["missed"] for r in cal["table"]):
+        lines.append(f"  WARNING: MISSED = beyond the {100 * TOLERANCE:g} % tolerance; the loop "
+                     "(diagnose, improve) refuses this calibration unless --accept-misfit")
     return "\n".join(lines) + "\n"
 
 
 def calibrate_cmd(args):
-    from pipeline.calibrate.saved import calibration_table, ensure_calibrated
+    from pipeline.calibrate.saved import calibration_table, ensure_calibrated, misfits
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
     from pipeline.spec.study import load_study
     from pipeline.workflow.study import output_dir
@@ -168,6 +182,7 @@ def calibrate_cmd(args):
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None
     summary = dict(knobs=result["knobs"], table=calibration_table(result),
+                   misfits=misfits(result),
                    runs_computed=result["runs_computed"], runs_cached=result["runs_cached"],
                    evaluations=result["evaluations"], wall_time_s=result["wall_time_s"],
                    material=result["material"])

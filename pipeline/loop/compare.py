@@ -23,14 +23,16 @@ def _model_values(ds, m):
     """Packing values of the model at one measurement, or ValueError naming the
     file line when the dataset does not hold that point."""
     where = f"measurement line {m.line} ({m.test}, {m.angle_deg:g} deg, {m.quantity})"
+    hint = ("; diagnose and improve run the model at the measured points whatever the "
+            "study's grid, or add the point to the study and run it")
     if m.angle_deg not in ds.angle.values:
         raise ValueError(f"{where}: the model has no {m.angle_deg:g} deg angle (it has "
-                         f"{', '.join(f'{a:g}' for a in ds.angle.values)})")
+                         f"{', '.join(f'{a:g}' for a in ds.angle.values)}){hint}")
     if m.test in ("ucs", "triaxial"):
         if m.confinement_mpa not in ds.confinement.values:
             raise ValueError(f"{where}: the model has no confinement {m.confinement_mpa:g} "
                              "MPa (it has "
-                             f"{', '.join(f'{c:g}' for c in ds.confinement.values)})")
+                             f"{', '.join(f'{c:g}' for c in ds.confinement.values)}){hint}")
         da = ds[m.quantity].sel(angle=m.angle_deg, confinement=m.confinement_mpa)
     elif m.test == "brazilian":
         # every disc counts, those that broke at a platen too, as in the
@@ -85,6 +87,7 @@ def compare(ds, measurements, default_rel_std=0.05):
         rows.append(dict(test=m.test, angle_deg=m.angle_deg,
                          confinement_mpa=m.confinement_mpa, quantity=m.quantity,
                          units=m.units, measured=m.value, measured_std=meas_std,
+                         specimens=m.n, specimen_scatter=m.scatter,
                          model=model, packing_std=scatter, packings=len(ok),
                          residual=residual, rel_error=residual / m.value, sigma=sigma, z=z,
                          fails=bool(abs(z) > FAIL_Z) if math.isfinite(z) else True,
@@ -99,7 +102,24 @@ def _summary(rows):
                 rms_rel_error=float(np.sqrt(np.nanmean(rel ** 2))),
                 mean_rel_error=float(np.nanmean(rel)),
                 weighted_rmse=float(np.sqrt(np.nanmean(z ** 2))),
-                max_abs_z=float(np.nanmax(np.abs(z))) if np.isfinite(z).any() else math.nan)
+                max_abs_z=float(np.nanmax(np.abs(z))) if np.isfinite(z).any() else math.nan,
+                **_scatters(rows))
+
+
+def _scatters(rows):
+    """Specimen-to-specimen scatter of the replicated points against the
+    model's packing scatter at the same points, both as RMS relative std:
+    strength scatter shows here, not in the means. Empty without replicates
+    (and for rows that do not say, as the diagnosis' points)."""
+    rep = [r for r in rows if r.get("specimens", 1) > 1
+           and math.isfinite(r["specimen_scatter"])]
+    if not rep:
+        return {}
+    return dict(replicated_points=len(rep),
+                specimen_scatter_rel=float(np.sqrt(np.mean(
+                    [(r["specimen_scatter"] / r["measured"]) ** 2 for r in rep]))),
+                packing_scatter_rel=float(np.sqrt(np.mean(
+                    [(r["packing_std"] / r["model"]) ** 2 for r in rep]))))
 
 
 def metrics(rows):

@@ -17,9 +17,11 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
             max_evals=6, default_rel_std=0.05):
     """Switch ``effect`` on, fit its first parameter together with the
     calibration knobs to the measurements (weighted least squares, scipy,
-    starting from the diagnosis' implied value and reusing its sensitivities
-    as the Jacobian), re-run, and return the points before and after with the
-    weighted RMSE of each."""
+    reusing the diagnosis' sensitivities as the Jacobian, from the better of
+    the diagnosis' implied value and its trial value), re-run, and return the
+    points before and after with the weighted RMSE of each. The fit never ends
+    worse than it started: when no point with the effect on beats the model
+    without it, the model without it is returned (``kept_start``)."""
     rows = direct_rows(measurements)
     e = get(effect)
     p = e.parameters[0]
@@ -27,9 +29,6 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
                                       knobs, default_rel_std)
     row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
-    start = row["implied_value"] if math.isfinite(row["implied_value"]) else \
-        trial_value(e)[1]
-    start = min(max(start, p.lo), p.hi)
     ev = Evaluator(study, lambda: client, cache_dir)
     measured = np.array([m.value for m in rows])
     sigma = np.array(diagnosis["sigma"])
@@ -52,13 +51,19 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
     jac = np.column_stack([np.array(diagnosis["effect_sensitivity"][effect])]
                           + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
-    x0 = np.concatenate([[start], np.zeros(len(knobs))])
     lo = np.concatenate([[p.lo], [math.log(KNOBS[k].lo) for k in knobs]])
     hi = np.concatenate([[p.hi], [math.log(KNOBS[k].hi) for k in knobs]])
-    optimize.least_squares(fun, np.clip(x0, lo, hi), jac=lambda x: jac, bounds=(lo, hi),
+    # the trial value's runs are the diagnosis' own (the task cache has them)
+    starts = [np.clip(np.concatenate([[v], np.zeros(len(knobs))]), lo, hi)
+              for v in (row["implied_value"], trial_value(e)[1]) if math.isfinite(v)]
+    x0 = min(starts, key=lambda x: float(fun(x) @ fun(x)))
+    optimize.least_squares(fun, x0, jac=lambda x: jac, bounds=(lo, hi),
                            max_nfev=max_evals, xtol=1e-3, ftol=1e-3)
     best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
     before = np.array(diagnosis["residual"]) / sigma
+    kept_start = float(before @ before) <= float(best_r @ best_r)
+    if kept_start:
+        best_x, best_r = np.concatenate([[p.default], np.zeros(len(knobs))]), before
     # standard error of the fitted value with the knobs free: one over the
     # part of its weighted signature that the knobs cannot mimic
     own = np.linalg.norm(projector(jac[:, 1:]) @ jac[:, 0])
@@ -70,4 +75,4 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                 points_before=diagnosis["points"],
                 rel_error_after=(best_r * sigma / measured).tolist(),
                 z_after=best_r.tolist(),
-                evaluations=len(seen), runs_computed=ev.computed)
+                evaluations=len(seen), runs_computed=ev.computed, kept_start=kept_start)

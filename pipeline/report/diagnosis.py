@@ -80,6 +80,15 @@ def where_it_fails_figure(rows, title="model - measurement", limit=None):
     return fig
 
 
+def _misfit_lines(result):
+    missed = result.get("calibration_misfits_pct") or {}
+    if not missed:
+        return []
+    return ["**The calibration missed the lab** (accepted with --accept-misfit): "
+            + ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())
+            + ". Part of every misfit below is the calibration's own.", ""]
+
+
 def write_diagnosis_report(result, folder, measurements_name, study):
     """diagnosis/report.md with its figure and ranking.csv; returns the paths."""
     folder = Path(folder)
@@ -99,6 +108,7 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"calibration knobs free: {', '.join(result['knobs'])}.",
              f"Compared: {len(result['points'])} measured points; {len(failing)} fail "
              f"(|z| > {FAIL_Z:g}).", "",
+             *_misfit_lines(result),
              f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: chi-square "
              f"{v['misfit']:.1f} on {v['dof']} degrees of freedom, p = {v['p_lack_of_fit']:.2g})",
              "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
@@ -169,10 +179,16 @@ def write_improve_report(res, folder):
                          f"{b['quantity']},{b['units']},{b['measured']:.6g},"
                          f"{b['rel_error']:.4f},{a['rel_error']:.4f},{b['z']:.3f},{a['z']:.3f}\n"
                          for b, a in zip(before, after)))
-    lines = ["", f"## What was added: {effect}", "",
-             f"{effect} switched on and fitted with the calibration knobs: {res['parameter']} "
-             f"= {res['value']:.3g} +- {res['value_se']:.2g} (standard error); knobs "
-             + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".",
+    if res.get("kept_start"):
+        fitted = (f"{effect} switched on and fitted with the calibration knobs made no point "
+                  "fit better than the model without it, which is kept "
+                  f"({res['parameter']} at its off-value {res['value']:.3g}).")
+    else:
+        fitted = (f"{effect} switched on and fitted with the calibration knobs: "
+                  f"{res['parameter']} = {res['value']:.3g} +- {res['value_se']:.2g} (standard "
+                  "error); knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items())
+                  + ".")
+    lines = ["", f"## What was added: {effect}", "", fitted,
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "
              f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "

@@ -25,6 +25,8 @@ from pipeline.spec.resolution import resolution as get_resolution
 CRACK_KINDS = tuple(f"{m}_{f}" for m in ("tension", "shear")
                     for f in ("mica_mica", "quartz_quartz", "mica_quartz"))
 CURVE_POINTS = 400
+COMPRESSION_QUANTITIES = ("peak_stress", "youngs_modulus", "poisson_ratio",
+                          "crack_initiation_stress", "crack_damage_stress")
 STATUS = {"ok": 0, "failed": 1, "missing": 2}
 
 
@@ -33,7 +35,7 @@ def _declared(*names):
 
 
 COMPRESSION = dict(
-    **_declared("peak_stress", "youngs_modulus", "poisson_ratio"),
+    **_declared(*COMPRESSION_QUANTITIES),
     confinement_error=("1", "largest relative deviation of sigma_3 from target up to peak"),
     steps=("1", "loading steps"),
     wall_time=("s", "wall time of the virtual test"),
@@ -119,7 +121,7 @@ def build_dataset(study, entries):
         v3["status"][a, c, p] = status
         if not ok:
             continue
-        for q in ("peak_stress", "youngs_modulus", "poisson_ratio"):
+        for q in COMPRESSION_QUANTITIES:
             v3[q][a, c, p] = rec[RECORD_KEYS[q]]
         v3["confinement_error"][a, c, p] = rec.get("confinement_error_to_peak", 0.0)
         v3["steps"][a, c, p] = rec["steps"]

@@ -80,9 +80,8 @@ def record(spec, res, packing):
         rec[RECORD_KEYS["peak_stress"]] = top / 1e6
         rec[RECORD_KEYS["youngs_modulus"]] = props.tangent_modulus(h, offset) / 1e9
         rec[RECORD_KEYS["poisson_ratio"]] = props.poisson_ratio(h, offset)
-        if "lateral_strain_central" in h:
-            rec["poisson_ratio_central"] = props.poisson_ratio(h, offset,
-                                                               "lateral_strain_central")
+        rec[RECORD_KEYS["crack_initiation_stress"]] = props.crack_initiation_stress(h) / 1e6
+        rec[RECORD_KEYS["crack_damage_stress"]] = props.crack_damage_stress(h) / 1e6
     rec["cracks"] = props.crack_counts(res.cracks)
     rec.update({k: v for k, v in res.info.items() if k != "platen_speed"})
     return rec

@@ -8,6 +8,12 @@ import math
 import numpy as np
 
 E50_WINDOW = (0.4, 0.6)     # share of peak for the tangent modulus at 50 %
+# crack initiation: the first record by which this share of the cracks at the
+# peak has formed (the onset of the crack count, as Eberhardt et al. 1998 read
+# it from acoustic emission; one or two early breaks of a random packing are
+# not yet the onset)
+CI_SHARE = 0.01
+GAUGE_AXIAL, GAUGE_LATERAL = "gauge_axial_strain", "gauge_lateral_strain"
 
 
 def peak(history):
@@ -23,27 +29,52 @@ def _window(history, stress_offset, lo=E50_WINDOW[0], hi=E50_WINDOW[1]):
     return np.flatnonzero((s[:k + 1] >= lo * s[k]) & (s[:k + 1] <= hi * s[k]))
 
 
-def _slope(history, stress_offset, key):
-    """d(key)/d(axial strain) over the window; nan with fewer than 3 records."""
+def _slope(history, stress_offset, key, strain):
+    """d(key)/d(strain) over the window; nan with fewer than 3 records."""
     sel = _window(history, stress_offset)
     if len(sel) < 3:
         return math.nan
     # a constant offset does not change a slope, so the total stress serves for E
-    return float(np.polyfit(np.asarray(history["axial_strain"])[sel],
+    return float(np.polyfit(np.asarray(history[strain])[sel],
                             np.asarray(history[key])[sel], 1)[0])
 
 
-def tangent_modulus(history, stress_offset=0.0):
-    """E_t50: slope of a straight-line fit of axial stress on axial strain over
-    40-60 % of the peak (deviator above ``stress_offset``) on the pre-peak
-    branch [Pa]; nan when fewer than 3 records fall in the window."""
-    return _slope(history, stress_offset, "axial_stress")
+def tangent_modulus(history, stress_offset=0.0, strain=GAUGE_AXIAL):
+    """E_t50: slope of a straight-line fit of axial stress on the axial strain
+    history named ``strain`` (the central gauge's by default; "axial_strain"
+    for the platens') over 40-60 % of the peak (deviator above
+    ``stress_offset``) on the pre-peak branch [Pa]; nan when fewer than 3
+    records fall in the window."""
+    return _slope(history, stress_offset, "axial_stress", strain)
 
 
-def poisson_ratio(history, stress_offset=0.0, key="lateral_strain"):
-    """nu = -d(lateral strain) / d(axial strain) over the same window, with the
-    lateral strain history named ``key``."""
-    return -_slope(history, stress_offset, key)
+def poisson_ratio(history, stress_offset=0.0, lateral=GAUGE_LATERAL, axial=GAUGE_AXIAL):
+    """nu = -d(lateral strain) / d(axial strain) over the same window, both
+    from the central gauge unless other histories are named."""
+    return -_slope(history, stress_offset, lateral, axial)
+
+
+def crack_initiation_stress(history):
+    """sigma_ci [Pa]: axial stress at the first record by which the cracks
+    since loading began reach CI_SHARE of those at the peak; nan without
+    cracks before the peak."""
+    k, _ = peak(history)
+    cracks = np.asarray(history["cracks"])
+    grown = cracks[:k + 1] - cracks[0]
+    if grown[-1] <= 0:
+        return math.nan
+    first = int(np.argmax(grown >= max(1.0, CI_SHARE * grown[-1])))
+    return float(history["axial_stress"][first])
+
+
+def crack_damage_stress(history):
+    """sigma_cd [Pa]: axial stress where the gauge's volumetric (area) strain,
+    eps_axial + eps_lateral (compression positive), reverses: its largest
+    value before the peak (Martin and Chandler 1994)."""
+    k, _ = peak(history)
+    volumetric = (np.asarray(history[GAUGE_AXIAL][:k + 1])
+                  + np.asarray(history[GAUGE_LATERAL][:k + 1]))
+    return float(history["axial_stress"][int(np.argmax(volumetric))])
 
 
 def brazilian_strength(peak_force_per_m, diameter):

@@ -12,24 +12,28 @@ def _knob(name, lo, hi, doc):
 
 
 KNOBS = {k.name: k for k in (
-    _knob("emod_scale", 0.01, 1000.0, "multiplies every family's E* [GPa]"),
+    _knob("emod_scale", 0.01, 1000.0,
+          "multiplies every mineral's E* [GPa] and the interface's stiffnesses [GPa/m]"),
     _knob("strength_scale", 0.01, 100.0,
           "multiplies every family's bond tensile strength and cohesion"),
     _knob("cohesion_scale", 0.01, 100.0, "multiplies every family's bond cohesion [MPa] (again)"),
     _knob("friction_angle_scale", 0.1, 8.0, "multiplies every family's bond friction angle [deg]"),
     _knob("bonded_fraction_scale", 0.05, 1.16, "multiplies every family's bonded fraction"),
-    _knob("kratio_scale", 0.1, 10.0, "multiplies every family's k_n / k_s"),
+    _knob("kratio_scale", 0.1, 10.0,
+          "multiplies every family's k_n / k_s (the interface's by dividing its k_s)"),
     _knob("friction_scale", 0.1, 100.0,
           "multiplies every family's residual friction coefficient"),
 )}
-# the family fields (pipeline.spec.microparameters) each knob multiplies
-KNOB_FIELDS = {"emod_scale": ("emod_gpa",),
-               "strength_scale": ("tensile_strength_mpa", "cohesion_mpa"),
-               "cohesion_scale": ("cohesion_mpa",),
-               "friction_angle_scale": ("friction_angle_deg",),
-               "bonded_fraction_scale": ("bonded_fraction",),
-               "kratio_scale": ("kratio",),
-               "friction_scale": ("friction",)}
+# the family fields (pipeline.spec.microparameters) each knob scales, with the
+# power of the knob that multiplies them; a family without the field is left alone
+KNOB_FIELDS = {"emod_scale": (("emod_gpa", 1), ("normal_stiffness_gpa_per_m", 1),
+                              ("shear_stiffness_gpa_per_m", 1)),
+               "strength_scale": (("tensile_strength_mpa", 1), ("cohesion_mpa", 1)),
+               "cohesion_scale": (("cohesion_mpa", 1),),
+               "friction_angle_scale": (("friction_angle_deg", 1),),
+               "bonded_fraction_scale": (("bonded_fraction", 1),),
+               "kratio_scale": (("kratio", 1), ("shear_stiffness_gpa_per_m", -1)),
+               "friction_scale": (("friction", 1),)}
 
 
 def scaled_material(base, knobs):
@@ -43,8 +47,9 @@ def scaled_material(base, knobs):
                              f"{', '.join(KNOBS)}")
         KNOBS[name].check(value, f"calibration knob {name}")
         for fam in FAMILIES:
-            for f in KNOB_FIELDS[name]:
-                out[fam][f] *= value
+            for f, power in KNOB_FIELDS[name]:
+                if f in out[fam]:
+                    out[fam][f] *= value ** power
     for fam in FAMILIES:
         if out[fam]["friction_angle_deg"] > 89.0:
             raise ValueError(f"friction_angle_scale makes material.{fam}.friction_angle_deg "

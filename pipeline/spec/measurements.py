@@ -8,6 +8,12 @@ youngs_modulus [GPa] or poisson_ratio [-]; brazilian rows tensile_strength
 [MPa]; envelope rows (per-angle fits, no confinement) cohesion [MPa] and
 friction_angle [deg]. ``std`` (optional) is in the same unit. Every malformed
 line is an error naming the file and line.
+
+Rows repeated at one test, angle, confinement and quantity are replicate
+specimens: they become one measurement whose value is their mean, whose
+``scatter`` is their sample standard deviation and whose ``std`` is the
+standard error of the mean (with the rows' own stds, if given, added in
+quadrature), with the number of specimens ``n``.
 """
 import csv
 from dataclasses import dataclass
@@ -17,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from pipeline.spec.envelope import mohr_coulomb
 from pipeline.spec.points import Point
 from pipeline.spec.quantities import (MEASURED_TESTS, PROPERTIES, QUANTITIES, cf_units,
                                       quantities_of)
@@ -30,9 +37,11 @@ class Measurement:
     angle_deg: float
     confinement_mpa: float      # nan for brazilian and envelope rows
     quantity: str
-    value: float
-    std: float                  # nan when not given
-    line: int
+    value: float                # the mean of the replicate specimens
+    std: float                  # its uncertainty; nan when not given
+    line: int                   # the first line
+    n: int = 1                  # replicate specimens
+    scatter: float = math.nan   # their sample std (specimen to specimen); nan when n = 1
 
     @property
     def point(self):
@@ -80,7 +89,7 @@ def load_measurements(path):
     unknown = [c for c in names if c not in COLUMNS]
     if unknown:
         raise ValueError(f"{path.name} line {header_line}: unknown column {unknown[0]!r}")
-    out, seen = [], {}
+    groups = {}
     for k, text in lines[1:]:
         where = f"{path.name} line {k}"
         cells = next(csv.reader([text]))
@@ -122,25 +131,58 @@ def load_measurements(path):
         if std < 0:
             raise ValueError(f"{where}: std = {std:g} must be >= 0")
         key = (test, angle, None if math.isnan(conf) else conf, q)
-        if key in seen:
-            raise ValueError(f"{where}: duplicate of line {seen[key]} ({test}, "
-                             f"{angle:g} deg, {q})")
-        seen[key] = k
-        out.append(Measurement(test, angle, conf, q, value, std, k))
-    if not out:
+        groups.setdefault(key, []).append(Measurement(test, angle, conf, q, value, std, k))
+    if not groups:
         raise ValueError(f"{path.name}: no measurements after the header")
-    return out
+    return [_replicates(g) for g in groups.values()]
+
+
+def _replicates(rows):
+    """One measurement from the rows of replicate specimens (see the module)."""
+    if len(rows) == 1:
+        return rows[0]
+    values = np.array([m.value for m in rows])
+    n = len(rows)
+    scatter = float(values.std(ddof=1))
+    own = np.array([m.std for m in rows])
+    own_var = float(np.mean(own[np.isfinite(own)] ** 2)) if np.isfinite(own).any() else 0.0
+    first = rows[0]
+    return Measurement(first.test, first.angle_deg, first.confinement_mpa, first.quantity,
+                       float(values.mean()), math.sqrt((scatter ** 2 + own_var) / n),
+                       first.line, n, scatter)
 
 
 # the per-angle properties a calibration fits, as (test, quantity) rows of the file
 CALIBRATED = {(p.test, p.quantity): p.name for p in PROPERTIES.values()}
 
 
+def derived_envelopes(measurements):
+    """Envelope rows (cohesion, friction angle) for the angles that have peak
+    stresses at two or more confinements but no envelope rows of their own:
+    the Mohr-Coulomb fit of those peaks, as the lab would compute it."""
+    given = {m.angle_deg for m in measurements if m.test == "envelope"}
+    peaks = {}
+    for m in measurements:
+        if m.test in ("ucs", "triaxial") and m.quantity == "peak_stress":
+            peaks.setdefault(m.angle_deg, []).append(m)
+    out = []
+    for angle, rows in sorted(peaks.items()):
+        if angle in given or len({m.confinement_mpa for m in rows}) < 2:
+            continue
+        c, phi, _, _ = mohr_coulomb([m.confinement_mpa for m in rows], [m.value for m in rows])
+        if math.isfinite(c):
+            out += [Measurement("envelope", angle, math.nan, q, v, math.nan, rows[0].line)
+                    for q, v in (("cohesion", c), ("friction_angle", phi))]
+    return out
+
+
 def calibration_targets(path, angle):
     """{property: lab value} at ``angle`` from a measurements CSV (every
-    property of pipeline.spec.quantities.PROPERTIES), plus the triaxial
+    property of pipeline.spec.quantities.PROPERTIES; the envelope from the
+    peak stresses when the file has no envelope rows there), plus the triaxial
     confinements measured there [MPa]."""
-    rows = [m for m in load_measurements(path) if m.angle_deg == angle]
+    measured = load_measurements(path)
+    rows = [m for m in measured + derived_envelopes(measured) if m.angle_deg == angle]
     targets = {CALIBRATED[(m.test, m.quantity)]: m.value for m in rows
                if (m.test, m.quantity) in CALIBRATED}
     missing = [q for q in PROPERTIES if q not in targets]

@@ -72,6 +72,13 @@ def runnable_tests(confinements, tests):
                  if t == "brazilian" or any(compression_test(c) == t for c in confinements))
 
 
+def default_boundary(test):
+    """What holds sigma_3 unless a study says otherwise: a triaxial cell's
+    membrane (docs/modelling.md, Boundaries); the other tests have none, and
+    "walls" stands for that."""
+    return "membrane" if test == "triaxial" else "walls"
+
+
 @dataclass(frozen=True)
 class TestSpec:
     """What one virtual test is: the inputs that fix its result."""
@@ -88,7 +95,12 @@ class TestSpec:
     radii_mm: tuple = PAPER_RADII_MM
     timestep_scale: float = 1.0
     brazilian_jaws: str = "flat"
-    lateral_boundary: str = "walls"
+    # "": the test's own (the membrane for a triaxial test, else walls)
+    lateral_boundary: str = ""
+
+    def __post_init__(self):
+        if not self.lateral_boundary:
+            object.__setattr__(self, "lateral_boundary", default_boundary(self.test))
 
     @property
     def point(self):

@@ -18,7 +18,8 @@ from dem_core.parameters import Parameter
 from pipeline.spec.knobs import scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.microparameters import to_material, to_model
-from pipeline.spec.points import TESTS, TestSpec, grid_problem, runnable_tests
+from pipeline.spec.points import (TESTS, TestSpec, default_boundary, grid_problem,
+                                  runnable_tests)
 from pipeline.spec.quantities import PROPERTIES, QUANTITIES
 from pipeline.spec.resolution import resolution as get_resolution
 
@@ -50,7 +51,7 @@ class Study:
     calibration: dict = None
     effects: dict = None
     brazilian_jaws: str = "flat"
-    lateral_boundary: str = "walls"
+    lateral_boundary: str = "membrane"
     institution: str = ""
     references: str = ""
     source: str = None          # the study file, when loaded from one
@@ -95,7 +96,7 @@ class Study:
                         # the other tests do not depend on it: their task ids should not
                         brazilian_jaws=self.brazilian_jaws if test == "brazilian" else "flat",
                         lateral_boundary=(self.lateral_boundary if test == "triaxial"
-                                          else "walls"))
+                                          else default_boundary(test)))
 
     def subset(self, angles_deg=None, confinements_mpa=None, tests=None, packings=None):
         """The same study on part of its grid (e.g. the points a lab would
@@ -257,7 +258,7 @@ def validate_study(d, base_dir=None):
     effects = check_effects(d.get("effects") or {})
     jaws = d.get("brazilian_jaws", "flat")
     check_jaws(jaws, "brazilian_jaws")
-    boundary = d.get("lateral_boundary", "walls")
+    boundary = d.get("lateral_boundary", "membrane")
     check_boundary(boundary, "lateral_boundary")
     calibration = _calibration(d.get("calibration"), base_dir)
     if calibration:

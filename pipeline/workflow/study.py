@@ -7,7 +7,7 @@ import sys
 import time
 
 from pipeline.analysis.quality import confinement_drift
-from pipeline.calibrate.saved import calibration_table, ensure_calibrated
+from pipeline.calibrate.saved import calibration_table, ensure_calibrated, misfits
 from pipeline.report.study import write_study_report
 from pipeline.run.dataset import write_netcdf
 from pipeline.run.scheduler import LazyClient
@@ -73,7 +73,8 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
         ds.attrs.update(calibration_knobs=json.dumps(calibration["knobs"], sort_keys=True),
                         calibration_errors_pct=json.dumps(
                             {r["quantity"]: round(r["error_pct"], 2)
-                             for r in calibration_table(calibration)}))
+                             for r in calibration_table(calibration)}),
+                        calibration_misfits_pct=json.dumps(misfits(calibration)))
     results = sweep_dir(study, folder)
     path, written = write_netcdf(ds, results / f"{study.name}.nc")
     lab = load_measurements(study.calibration["measurements"]) if study.calibration else None
@@ -85,7 +86,7 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
                 wall_time_s=time.perf_counter() - t0,
                 calibration=None if calibration is None else dict(
                     knobs=calibration["knobs"], runs_computed=calibration["runs_computed"],
-                    table=calibration_table(calibration)))
+                    table=calibration_table(calibration), misfits=misfits(calibration)))
 
 
 def _raise_interrupt(signum, frame):

@@ -85,14 +85,12 @@ def test_strength_scatter_lowers_strength_weakest_link():
     assert sum(d > 0 for d in drops[0.5]) >= 2, drops
 
 
-def test_strength_scatter_raises_the_scatter_between_packings():
-    """A specimen's strength now also depends on where its weak bonds fall, so
-    specimens differ more: the coefficient of variation over 8 packings of the
-    Brazilian strength (the test most sensitive to single weak bonds) rises."""
-    def cov(eff):
-        v = np.array([ucs(0, eff, k, "brazilian")[0]["tensile_strength_mpa"]
-                      for k in range(8)])
-        return v.std(ddof=1) / v.mean(), v.mean()
-    (cv0, mean0), (cv1, mean1) = cov(()), cov(effect("strength_scatter", cov=0.8))
-    assert mean1 < mean0
-    assert cv1 > 1.3 * cv0, (cv0, cv1)
+def test_strength_scatter_starts_cracking_earlier():
+    """Weak bonds break first, long before the specimen fails: the crack
+    initiation stress falls further than the peak, in every packing."""
+    eff = effect("strength_scatter", cov=0.5)
+    for k in range(3):
+        base, scattered = ucs(0, (), k)[0], ucs(0, eff, k)[0]
+        share = [r["crack_initiation_stress_mpa"] / r["peak_stress_mpa"]
+                 for r in (base, scattered)]
+        assert share[1] < 0.7 * share[0], (k, share)

@@ -87,6 +87,9 @@ def test_rigid_walls_do_not_make_a_specimen_weaker_than_the_membrane(rectangle):
         r = biaxial(build_specimen(rectangle, mat, Layering(0.0)), 0.0, 2 * MPa,
                     Loading(platen_speed=0.02), boundary=boundary)
         assert r.stop_reason == "post_peak"
-        assert r.info["confinement_error_to_peak"] < 0.02
+        # the walls' servo lets sigma_3 stray by a few percent as cracks open
+        # (docs/modelling.md, Boundaries); the membrane is the pressure itself
+        held = dict(walls=0.05, membrane=1e-6)[boundary]
+        assert r.info["confinement_error_to_peak"] < held, boundary
         peaks[boundary] = r.peak_stress
     assert 0.8 * peaks["walls"] < peaks["membrane"] <= 1.01 * peaks["walls"], peaks

@@ -37,9 +37,11 @@ def test_elastic_modulus_and_poisson_in_the_packing_range(rectangle, kratio):
                 Loading(platen_speed=speed, strain_limit=5e-4, elastic_speedup=1.0))
         assert len(r.cracks["mode"]) == 0
         moduli.append((tangent_modulus(r.history), poisson_ratio(r.history)))
-        # the sides and the central least-squares fit see the same lateral strain
-        assert poisson_ratio(r.history, key="lateral_strain_central") == pytest.approx(
-            moduli[-1][1], abs=0.03)
+        # elastic and uniform: the platens and sides see what the central gauge sees
+        assert poisson_ratio(r.history, lateral="lateral_strain",
+                             axial="axial_strain") == pytest.approx(moduli[-1][1], abs=0.03)
+        assert tangent_modulus(r.history, strain="axial_strain") == pytest.approx(
+            moduli[-1][0], rel=0.05)
     (e1, nu1), (e2, nu2) = moduli
     affine_e = 2 * np.sqrt(3) * (kratio + 1) / (3 * kratio + 1)
     assert 0.6 < e1 / (30 * GPa) < min(1.1, affine_e)

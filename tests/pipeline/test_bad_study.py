@@ -10,9 +10,13 @@ ROCK = dict(emod_gpa=30.0, kratio=2.0, tensile_strength_mpa=10.0, cohesion_mpa=5
             friction_angle_deg=30.0, friction=0.5, bonded_fraction=0.9)
 
 
+INTERFACE = dict(ROCK, normal_stiffness_gpa_per_m=6e4, shear_stiffness_gpa_per_m=3e4)
+del INTERFACE["emod_gpa"], INTERFACE["kratio"]
+
+
 def material(**fam_changes):
     fam = dict(ROCK, **fam_changes)
-    return dict(mica_mica=fam, quartz_quartz=ROCK, mica_quartz=ROCK)
+    return dict(mica_mica=fam, quartz_quartz=ROCK, mica_quartz=INTERFACE)
 
 
 CASES = [
@@ -29,6 +33,11 @@ CASES = [
     (dict(material=material(cohesoin_mpa=3.0)), "cohesoin_mpa"),
     (dict(anglse_deg=[0]), "anglse_deg"),
     (dict(material=material(emod_gpa="30")), "emod_gpa"),
+    (dict(material=dict(material(), mica_quartz=ROCK)),
+     "mica_quartz.emod_gpa: the mica-quartz interface is a surface"),
+    (dict(material=dict(material(),
+                        mica_quartz=dict(INTERFACE, normal_stiffness_gpa_per_m=-1.0))),
+     "mica_quartz.normal_stiffness_gpa_per_m = -1.0 GPa/m is outside the allowed range"),
     (dict(packings="three"), "packings"),
     (dict(angles_deg=[]), "angles_deg"),
     (dict(effects={"weak_bedding": {"strength_ratio": 3.0}}), "strength_ratio = 3"),

@@ -9,7 +9,7 @@ import pytest
 
 from pipeline.calibrate import evaluation, saved, stages
 from pipeline.calibrate.saved import calibration_table
-from pipeline.calibrate.stages import calibrate
+from pipeline.calibrate.stages import GOAL, calibrate
 from pipeline.spec.knobs import KNOBS, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS, Point
@@ -42,10 +42,16 @@ def test_knobs_scale_every_family_and_keep_the_ratios(tiny_study):
                                                   cohesion_scale=3.0))
     for fam in ("mica_mica", "quartz_quartz", "mica_quartz"):
         base = tiny_study.material[fam]
-        assert m[fam]["emod_gpa"] == 2.0 * base["emod_gpa"]
+        for stiffness in ("emod_gpa", "normal_stiffness_gpa_per_m", "shear_stiffness_gpa_per_m"):
+            if stiffness in base:
+                assert m[fam][stiffness] == 2.0 * base[stiffness]
         assert m[fam]["tensile_strength_mpa"] == 0.5 * base["tensile_strength_mpa"]
         assert m[fam]["cohesion_mpa"] == 1.5 * base["cohesion_mpa"]
-        assert m[fam]["kratio"] == base["kratio"]
+        assert m[fam].get("kratio") == base.get("kratio")
+    k = scaled_material(tiny_study.material, dict(kratio_scale=2.0))["mica_quartz"]
+    base = tiny_study.material["mica_quartz"]
+    assert k["shear_stiffness_gpa_per_m"] == 0.5 * base["shear_stiffness_gpa_per_m"]
+    assert k["normal_stiffness_gpa_per_m"] == base["normal_stiffness_gpa_per_m"]
     assert tiny_study.material["mica_mica"]["emod_gpa"] == 30.0     # base untouched
 
 
@@ -151,7 +157,8 @@ the hidden knobs."""
         client.close()
         cluster.close()
     for q in ("youngs_modulus", "tensile_strength"):
-        assert abs(result["model"][q] / truth[q] - 1) <= 0.03, (q, result["model"][q], truth[q])
+        # within the goal at which a stage stops
+        assert abs(result["model"][q] / truth[q] - 1) <= GOAL, (q, result["model"][q], truth[q])
     assert abs(result["knobs"]["emod_scale"] / 1.4 - 1) < 0.1
     assert abs(result["knobs"]["strength_scale"] / 0.75 - 1) < 0.1
     assert result["runs_computed"] > 0 and result["evaluations"] >= 3

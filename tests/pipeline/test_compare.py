@@ -93,3 +93,24 @@ def test_synthesize_measures_only_the_chosen_points(tmp_path):
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "angles_deg: 10 is not in the study's grid (0, 60)" in bad.stderr
     assert not (tmp_path / "y.csv").exists()
+
+
+def test_replicate_specimens_set_their_scatter_against_the_packings(local_run, tmp_path):
+    """Three UCS specimens at 0 deg: one point, with the scatter between them
+    beside the model's scatter between packings (the tiny study has one
+    packing, so its scatter is zero there)."""
+    _, summary = local_run
+    with xr.open_dataset(summary["output"]) as ds:
+        ds = ds.load()
+    path = tmp_path / "replicates.csv"
+    path.write_text("test,angle_deg,confinement_mpa,quantity,value,std\n"
+                    "ucs,0,0,peak_stress,40,\nucs,0,0,peak_stress,44,\n"
+                    "ucs,0,0,peak_stress,48,\nucs,60,0,peak_stress,45,\n")
+    rows = compare(ds, load_measurements(path))
+    assert [r["specimens"] for r in rows] == [3, 1]
+    assert rows[0]["measured"] == 44.0 and rows[0]["specimen_scatter"] == 4.0
+    assert rows[0]["measured_std"] == pytest.approx(4.0 / math.sqrt(3), rel=1e-12)
+    scatter = metrics(rows)["per_quantity"]["peak_stress"]
+    assert scatter["replicated_points"] == 1
+    assert scatter["specimen_scatter_rel"] == pytest.approx(4.0 / 44.0, rel=1e-12)
+    assert scatter["packing_scatter_rel"] == 0.0

@@ -107,7 +107,8 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
     # bar is the quick proof's; see the test above)
     assert 0 < res["value_se"] and abs(res["value"] - 0.4) <= 2.5 * res["value_se"], res
     assert res["weighted_rmse_after"] < 0.7 * res["weighted_rmse_before"], res
-    assert res["evaluations"] <= 6
+    # the fit's 6 and the start it did not take (the diagnosis' trial runs, cached)
+    assert res["evaluations"] <= 7
 
 
 def test_the_improve_command_writes_before_and_after(hidden_friction, work):

@@ -43,12 +43,17 @@ def test_end_to_end_then_nothing_recomputed(tiny_study, local_run):
         assert (central >= 0).all() and (central <= total).all()
         # physics sanity: confinement raises strength at both angles
         assert (ds.peak_stress.sel(confinement=4.0) > ds.peak_stress.sel(confinement=0.0)).all()
-        # the summary says how well the walls held sigma_3 in the two triaxial tests
+        # the summary says how well the default membrane held sigma_3 in the two
+        # triaxial tests: to the pressure itself
         err = ds.confinement_error.sel(confinement=4.0).values.ravel()
         drift = first["confinement_drift"]
-        assert drift["tests"] == 2 and drift["boundary"] == "walls"
-        assert drift["above_tolerance"] == int((err > 0.02).sum())
+        assert drift["tests"] == 2 and drift["boundary"] == "membrane"
+        assert drift["above_tolerance"] == 0 and err.max() < 1e-6
         assert drift["max_pct"] == np.float64(100 * err.max())
+        # every compression test has its crack thresholds, in the order rock has them
+        ci, cd = ds.crack_initiation_stress.values, ds.crack_damage_stress.values
+        assert (0 < ci).all() and (ci < cd).all() and (cd <= ds.peak_stress.values).all()
+        assert ds.crack_initiation_stress.attrs["units"] == "MPa"
     for name in ("anisotropy_figure", "stress_strain_figure", "failure_modes_figure"):
         assert Path(first["figures"][name]).read_bytes()[:4] == b"\x89PNG"
     # a coarser resolution than the paper's writes beside the study folder's

@@ -1,5 +1,6 @@
 """The cell list finds exactly the brute-force pair set."""
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from dem_core.kernels.neighbors import find_pairs, linear_candidates, row_starts
@@ -41,7 +42,9 @@ def test_linear_candidates_skip_active_flat_joints_and_keep_shear_history():
     label = np.array([0, 1, 1], np.int8)
     fj_i, fj_j = np.array([0], np.int32), np.array([1], np.int32)
     start = row_starts(fj_i, 3)
-    fam = np.array([10e9, 20e9, 30e9]), np.array([2.0, 2.0, 2.0]), np.array([0.1, 0.2, 0.3])
+    # E* by mineral label, the interface's own compliance by family [m/Pa], friction
+    fam = (np.array([10e9, 20e9]), np.array([2.0, 4.0]), np.array([0.0, 0.0, 1e-13]),
+           np.array([0.0, 0.0, 3e-13]), np.array([0.1, 0.2, 0.3]))
     old_i, old_j, old_fs = np.array([0], np.int32), np.array([2], np.int32), np.array([5.0])
     for active, expect in ((1, {(0, 2)}), (0, {(0, 1), (0, 2)})):
         li, lj, kn, ks, mu, fs = linear_candidates(
@@ -49,4 +52,7 @@ def test_linear_candidates_skip_active_flat_joints_and_keep_shear_history():
             old_i, old_j, old_fs, *fam)
         assert set(zip(li.tolist(), lj.tolist())) == expect
         k = list(zip(li.tolist(), lj.tolist())).index((0, 2))
-        assert fs[k] == 5.0 and mu[k] == 0.3 and kn[k] == 30e9   # mica-quartz family
+        assert fs[k] == 5.0 and mu[k] == 0.3                     # mica-quartz family
+        # half a mica disc, half a quartz disc and the interface in series, over 2 R
+        assert kn[k] == pytest.approx(2e-3 / (1e-3 / 10e9 + 1e-3 / 20e9 + 1e-13), rel=1e-12)
+        assert ks[k] == pytest.approx(2e-3 / (2e-3 / 10e9 + 4e-3 / 20e9 + 3e-13), rel=1e-12)

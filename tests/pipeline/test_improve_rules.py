@@ -1,0 +1,72 @@
+"""improve's own rules on a model whose response is written down (no DEM runs):
+it never ends worse than it started, and it starts from the better of the
+diagnosis' implied value and its trial value."""
+import numpy as np
+import pytest
+
+from pipeline.loop import improve as improve_module
+from pipeline.spec.measurements import load_measurements
+
+MEASURED = np.array([60.0, 33.0, 6.6])
+BEFORE = np.array([3.0, -1.5, 0.4])          # model without the effect minus measured
+SIGMA = np.array([1.5, 1.0, 0.3])
+KNOB = np.array([0.0, 30.0, 0.0])            # d mean / d log emod_scale: E follows E*
+
+
+@pytest.fixture()
+def measurements(tmp_path):
+    path = tmp_path / "m.csv"
+    path.write_text("test,angle_deg,confinement_mpa,quantity,value,std\n"
+                    "ucs,0,0,peak_stress,60,\nucs,0,0,youngs_modulus,33,\n"
+                    "brazilian,0,,tensile_strength,6.6,\n")
+    return load_measurements(path)
+
+
+def _written_model(monkeypatch, study, response):
+    """evaluate() replaced by mean = measured + BEFORE + response(friction)
+    + KNOB log(emod_scale)."""
+    calls = []
+    e0 = study.model().material.mica_mica.emod
+
+    def evaluate(ev, rows, variants):
+        (label, model), = variants.items()
+        friction = model.effect_values().get("platen_friction", {}).get("friction", 0.0)
+        calls.append(friction)
+        knob = np.log(model.material.mica_mica.emod / e0)
+        return {label: (MEASURED + BEFORE + response(friction) + KNOB * knob, None)}
+    monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    return calls
+
+
+def _diagnosis(implied, signature):
+    return dict(ranking=[dict(effect="platen_friction", implied_value=implied)],
+                sigma=SIGMA.tolist(), residual=BEFORE.tolist(), points=[{}] * 3,
+                effect_sensitivity={"platen_friction": signature.tolist()},
+                knob_sensitivity=[KNOB.tolist()])
+
+
+def test_an_effect_that_only_hurts_leaves_the_model_as_it_was(tiny_study, measurements,
+                                                              monkeypatch):
+    """One evaluation allowed: the fit cannot get back to no friction, and every
+    point it tried is worse than the model without the effect."""
+    hurts = BEFORE / 0.3                           # any friction adds to every residual
+    _written_model(monkeypatch, tiny_study, lambda f: f * hurts)
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=_diagnosis(0.5, hurts),
+                                 max_evals=1)
+    assert res["kept_start"] and res["value"] == 0.0
+    assert res["weighted_rmse_after"] == res["weighted_rmse_before"]
+
+
+def test_the_fit_starts_from_the_better_start_and_finds_the_size(tiny_study, measurements,
+                                                                 monkeypatch):
+    """The implied value (0.9) is worse than the trial value (0.5) here: the
+    fit starts from the trial value's runs and lands on the friction of 0.4 that
+    cancels the misfit."""
+    helps = -BEFORE / 0.4
+    calls = _written_model(monkeypatch, tiny_study, lambda f: f * helps)
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=_diagnosis(0.9, helps))
+    assert calls[:2] == [0.9, 0.5] and not res["kept_start"]
+    assert res["value"] == pytest.approx(0.4, abs=0.01)
+    assert res["weighted_rmse_after"] < 0.05 * res["weighted_rmse_before"]
