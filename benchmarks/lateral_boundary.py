@@ -47,7 +47,7 @@ def _one(job):
 
 
 def summary(rows, angles, confinements, packings):
-    from pipeline.run.properties import mohr_coulomb
+    from pipeline.spec.envelope import mohr_coulomb
     out = []
     for angle in angles:
         mean = {}

@@ -46,22 +46,20 @@ GLOBAL_PARAMETERS = (
 )
 
 
-@dataclass(frozen=True)
-class FamilyParams:
-    """Flat-joint microparameters of one contact family.
+@dataclass(frozen=True, kw_only=True)
+class BondParams:
+    """The bonds of a contact family (flat-joint strengths and residual
+    friction), which minerals and the interface have alike.
 
     Attributes
     ----------
-    emod : effective modulus E* [Pa]; k_n = E* / (R1 + R2) per unit area.
-    kratio : k_n / k_s [-].
     tensile_strength : bond tensile strength sigma_b [Pa].
     cohesion : bond cohesion c_b [Pa].
     friction_angle_deg : bond friction angle phi_b [deg] in tau_c = c_b - sigma tan(phi_b).
     friction : residual (sliding) friction coefficient mu [-].
     bonded_fraction : share of bonded contacts (or elements) at genesis [-].
     """
-    emod: float
-    kratio: float
+    PARAMETERS = STRENGTH_PARAMETERS
     tensile_strength: float
     cohesion: float
     friction_angle_deg: float
@@ -69,36 +67,34 @@ class FamilyParams:
     bonded_fraction: float = 0.86
 
     def validate(self, owner):
-        for p in FAMILY_PARAMETERS:
+        for p in self.PARAMETERS:
             p.check(getattr(self, p.name), f"{owner}.{p.name}")
 
 
-@dataclass(frozen=True)
-class InterfaceParams:
+@dataclass(frozen=True, kw_only=True)
+class FamilyParams(BondParams):
+    """Flat-joint microparameters of a mineral's contacts with its own kind:
+    its stiffness, ``emod`` E* [Pa] (k_n = E* / (R1 + R2) per unit area) and
+    ``kratio`` k_n / k_s [-], and its bonds (BondParams)."""
+    PARAMETERS = FAMILY_PARAMETERS
+    emod: float
+    kratio: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class InterfaceParams(BondParams):
     """Microparameters of the mica-quartz interface, a surface of its own.
 
     A contact across it is the half of each disc in series with the interface:
     per unit area its normal compliance is R_i / E*_i + R_j / E*_j + 1 / kn (and
     the same in shear, with E*/kratio and ks), so the interface keeps its
-    compliance and strength whatever the particle size.
-
-    Attributes
-    ----------
-    kn, ks : normal and shear stiffness per unit area [Pa/m]; inf: welded.
-    tensile_strength, cohesion, friction_angle_deg, friction, bonded_fraction :
-        as FamilyParams, for the bonds across the interface.
+    compliance and strength whatever the particle size. ``kn``, ``ks``: normal
+    and shear stiffness per unit area [Pa/m] (inf: welded); its bonds as
+    BondParams.
     """
+    PARAMETERS = INTERFACE_PARAMETERS
     kn: float
     ks: float
-    tensile_strength: float
-    cohesion: float
-    friction_angle_deg: float
-    friction: float
-    bonded_fraction: float = 0.86
-
-    def validate(self, owner):
-        for p in INTERFACE_PARAMETERS:
-            p.check(getattr(self, p.name), f"{owner}.{p.name}")
 
 
 def welded_interface(family):
@@ -168,4 +164,3 @@ def family_arrays(material):
     out["interface_cn"] = np.array([0.0, 0.0, 1.0 / material.mica_quartz.kn])
     out["interface_cs"] = np.array([0.0, 0.0, 1.0 / material.mica_quartz.ks])
     return out
-

@@ -1,6 +1,4 @@
 """Cell-list pair search and the linear-contact candidate (Verlet) list."""
-import math
-
 import numpy as np
 
 from dem_core.jit import jit, jit_inline

@@ -4,7 +4,7 @@ fit of the mean peak stresses, evaluated by the shared Evaluator."""
 import numpy as np
 
 from pipeline.run.evaluator import Evaluator
-from pipeline.run.properties import mohr_coulomb
+from pipeline.spec.envelope import mohr_coulomb
 from pipeline.spec.microparameters import to_model
 from pipeline.spec.points import TESTS, points_at
 from pipeline.spec.quantities import RECORD_KEYS

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.spec.measurements import calibration_targets, load_measurements, to_dataset
-from pipeline.run.properties import mohr_coulomb
+from pipeline.spec.envelope import mohr_coulomb
 
 LAB = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
 HEADER = "test,angle_deg,confinement_mpa,quantity,value,std\n"

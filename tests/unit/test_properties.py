@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from pipeline.run.properties import (CI_SHARE, brazilian_strength, crack_damage_stress,
-                                     crack_initiation_stress, mohr_coulomb, poisson_ratio,
-                                     tangent_modulus)
+                                     crack_initiation_stress, poisson_ratio, tangent_modulus)
+from pipeline.spec.envelope import mohr_coulomb
 
 # the paper's Table 1 (sigma_3, peak sigma_1 in MPa) and Table 2 (c, phi)
 TABLE1 = [(0.0, 59.84), (2.0, 95.23), (4.0, 102.66), (6.0, 117.51)]
