@@ -33,11 +33,16 @@ def calibration_table(result):
     return rows
 
 
-def misfits(result, tolerance=TOLERANCE):
-    """{quantity: error_pct} of the quantities the calibration missed by more
-    than ``tolerance`` (a share), in the table's order; empty when it fits."""
+def misfits(result):
+    """{quantity: error_pct} of the quantities the calibration missed (the
+    table's ``missed``), in the table's order; empty when it fits."""
     return {r["quantity"]: round(r["error_pct"], 2) for r in calibration_table(result)
-            if not abs(r["error_pct"]) <= 100.0 * tolerance}
+            if r["missed"]}
+
+
+def misfit_list(missed):
+    """``misfits`` as the messages and reports spell them: "ucs -24.6 %, ..."."""
+    return ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())
 
 
 def misfit_text(result):
@@ -46,9 +51,8 @@ def misfit_text(result):
     if not missed:
         return ""
     return (f"the '{result['resolution']}' calibration missed the lab by more than "
-            f"{100 * TOLERANCE:g} %: " + ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())
-            + " (at this resolution the model cannot represent the rock's lab values; "
-            "docs/modelling.md, Calibration)")
+            f"{100 * TOLERANCE:g} %: {misfit_list(missed)} (at this resolution the model "
+            "cannot represent the rock's lab values; docs/modelling.md, Calibration)")
 
 
 def _table_csv(result):

@@ -17,7 +17,7 @@ from scipy import optimize
 
 from pipeline.calibrate.evaluation import AngleEvaluator
 from pipeline.spec.knobs import KNOBS, scaled_material
-from pipeline.spec.measurements import calibration_targets, derived_envelopes, load_measurements
+from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS
 from pipeline.spec.study import ROUNDS
 
@@ -158,8 +158,8 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     ``jacobians`` ({stage: matrix in log knobs}) the sensitivities, both e.g.
     from a calibration at a coarser resolution."""
     t0 = time.perf_counter()
-    targets, confs = calibration_targets(measurements, angle)
-    if any(m.angle_deg == angle for m in derived_envelopes(load_measurements(measurements))):
+    targets, confs, derived = calibration_targets(measurements, angle)
+    if derived:
         log(f"  cohesion {targets['cohesion']:.4g} MPa and friction angle "
             f"{targets['friction_angle']:.4g} deg at {angle:g} deg: the Mohr-Coulomb fit of "
             "the file's peak stresses (it has no envelope rows there)")

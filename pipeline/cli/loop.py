@@ -117,9 +117,10 @@ def _on_calibrated(args, study, folder, what, work):
 
 
 def _misfit_warning(result):
+    from pipeline.calibrate.saved import misfit_list
     missed = result["calibration_misfits_pct"]
     return ["WARNING the calibration missed the lab (accepted): "
-            + ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())] if missed else []
+            + misfit_list(missed)] if missed else []
 
 
 def diagnose_cmd(args):

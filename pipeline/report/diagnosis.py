@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.spec.quantities import QUANTITIES
@@ -85,8 +86,7 @@ def _misfit_lines(result):
     if not missed:
         return []
     return ["**The calibration missed the lab** (accepted with --accept-misfit): "
-            + ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())
-            + ". Part of every misfit below is the calibration's own.", ""]
+            + misfit_list(missed) + ". Part of every misfit below is the calibration's own.", ""]
 
 
 def write_diagnosis_report(result, folder, measurements_name, study):

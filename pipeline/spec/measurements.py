@@ -179,10 +179,11 @@ def derived_envelopes(measurements):
 def calibration_targets(path, angle):
     """{property: lab value} at ``angle`` from a measurements CSV (every
     property of pipeline.spec.quantities.PROPERTIES; the envelope from the
-    peak stresses when the file has no envelope rows there), plus the triaxial
-    confinements measured there [MPa]."""
+    peak stresses when the file has no envelope rows there), the triaxial
+    confinements measured there [MPa], and whether the envelope was so fitted."""
     measured = load_measurements(path)
-    rows = [m for m in measured + derived_envelopes(measured) if m.angle_deg == angle]
+    derived = [m for m in derived_envelopes(measured) if m.angle_deg == angle]
+    rows = [m for m in measured + derived if m.angle_deg == angle]
     targets = {CALIBRATED[(m.test, m.quantity)]: m.value for m in rows
                if (m.test, m.quantity) in CALIBRATED}
     missing = [q for q in PROPERTIES if q not in targets]
@@ -194,7 +195,7 @@ def calibration_targets(path, angle):
     if not confs:
         raise ValueError(f"{Path(path).name}: calibration at {angle:g} deg needs "
                          "triaxial peak_stress rows for the Mohr-Coulomb envelope")
-    return targets, confs
+    return targets, confs, bool(derived)
 
 
 def to_dataset(measurements):

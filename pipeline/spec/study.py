@@ -51,7 +51,7 @@ class Study:
     calibration: dict = None
     effects: dict = None
     brazilian_jaws: str = "flat"
-    lateral_boundary: str = "membrane"
+    lateral_boundary: str = default_boundary("triaxial")
     institution: str = ""
     references: str = ""
     source: str = None          # the study file, when loaded from one
@@ -258,7 +258,7 @@ def validate_study(d, base_dir=None):
     effects = check_effects(d.get("effects") or {})
     jaws = d.get("brazilian_jaws", "flat")
     check_jaws(jaws, "brazilian_jaws")
-    boundary = d.get("lateral_boundary", "membrane")
+    boundary = d.get("lateral_boundary", default_boundary("triaxial"))
     check_boundary(boundary, "lateral_boundary")
     calibration = _calibration(d.get("calibration"), base_dir)
     if calibration:

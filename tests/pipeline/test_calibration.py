@@ -69,9 +69,9 @@ def test_calibration_targets_need_every_quantity(tmp_path):
     path = tmp_path / "lab.csv"
     path.write_text(LAB.format(ucs=60, youngs_modulus=33, p4=100, tensile_strength=6,
                                cohesion=11, friction_angle=53))
-    targets, confs = calibration_targets(path, 0.0)
+    targets, confs, derived = calibration_targets(path, 0.0)
     assert targets == dict(ucs=60, youngs_modulus=33, tensile_strength=6, cohesion=11,
-                           friction_angle=53) and confs == [4.0]
+                           friction_angle=53) and confs == [4.0] and not derived
     path.write_text("\n".join(LAB.splitlines()[:-1]).format(
         ucs=60, youngs_modulus=33, p4=100, tensile_strength=6, cohesion=11))
     with pytest.raises(ValueError, match="needs friction_angle"):
@@ -83,8 +83,8 @@ def test_calibration_targets_need_every_quantity(tmp_path):
 def test_the_quartz_schist_lab_file_gives_table_4():
     from pathlib import Path
     study = load_study(Path(__file__).parents[2] / "studies" / "quartz_schist.py")
-    targets, confs = calibration_targets(study.calibration["measurements"], 0.0)
-    assert confs == [2.0, 4.0, 6.0]
+    targets, confs, derived = calibration_targets(study.calibration["measurements"], 0.0)
+    assert confs == [2.0, 4.0, 6.0] and not derived
     rows = calibration_table(dict(lab=targets, model=targets,
                                   reference_values=study.calibration["reference_values"]))
     assert [r["lab"] for r in rows] == [59.84, 33, 11.11, 53.17, 6.65]

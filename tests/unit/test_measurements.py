@@ -75,7 +75,8 @@ def test_a_lab_file_without_envelope_rows_calibrates_on_their_fit(tmp_path):
     f = tmp_path / "m.csv"
     f.write_text("".join(line + "\n" for line in LAB.read_text().splitlines()
                          if not line.startswith("envelope")))
-    targets, confs = calibration_targets(f, 0.0)
+    targets, confs, derived = calibration_targets(f, 0.0)
+    assert derived
     assert round(targets["cohesion"], 2) == 11.11
     assert targets["friction_angle"] == pytest.approx(53.17, abs=0.01)
     assert confs == [2.0, 4.0, 6.0]
