@@ -138,6 +138,14 @@ class Simulation:
             w.len_a[k] = w.len_b[k] = -1
             w.len_fixed[k] = length
 
+    def set_servo_length(self, name, length):
+        """Spread the servo wall's target stress over ``length`` [m] from now
+        on, its servo state kept (a length that follows a moving boundary)."""
+        w = self.walls
+        k = w.names[name]
+        w.len_a[k] = w.len_b[k] = -1
+        w.len_fixed[k] = length
+
     def set_membrane(self, pressure, strips=None, bottom="bottom", top="top"):
         """A pressure-loaded flexible lateral boundary (dem_core.kernels.membrane)
         on both sides of the specimen between the walls ``bottom`` and ``top``:

@@ -18,10 +18,10 @@ STUDY = dict(
     resolution="quick",
     mica_thickness_mm=6.0,
     quartz_thickness_mm=6.0,
-    # quasi-static enough for a calibrated study: halving these speeds moves the
-    # quick strengths by +2 to +5 %, uniformly over angles within the scatter of
-    # one test (docs/modelling.md, Loading), at under half the steps
-    platen_speed=dict(ucs=0.02, triaxial=0.08, brazilian=0.02),
+    # quasi-static: halving it moves the paired mean peak of every test type by
+    # under 2 % (docs/modelling.md, Loading); one speed, so that the UCS and the
+    # biaxial peaks that share an envelope carry the same (small) rate bias
+    platen_speed=0.02,
     # flat platens on 0.4-0.6 mm discs rest on one or two of them, which crush
     # first: 12 of the 21 paper-size discs broke at a platen, 3 with the ISRM jaws
     brazilian_jaws="curved",

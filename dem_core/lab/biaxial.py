@@ -47,8 +47,8 @@ class _Walls:
 
 class _Membrane:
     """The membrane's pressure ramps up; the platens servo to sigma_3 over
-    the specimen's width (it changes by about sigma_3 / E, 1e-4, while they
-    do)."""
+    the membrane's mean width, the width the axial stress is measured over
+    (on a rough packing it is about 1 % less than the bounding width)."""
 
     def __init__(self, sim, lo, hi, confinement, vmax):
         self.confinement = confinement
@@ -56,7 +56,11 @@ class _Membrane:
             sim.set_wall_servo(name, confinement, length=hi[0] - lo[0], vmax=vmax)
 
     def ramp(self, sim, share):
+        width = sim.membrane_width()        # of the last step; set_membrane resets it
         sim.set_membrane(self.confinement * min(1.0, share))
+        if width > 0:
+            for name in ("bottom", "top"):
+                sim.set_servo_length(name, width)
 
     @staticmethod
     def width(sim):

@@ -93,3 +93,20 @@ def test_rigid_walls_do_not_make_a_specimen_weaker_than_the_membrane(rectangle):
         assert r.info["confinement_error_to_peak"] < held, boundary
         peaks[boundary] = r.peak_stress
     assert 0.8 * peaks["walls"] < peaks["membrane"] <= 1.01 * peaks["walls"], peaks
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_platens_confine_over_the_width_the_axial_stress_is_measured_over(seed):
+    """On a rough packing the membrane's mean width is about 1 % less than the
+    bounding width; the platens' servo holds sigma_3 over the former, so the
+    isotropic stage ends as soon as the pressure has ramped up, with the axial
+    stress at sigma_3."""
+    pk = genesis.rectangle(0.054, 0.108, *TINY, seed=seed)
+    sim = build_specimen(pk, material(installation_gap_ratio=0.1, **UNBREAKABLE),
+                         Layering(90.0))
+    bounding = (pk.pos[:, 0] + pk.rad).max() - (pk.pos[:, 0] - pk.rad).min()
+    load = Loading(platen_speed=0.02, strain_limit=2e-5, elastic_speedup=1.0)
+    r = biaxial(sim, 90.0, 4 * MPa, load, boundary="membrane")
+    assert r.info["confinement_steps"] <= load.ramp_steps + 10 * load.record_every
+    assert r.geometry["confined_width"] < 0.998 * bounding
+    assert r.history["axial_stress"][0] == pytest.approx(4 * MPa, rel=0.02)
