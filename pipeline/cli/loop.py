@@ -126,7 +126,7 @@ def _misfit_warning(result):
 def diagnose_cmd(args):
     from pathlib import Path
     from pipeline.loop.diagnose import diagnose
-    from pipeline.report.diagnosis import write_diagnosis_report
+    from pipeline.report.diagnosis import sizes_text, write_diagnosis_report
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     result = _on_calibrated(args, study, folder, f"diagnosing {study.name} against "
@@ -139,7 +139,7 @@ def diagnose_cmd(args):
     lines = _misfit_warning(result) + [f"verdict: {result['verdict']['verdict']}"]
     for r in result["ranking"]:
         lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
-                     f"{r['parameter']} = {r['implied_value']:.3g} +- {r['implied_se']:.2g}  "
+                     f"{sizes_text(r)}  "
                      f"aliasing {r['aliasing']:.2f}  {r['verdict']}")
     lines.append(f"report: {paths['report']}")
     emit(args, "\n".join(lines), dict(result, **paths))
@@ -148,7 +148,7 @@ def diagnose_cmd(args):
 
 def improve_cmd(args):
     from pipeline.loop.improve import improve
-    from pipeline.report.diagnosis import write_improve_report
+    from pipeline.report.diagnosis import fitted_text, write_improve_report
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
                          lambda st, client: improve(st, measurements, args.effect, client,
@@ -158,7 +158,7 @@ def improve_cmd(args):
     if res["kept_start"]:
         head = f"{args.effect} made no fit better: the model without it is kept"
     else:
-        head = f"{args.effect}: {res['parameter']} = {res['value']:.3g} +- {res['value_se']:.2g}"
+        head = f"{args.effect}: {fitted_text(res)}"
     text = "".join(w + "\n" for w in _misfit_warning(res)) + (
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "

@@ -30,13 +30,39 @@ def direct_rows(measurements):
     return [m for m in measurements if record_key(m.test, m.quantity) is not None]
 
 
-def trial_value(effect):
-    """(parameter, value) an effect is switched on at to measure its
-    signature: its first parameter halfway from the off-value to the farther
-    bound."""
-    p = effect.parameters[0]
-    far = p.lo if abs(p.lo - p.default) > abs(p.hi - p.default) else p.hi
-    return p, p.default + 0.5 * (far - p.default)
+def trial_values(effect):
+    """{parameter name: value} each parameter is moved to, one at a time, to
+    measure its signature: halfway from its off-value to the farther bound."""
+    out = {}
+    for p in effect.parameters:
+        far = p.lo if abs(p.lo - p.default) > abs(p.hi - p.default) else p.hi
+        out[p.name] = p.default + 0.5 * (far - p.default)
+    return out
+
+
+def trial_settings(effect):
+    """[(parameter, {settings})]: the effect's setting that measures each
+    parameter's signature. The first parameter switches the effect on; each
+    further one moves from there (weak_bedding's joint friction acts only
+    once its strength ratio is below 1), so its signature is the difference
+    from the first's setting."""
+    trial = trial_values(effect)
+    first = effect.parameters[0].name
+    return [(p, {first: trial[first], p.name: trial[p.name]}) for p in effect.parameters]
+
+
+def signatures(out, base, effect_name, settings):
+    """(n, q) d model / d parameter of one effect from its trial runs."""
+    cols = []
+    first = out[f"effect:{effect_name}"][0]
+    for k, (p, values) in enumerate(settings):
+        ref = base if k == 0 else first
+        cols.append((out[_label(effect_name, k, p)][0] - ref) / (values[p.name] - p.default))
+    return np.column_stack(cols)
+
+
+def _label(effect_name, k, p):
+    return f"effect:{effect_name}" if k == 0 else f"effect:{effect_name}:{p.name}"
 
 
 def evaluate(evaluator, rows, variants):
@@ -75,10 +101,11 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     for k in knobs:
         variants[f"knob:{k}"] = to_model(
             scaled_material(study.material, {k: math.exp(LOG_STEP)}), base_effects)
-    trials = {n: trial_value(e) for n, e in effects.items()}
-    for n, (p, value) in trials.items():
-        variants[f"effect:{n}"] = to_model(study.material,
-                                           dict(base_effects, **{n: {p.name: value}}))
+    trials = {n: trial_settings(e) for n, e in effects.items()}
+    for n, settings in trials.items():
+        for k, (p, values) in enumerate(settings):
+            variants[_label(n, k, p)] = to_model(study.material,
+                                                 dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
     base, scatter = out["base"]
     scatter = pooled_scatter([(m.test, m.quantity) for m in rows], base, scatter)
@@ -86,23 +113,30 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     meas_std = np.array([measurement_std(m, default_rel_std) for m in rows])
     sigma = np.hypot(meas_std, scatter)
     cal = np.column_stack([(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs])
-    sens = {n: (out[f"effect:{n}"][0] - base) / (value - p.default)
-            for n, (p, value) in trials.items()}
-    bounds = {n: (p.lo - p.default, p.hi - p.default) for n, (p, _) in trials.items()}
+    sens = {n: signatures(out, base, n, settings) for n, settings in trials.items()}
+    bounds = {n: [(p.lo - p.default, p.hi - p.default) for p, _ in settings]
+              for n, settings in trials.items()}
     verdict, ranking = rank(base - measured, sigma, cal, sens, bounds)
     for r in ranking:
-        p = trials[r["effect"]][0]
-        r["parameter"] = p.name
-        r["implied_value"] = p.default + r["implied_change"] if math.isfinite(
-            r["implied_change"]) else math.nan
+        params = effects[r["effect"]].parameters
+        names = [p.name for p in params]
+        r["parameters"] = [dict(name=p.name, implied_value=p.default + change, implied_se=se,
+                                determined=det)
+                           for p, change, se, det in zip(params, r["implied_change"],
+                                                         r["implied_se"], r["determined"])]
+        r["indistinct"] = [(names[a], names[b], c) for a, b, c in r["indistinct"]]
+        if r["indistinct"] and r["verdict"].startswith("explains"):
+            r["verdict"] += "; " + "; ".join(
+                f"{a} and {b} cannot be told apart from these data (correlation {c:+.2f})"
+                for a, b, c in r["indistinct"])
     points = [dict(test=m.test, angle_deg=m.angle_deg, confinement_mpa=m.confinement_mpa,
                    quantity=m.quantity, units=m.units, measured=m.value,
                    model=float(b), rel_error=float((b - m.value) / m.value),
                    z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
               for m, b, sg in zip(rows, base, sigma)]
     return dict(verdict=verdict, ranking=ranking, knobs=knobs,
-                trials={n: (p.name, value) for n, (p, value) in trials.items()},
+                trials={n: trial_values(e) for n, e in effects.items()},
                 runs_computed=ev.computed, points=points,
                 residual=(base - measured).tolist(), sigma=sigma.tolist(),
                 knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],
-                effect_sensitivity={n: v.tolist() for n, v in sens.items()})
+                effect_sensitivity={n: v.T.tolist() for n, v in sens.items()})

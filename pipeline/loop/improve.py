@@ -1,4 +1,4 @@
-"""Add an effect and refit: the effect's parameter and the calibration knobs
+"""Add an effect and refit: the effect's parameters and the calibration knobs
 fitted together to the measurements, re-run, with the error before and after."""
 import math
 
@@ -6,7 +6,8 @@ import numpy as np
 from scipy import optimize
 
 from dem_core.effects import get
-from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, direct_rows, evaluate, trial_value
+from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, direct_rows, evaluate,
+                                    trial_settings)
 from pipeline.loop.ranking import projector
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import KNOBS, scaled_material
@@ -15,16 +16,16 @@ from pipeline.spec.microparameters import to_model
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
             max_evals=6, default_rel_std=0.05):
-    """Switch ``effect`` on, fit its first parameter together with the
+    """Switch ``effect`` on, fit all its parameters together with the
     calibration knobs to the measurements (weighted least squares, scipy,
     reusing the diagnosis' sensitivities as the Jacobian, from the better of
-    the diagnosis' implied value and its trial value), re-run, and return the
-    points before and after with the weighted RMSE of each. The fit never ends
-    worse than it started: when no point with the effect on beats the model
-    without it, the model without it is returned (``kept_start``)."""
+    the diagnosis' implied values and its first trial setting), re-run, and
+    return the points before and after with the weighted RMSE of each. The fit
+    never ends worse than it started: when no point with the effect on beats
+    the model without it, the model without it is returned (``kept_start``)."""
     rows = direct_rows(measurements)
-    e = get(effect)
-    p = e.parameters[0]
+    params = get(effect).parameters
+    q = len(params)
     knobs = knobs or list(REFIT_KNOBS)
     diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
                                       knobs, default_rel_std)
@@ -33,12 +34,15 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     measured = np.array([m.value for m in rows])
     sigma = np.array(diagnosis["sigma"])
     base_effects = dict(study.effects or {})
+    lo = np.array([p.lo for p in params] + [math.log(KNOBS[k].lo) for k in knobs])
+    hi = np.array([p.hi for p in params] + [math.log(KNOBS[k].hi) for k in knobs])
 
     def variant(x):
-        value = float(np.clip(x[0], p.lo, p.hi))
+        x = np.clip(x, lo, hi)
         material = scaled_material(study.material, {k: math.exp(v) for k, v in
-                                                    zip(knobs, x[1:])})
-        return to_model(material, dict(base_effects, **{effect: {p.name: value}}))
+                                                    zip(knobs, x[q:])})
+        return to_model(material, dict(base_effects, **{
+            effect: {p.name: float(v) for p, v in zip(params, x[:q])}}))
 
     seen = {}
 
@@ -49,13 +53,17 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
             seen[key] = (x.copy(), (mean - measured) / sigma)
         return seen[key][1]
 
-    jac = np.column_stack([np.array(diagnosis["effect_sensitivity"][effect])]
+    jac = np.column_stack([np.array(c) for c in diagnosis["effect_sensitivity"][effect]]
                           + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
-    lo = np.concatenate([[p.lo], [math.log(KNOBS[k].lo) for k in knobs]])
-    hi = np.concatenate([[p.hi], [math.log(KNOBS[k].hi) for k in knobs]])
-    # the trial value's runs are the diagnosis' own (the task cache has them)
-    starts = [np.clip(np.concatenate([[v], np.zeros(len(knobs))]), lo, hi)
-              for v in (row["implied_value"], trial_value(e)[1]) if math.isfinite(v)]
+    # a parameter the data do not determine starts at its off-value
+    implied = [r["implied_value"] if r.get("determined", True) else p.default
+               for r, p in zip(row["parameters"], params)]
+    first = trial_settings(get(effect))[0][1]
+    # the first trial setting's runs are the diagnosis' own (the task cache has them)
+    tries = [[first.get(p.name, p.default) for p in params]]
+    if math.isfinite(implied[0]):
+        tries.insert(0, [x if math.isfinite(x) else p.default for x, p in zip(implied, params)])
+    starts = [np.clip(np.concatenate([v, np.zeros(len(knobs))]), lo, hi) for v in tries]
     x0 = min(starts, key=lambda x: float(fun(x) @ fun(x)))
     optimize.least_squares(fun, x0, jac=lambda x: jac, bounds=(lo, hi),
                            max_nfev=max_evals, xtol=1e-3, ftol=1e-3)
@@ -63,16 +71,36 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     before = np.array(diagnosis["residual"]) / sigma
     kept_start = float(before @ before) <= float(best_r @ best_r)
     if kept_start:
-        best_x, best_r = np.concatenate([[p.default], np.zeros(len(knobs))]), before
-    # standard error of the fitted value with the knobs free: one over the
-    # part of its weighted signature that the knobs cannot mimic
-    own = np.linalg.norm(projector(jac[:, 1:]) @ jac[:, 0])
-    return dict(effect=effect, parameter=p.name, value=float(np.clip(best_x[0], p.lo, p.hi)),
-                value_se=float(1.0 / own) if own > 0 else math.inf,
-                knobs={k: math.exp(v) for k, v in zip(knobs, best_x[1:])},
+        best_x, best_r = np.array([p.default for p in params] + [0.0] * len(knobs)), before
+    se, corr = parameter_errors(jac, q)
+    values = np.clip(best_x[:q], lo[:q], hi[:q])
+    return dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
+                value_se={p.name: float(e) for p, e in zip(params, se)},
+                correlation=corr.tolist(),
+                knobs={k: math.exp(v) for k, v in zip(knobs, best_x[q:])},
                 weighted_rmse_before=float(np.sqrt(np.mean(before ** 2))),
                 weighted_rmse_after=float(np.sqrt(np.mean(best_r ** 2))),
                 points_before=diagnosis["points"],
                 rel_error_after=(best_r * sigma / measured).tolist(),
                 z_after=best_r.tolist(),
                 evaluations=len(seen), runs_computed=ev.computed, kept_start=kept_start)
+
+
+def parameter_errors(jac, q):
+    """Standard errors and correlation of the first ``q`` parameters of a
+    weighted Jacobian with the other columns (the knobs) free: from the
+    inverse of the information left once the knobs' directions are projected
+    out. A parameter with no signature of its own has an infinite error."""
+    own = projector(jac[:, q:]) @ jac[:, :q]
+    info = own.T @ own
+    seen = np.diag(info) > 1e-12 * max(float(np.max(np.diag(info))), 1e-300)
+    se = np.full(q, math.inf)
+    corr = np.eye(q)
+    if seen.any():
+        cov = np.linalg.pinv(info[np.ix_(seen, seen)])
+        s = np.sqrt(np.maximum(np.diag(cov), 0.0))
+        se[seen] = s
+        idx = np.flatnonzero(seen)
+        if np.all(s > 0):
+            corr[np.ix_(idx, idx)] = cov / np.outer(s, s)
+    return se, corr

@@ -8,19 +8,23 @@ weighted by 1/sigma, so a residual at the noise level has size 1:
   out: what re-calibration could absorb is not evidence of missing physics;
 - a lack-of-fit test of what is left against chi-square(n - p) says whether
   anything is missing at this noise level;
-- each candidate effect's sensitivity signature s (d model / d parameter,
-  measured by switching it on to a trial value) is projected the same way,
-  u = P s, and scored by the misfit its best size explains:
-  dSS = (u . P y)^2 / (u . u), a chi-square(1) under "not missing", and
-  also tested against the misfit it leaves (partial F); its
-  implied size with its standard error 1 / |u| (how well these measurements
-  pin the effect down with the knobs free), the share of the misfit it
-  explains, and an aliasing index
-  1 - |u|^2 / |s|^2 (1: re-calibration mimics it entirely) come with it; an
-  effect is "not identifiable" when it is strongly aliased and what is left
-  of its signature explains nothing significant; a strongly aliased effect
-  the data still demand is named with a warning: improve, a real re-run,
-  confirms or refutes its size;
+- each candidate effect's sensitivity signature S (d model / d parameter, one
+  column per parameter, measured by switching it on to trial values) is
+  projected the same way, U = P S. The joint least-squares fit of all its
+  parameters gives their sizes with the covariance (U'U)^-1 (how well these
+  measurements pin each down with the knobs free): standard errors, their
+  correlation and the condition number of U; two parameters whose sizes
+  correlate beyond INDISTINCT cannot be told apart from these data. The effect
+  is scored on the parameters the data determine (its first, which switches it
+  on, and each further one that adds significantly): the misfit their best
+  sizes explain, dSS = (P y)' U (U'U)^-1 U' (P y), a chi-square(q) under "not
+  missing" for q of them (candidates are ordered by that tail), also tested
+  against the misfit it leaves (partial F). The share of the misfit it
+  explains and an aliasing index 1 - |U|^2 / |S|^2 (1: re-calibration
+  mimics it entirely) come with it; an effect is "not identifiable" when it
+  is strongly aliased and what is left of its signature explains nothing
+  significant; a strongly aliased effect the data still demand is named with
+  a warning: improve, a real re-run, confirms or refutes its size;
 - after the best candidate the lack-of-fit test is repeated: if structure
   remains, no candidate explains the data.
 """
@@ -29,6 +33,9 @@ from scipy import stats
 
 ALPHA = 0.01            # significance of "something is missing" / "this effect"
 ALIASED = 0.9           # aliasing index above which an effect is flagged as mimicked
+# |correlation| of two parameters' sizes above which these data cannot tell them
+# apart: a change of one is mostly undone by a change of the other
+INDISTINCT = 0.95
 
 
 def projector(a):
@@ -52,9 +59,10 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
 
     residual, sigma: (n,) model - measured and its combined std;
     cal_sens: (n, p) d model / d calibration knob;
-    candidates: {name: (n,) d model / d parameter (per unit of the parameter)};
-    bounds: {name: (lo, hi)} of the parameter change allowed from the current
-    value, to flag implied sizes the effect cannot reach.
+    candidates: {name: (n,) or (n, q) d model / d parameter, one column per
+    parameter of the effect (per unit of the parameter)};
+    bounds: {name: [(lo, hi), ...]} of each parameter's change allowed from
+    the current value, to flag implied sizes the effect cannot reach.
     Returns (verdict dict, rows sorted best first).
     """
     w = 1.0 / np.asarray(sigma, float)
@@ -64,49 +72,13 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
     py = proj @ y
     p = np.linalg.matrix_rank(a) if a.size else 0
     ss0, dof0, p_lof = lack_of_fit(py, p)
-    rows = []
-    for name, sens in candidates.items():
-        s = w * np.asarray(sens, float)
-        u = proj @ s
-        uu, ss_s = float(u @ u), float(s @ s)
-        alias = 1.0 - uu / ss_s if ss_s > 0 else 1.0
-        if uu <= 1e-12 * max(ss_s, 1e-300):
-            rows.append(dict(effect=name, score=0.0, p_value=1.0, implied_change=np.nan,
-                             implied_se=np.inf, explained_share=0.0, aliasing=alias,
-                             verdict="not identifiable from these measurements"))
-            continue
-        size = -float(u @ py) / uu          # the change that removes the most misfit
-        dss = float(u @ py) ** 2 / uu
-        after = py + size * u
-        _, dof1, p_after = lack_of_fit(after, p + 1)
-        # significant against the noise (chi-square) and against the misfit it
-        # leaves unexplained (partial F): any direction takes a small bite out
-        # of a large unexplained structure, which is not evidence for it
-        rest = max(ss0 - dss, 0.0) / max(dof0 - 1, 1)
-        p_f = float(stats.f.sf(dss / rest, 1, max(dof0 - 1, 1))) if rest > 0 else 0.0
-        row = dict(effect=name, score=dss,
-                   p_value=max(float(stats.chi2.sf(dss, 1)), p_f),
-                   implied_change=size, implied_se=1.0 / np.sqrt(uu),
-                   explained_share=dss / ss0 if ss0 > 0 else 0.0,
-                   aliasing=alias, p_lack_of_fit_after=p_after)
-        lo, hi = (bounds or {}).get(name, (-np.inf, np.inf))
-        if row["p_value"] > ALPHA:
-            row["verdict"] = ("not identifiable from these measurements" if alias > ALIASED
-                              else "not supported")
-        elif not lo <= size <= hi:
-            row["verdict"] = "implied size outside the effect's range"
-        elif p_after < ALPHA:
-            row["verdict"] = "explains part of the misfit; structure remains"
-        else:
-            row["verdict"] = "explains the misfit"
-        # a strongly aliased effect that the data still demand is named, with a
-        # warning: its size leans on the linearised re-calibration, which
-        # improve (a real re-run) confirms or refutes
-        row["aliased"] = alias > ALIASED
-        if row["aliased"] and row["verdict"].startswith("explains"):
-            row["verdict"] += "; largely mimicked by re-calibration, confirm with improve"
-        rows.append(row)
-    rows.sort(key=lambda r: -r["score"])
+    rows = [_row(name, w[:, None] * np.asarray(sens, float).reshape(len(y), -1), proj, py,
+                 ss0, dof0, p, (bounds or {}).get(name))
+            for name, sens in candidates.items()]
+    # an effect of q parameters explains more by chance than one of one: the
+    # order is by the evidence, the chi-square(q) tail of the misfit explained
+    rows.sort(key=lambda r: (float(stats.chi2.logsf(r["score"], r["dof"]))
+                             if r["score"] > 0 else 0.0))
     verdict = dict(points=len(y), calibration_parameters=int(p), misfit=ss0,
                    dof=dof0, p_lack_of_fit=p_lof)
     if p_lof > ALPHA:
@@ -122,3 +94,96 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
             verdict["verdict"] = "structure remains that no candidate explains"
             verdict["effect"] = None
     return verdict, rows
+
+
+def _fit(u, py):
+    """Least-squares sizes of the columns ``u`` against ``py``: (sizes, the
+    misfit they explain, their covariance)."""
+    cov = np.linalg.pinv(u.T @ u)
+    g = u.T @ py
+    return -cov @ g, float(g @ cov @ g), cov
+
+
+def _determined(u, py, seen, ss0, dof0):
+    """The parameters these data determine: the first one seen (the first
+    parameter switches the effect on), then each further one whose addition
+    explains a significant part of what is left (partial F at ALPHA). One that
+    adds nothing would cost a degree of freedom and hide the effect."""
+    used = [int(seen[0])]
+    dss = _fit(u[:, used], py)[1]
+    for j in seen[1:]:
+        more = _fit(u[:, used + [int(j)]], py)[1]
+        rest_dof = max(dof0 - len(used) - 1, 1)
+        rest = max(ss0 - more, 0.0) / rest_dof
+        if rest <= 0 or stats.f.sf((more - dss) / rest, 1, rest_dof) <= ALPHA:
+            used.append(int(j))
+            dss = more
+    return used
+
+
+def _row(name, s, proj, py, ss0, dof0, p, bounds):
+    """One candidate's statistics from its weighted signature columns ``s``
+    (n, q) against the projected weighted residual ``py``."""
+    q = s.shape[1]
+    u = proj @ s
+    uu_cols, ss_cols = (u * u).sum(axis=0), (s * s).sum(axis=0)
+    # a parameter whose signature re-calibration absorbs entirely (or that
+    # has none) has no size these data can give
+    seen = np.flatnonzero(uu_cols > 1e-12 * np.maximum(ss_cols, 1e-300))
+    row = dict(effect=name, dof=1, score=0.0, p_value=1.0,
+               implied_change=[np.nan] * q, implied_se=[np.inf] * q, determined=[False] * q,
+               correlation=np.eye(q).tolist(), condition_number=np.inf, indistinct=[],
+               explained_share=0.0, aliasing=1.0, aliased=True)
+    if not len(seen):
+        row["verdict"] = "not identifiable from these measurements"
+        return row
+    # the joint fit of every parameter seen: how well each is pinned down with
+    # the others free, and whether two can be told apart
+    size, _, cov = _fit(u[:, seen], py)
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    corr = cov / np.outer(se, se) if np.all(se > 0) else np.eye(len(se))
+    full = np.eye(q)
+    full[np.ix_(seen, seen)] = corr
+    for k, j in enumerate(seen):
+        row["implied_change"][j], row["implied_se"][j] = float(size[k]), float(se[k])
+    unit = u[:, seen] / np.sqrt(uu_cols[seen])
+    row.update(correlation=full.tolist(), condition_number=float(np.linalg.cond(unit)),
+               indistinct=[(int(seen[a]), int(seen[b]), float(corr[a, b]))
+                           for a in range(len(seen)) for b in range(a + 1, len(seen))
+                           if abs(corr[a, b]) > INDISTINCT])
+    # score, p and verdict on the parameters these data determine
+    used = _determined(u, py, seen, ss0, dof0)
+    size, dss, cov = _fit(u[:, used], py)
+    for k, j in enumerate(used):
+        row["implied_change"][j] = float(size[k])
+        row["implied_se"][j] = float(np.sqrt(max(cov[k, k], 0.0)))
+        row["determined"][j] = True
+    alias = 1.0 - float(uu_cols[used].sum()) / float(ss_cols[used].sum())
+    dof = len(used)
+    after = py + u[:, used] @ size
+    _, _, p_after = lack_of_fit(after, p + dof)
+    # significant against the noise (chi-square) and against the misfit it
+    # leaves unexplained (partial F): any direction takes a small bite out
+    # of a large unexplained structure, which is not evidence for it
+    rest_dof = max(dof0 - dof, 1)
+    rest = max(ss0 - dss, 0.0) / rest_dof
+    p_f = float(stats.f.sf(dss / dof / rest, dof, rest_dof)) if rest > 0 else 0.0
+    row.update(score=dss, dof=dof, p_value=max(float(stats.chi2.sf(dss, dof)), p_f),
+               explained_share=dss / ss0 if ss0 > 0 else 0.0, p_lack_of_fit_after=p_after,
+               aliasing=alias, aliased=alias > ALIASED)
+    reach = bounds or [(-np.inf, np.inf)] * q
+    if row["p_value"] > ALPHA:
+        row["verdict"] = ("not identifiable from these measurements" if alias > ALIASED
+                          else "not supported")
+    elif not all(reach[j][0] <= size[k] <= reach[j][1] for k, j in enumerate(used)):
+        row["verdict"] = "implied size outside the effect's range"
+    elif p_after < ALPHA:
+        row["verdict"] = "explains part of the misfit; structure remains"
+    else:
+        row["verdict"] = "explains the misfit"
+    # a strongly aliased effect that the data still demand is named, with a
+    # warning: its size leans on the linearised re-calibration, which
+    # improve (a real re-run) confirms or refutes
+    if row["aliased"] and row["verdict"].startswith("explains"):
+        row["verdict"] += "; largely mimicked by re-calibration, confirm with improve"
+    return row

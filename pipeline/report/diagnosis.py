@@ -95,12 +95,14 @@ def write_diagnosis_report(result, folder, measurements_name, study):
     folder.mkdir(parents=True, exist_ok=True)
     fig = save(where_it_fails_figure(result["points"], title="calibrated model - measurement"),
                folder / "where_it_fails.png")
-    cols = ("effect", "parameter", "score", "p_value", "implied_value", "implied_se",
+    cols = ("effect", "parameter", "score", "dof", "p_value", "implied_value", "implied_se",
             "explained_share", "aliasing", "verdict")
     table = folder / "ranking.csv"
     table.write_text("\n".join([",".join(cols)] + [",".join(
-        f"{r[c]:.4g}" if isinstance(r[c], float) else str(r[c]) for c in cols)
-        for r in result["ranking"]]) + "\n")
+        f"{v:.4g}" if isinstance(v, float) else str(v) for v in (
+            r["effect"], p["name"], r["score"], r["dof"], r["p_value"], p["implied_value"],
+            p["implied_se"], r["explained_share"], r["aliasing"], r["verdict"]))
+        for r in result["ranking"] for p in r["parameters"]]) + "\n")
     v = result["verdict"]
     failing = [p for p in result["points"] if p["fails"]]
     lines = [f"# Diagnosis of {study.name} against {measurements_name}", "",
@@ -113,21 +115,49 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"{v['misfit']:.1f} on {v['dof']} degrees of freedom, p = {v['p_lack_of_fit']:.2g})",
              "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
              "## Candidate effects, best first", "",
-             "| effect | parameter | score | p | implied value +- s.e. | share explained "
-             "| aliasing | verdict |", "|---|---|---|---|---|---|---|---|"]
+             "| effect | score (dof) | p | implied values +- s.e. | share explained "
+             "| aliasing | verdict |", "|---|---|---|---|---|---|---|"]
     for r in result["ranking"]:
-        lines.append(f"| {r['effect']} | {r['parameter']} | {r['score']:.1f} | "
-                     f"{r['p_value']:.2g} | {r['implied_value']:.3g} +- {r['implied_se']:.2g} | "
+        lines.append(f"| {r['effect']} | {r['score']:.1f} ({r['dof']}) | "
+                     f"{r['p_value']:.2g} | {sizes_text(r)} | "
                      f"{100 * r['explained_share']:.0f} % | {r['aliasing']:.2f} | "
                      f"{r['verdict']} |")
-    lines += ["", "s.e.: the standard error of the implied value with the knobs free; "
-              "an effect whose s.e. is comparable to its range cannot be pinned down by "
-              "these measurements, whatever its score.", "",
+    lines += ["", "score: the misfit the effect's best sizes explain, a chi-square with one "
+              "degree of freedom per parameter these data determine (the first, which "
+              "switches the effect on, and each further one that adds significantly); "
+              "candidates are ordered by its tail probability. s.e.: the standard error of "
+              "each implied value with the knobs free, and r the correlation of two "
+              "parameters' sizes; an effect whose s.e. is comparable to its range cannot be "
+              "pinned down by these measurements, whatever its score.", "",
               f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
               "came from the task cache)."]
     report = folder / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return dict(report=str(report), figure=str(fig), table=str(table))
+
+
+def sizes_text(row):
+    """An effect's implied values with their standard errors (and the
+    correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
+    = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
+    be so (it has its joint-fit value, but the effect is not scored on it)."""
+    text = ", ".join(f"{p['name']} = {p['implied_value']:.3g} +- {p['implied_se']:.2g}"
+                     + ("" if p.get("determined", True) else " (not determined by these data)")
+                     for p in row["parameters"])
+    corr = row.get("correlation") or [[1.0]]
+    if len(corr) == 2 and all(math.isfinite(p["implied_se"]) for p in row["parameters"]):
+        text += f" (r {corr[0][1]:+.2f})"
+    return text
+
+
+def fitted_text(res):
+    """improve's fitted values with their standard errors (and correlation)."""
+    names = list(res["values"])
+    text = ", ".join(f"{n} = {res['values'][n]:.3g} +- {res['value_se'][n]:.2g}"
+                     for n in names)
+    if len(names) == 2 and all(math.isfinite(res["value_se"][n]) for n in names):
+        text += f" (r {res['correlation'][0][1]:+.2f})"
+    return text
 
 
 def error_fall_figure(before, after, effect):
@@ -182,12 +212,12 @@ def write_improve_report(res, folder):
     if res.get("kept_start"):
         fitted = (f"{effect} switched on and fitted with the calibration knobs made no point "
                   "fit better than the model without it, which is kept "
-                  f"({res['parameter']} at its off-value {res['value']:.3g}).")
+                  "(" + ", ".join(f"{n} at its off-value {v:.3g}"
+                                  for n, v in res["values"].items()) + ").")
     else:
         fitted = (f"{effect} switched on and fitted with the calibration knobs: "
-                  f"{res['parameter']} = {res['value']:.3g} +- {res['value_se']:.2g} (standard "
-                  "error); knobs " + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items())
-                  + ".")
+                  f"{fitted_text(res)} (standard errors); knobs "
+                  + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".")
     lines = ["", f"## What was added: {effect}", "", fitted,
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "

@@ -19,7 +19,8 @@ from dem_core.effects import EFFECTS, get
 from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
-from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
+from pipeline.report.diagnosis import (fitted_text, write_diagnosis_report,
+                                       write_improve_report)
 from pipeline.spec.measurements import load_measurements
 from pipeline.workflow.synthesize import synthesize
 
@@ -71,8 +72,8 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
                     top=top, ranking=[(r["effect"], r["score"], r["verdict"])
                                       for r in diag["ranking"]],
                     points=len(diag["points"]),
-                    recovered_value=imp["value"] if top == name else None,
-                    recovered_se=imp["value_se"],
+                    recovered_value=imp["values"][p.name] if top == name else None,
+                    recovered_se=imp["value_se"].get(p.name, math.nan),
                     rmse_before=imp["weighted_rmse_before"],
                     # what re-calibrating the knobs alone could reach (linearised)
                     rmse_recalibrated=math.sqrt(diag["verdict"]["misfit"]
@@ -84,12 +85,12 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
                     loop_runs=diag["runs_computed"] + imp["runs_computed"],
                     loop_wall_s=t2 - t1, improve_evaluations=imp["evaluations"])
         case["rmse_fall"] = 1.0 - case["rmse_after"] / case["rmse_before"]
-        case["recovered_error"] = (abs(imp["value"] - value) / abs(value)
+        case["recovered_error"] = (abs(imp["values"][p.name] - value) / abs(value)
                                    if top == name else math.nan)
         cases.append(case)
         log(f"{name} hidden at {p.name} = {value:g}: ranked first {case['ranked_first']} "
-            f"(top {top}), verdict {case['verdict']!r}; improve {p.name} = "
-            f"{imp['value']:.3g}, weighted RMSE {case['rmse_before']:.2f} -> "
+            f"(top {top}), verdict {case['verdict']!r}; improve {fitted_text(imp)}, "
+            f"weighted RMSE {case['rmse_before']:.2f} -> "
             f"{case['rmse_after']:.2f}; left out: {case['left_out_verdict']!r}; "
             f"{case['runs']} runs, loop {case['loop_wall_s']:.0f} s")
     null = []

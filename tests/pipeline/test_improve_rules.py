@@ -39,9 +39,10 @@ def _written_model(monkeypatch, study, response):
 
 
 def _diagnosis(implied, signature):
-    return dict(ranking=[dict(effect="platen_friction", implied_value=implied)],
+    return dict(ranking=[dict(effect="platen_friction",
+                              parameters=[dict(name="friction", implied_value=implied)])],
                 sigma=SIGMA.tolist(), residual=BEFORE.tolist(), points=[{}] * 3,
-                effect_sensitivity={"platen_friction": signature.tolist()},
+                effect_sensitivity={"platen_friction": [signature.tolist()]},
                 knob_sensitivity=[KNOB.tolist()])
 
 
@@ -54,7 +55,7 @@ def test_an_effect_that_only_hurts_leaves_the_model_as_it_was(tiny_study, measur
     res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
                                  knobs=["emod_scale"], diagnosis=_diagnosis(0.5, hurts),
                                  max_evals=1)
-    assert res["kept_start"] and res["value"] == 0.0
+    assert res["kept_start"] and res["values"] == {"friction": 0.0}
     assert res["weighted_rmse_after"] == res["weighted_rmse_before"]
 
 
@@ -68,5 +69,22 @@ def test_the_fit_starts_from_the_better_start_and_finds_the_size(tiny_study, mea
     res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
                                  knobs=["emod_scale"], diagnosis=_diagnosis(0.9, helps))
     assert calls[:2] == [0.9, 0.5] and not res["kept_start"]
-    assert res["value"] == pytest.approx(0.4, abs=0.01)
+    assert res["values"]["friction"] == pytest.approx(0.4, abs=0.01)
     assert res["weighted_rmse_after"] < 0.05 * res["weighted_rmse_before"]
+
+
+def test_parameter_errors_are_the_inverse_information_with_the_knobs_free():
+    from pipeline.loop.ranking import projector
+    rng = np.random.default_rng(2)
+    jac = rng.normal(size=(20, 5))                 # 2 parameters, 3 knobs
+    se, corr = improve_module.parameter_errors(jac, 2)
+    own = projector(jac[:, 2:]) @ jac[:, :2]
+    cov = np.linalg.inv(own.T @ own)
+    assert se == pytest.approx(np.sqrt(np.diag(cov)), rel=1e-10)
+    assert corr[0, 1] == pytest.approx(cov[0, 1] / (se[0] * se[1]), rel=1e-10)
+    se1, _ = improve_module.parameter_errors(jac[:, 1:], 1)
+    assert se1[0] == pytest.approx(1.0 / np.linalg.norm(projector(jac[:, 2:]) @ jac[:, 1]))
+    blind = jac.copy()
+    blind[:, 1] = 0.0                              # a parameter the data do not see
+    se_b, _ = improve_module.parameter_errors(blind, 2)
+    assert np.isinf(se_b[1]) and np.isfinite(se_b[0])

@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-from pipeline.loop.diagnose import diagnose, trial_value
+from pipeline.loop.diagnose import diagnose, trial_settings
 from pipeline.spec.measurements import load_measurements
 from pipeline.run.scheduler import open_client
 from pipeline.spec.study import load_study
@@ -20,10 +20,17 @@ from dem_core.effects import EFFECTS
 STUDY = Path(__file__).parent / "studies" / "diag_tiny.py"
 
 
-def test_trial_values_lie_inside_each_effects_range():
+def test_trial_settings_move_every_parameter_inside_its_range():
+    """The first setting switches the effect on; each further one moves one
+    more parameter from there."""
     for e in EFFECTS.values():
-        p, value = trial_value(e)
-        assert p is e.parameters[0] and p.lo <= value <= p.hi and value != p.default
+        settings = trial_settings(e)
+        assert [p for p, _ in settings] == list(e.parameters)
+        first = e.parameters[0]
+        for p, values in settings:
+            assert set(values) == {first.name, p.name}
+            assert p.lo <= values[p.name] <= p.hi and values[p.name] != p.default
+            assert values[first.name] == settings[0][1][first.name]
 
 
 @pytest.fixture(scope="module")
@@ -61,8 +68,10 @@ def test_the_diagnosis_sees_a_misfit_and_sizes_the_hidden_effect(hidden_friction
     # UCS gains 23-40 % from the friction (it stops failing at a platen) and the
     # other's 3-6 %, so the linearised size is 0.79 +- 0.19; the
     # hidden value must lie within the diagnosis' own uncertainty
-    assert abs(row["implied_value"] - 0.4) <= 2.5 * row["implied_se"]
-    assert 0 < row["implied_value"] < 1.0
+    (size,) = row["parameters"]
+    assert size["name"] == "friction"
+    assert abs(size["implied_value"] - 0.4) <= 2.5 * size["implied_se"]
+    assert 0 < size["implied_value"] < 1.0
     # it acts on compression tests only, so re-calibration cannot mimic it
     assert row["aliasing"] < 0.9
     assert {r["effect"] for r in res["ranking"]} == set(EFFECTS)
@@ -82,7 +91,11 @@ def test_the_diagnose_command_writes_its_report(hidden_friction, work):
     out = _command_json("diagnose", work, "--effects", "platen_friction,weak_bedding")
     assert {r["effect"] for r in out["ranking"]} == {"platen_friction", "weak_bedding"}
     report = Path(out["report"]).read_text()
-    assert "**Verdict:" in report and "| platen_friction | friction |" in report
+    assert "**Verdict:" in report and "| platen_friction |" in report
+    # both of weak_bedding's parameters are sized, with their correlation
+    row = next(r for r in out["ranking"] if r["effect"] == "weak_bedding")
+    assert [p["name"] for p in row["parameters"]] == ["strength_ratio", "joint_friction"]
+    assert "strength_ratio = " in report and "joint_friction = " in report
     assert Path(out["figure"]).stat().st_size > 10_000
     bad = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
                           "--measurements", str(work / "hidden.csv"), "--effects", "gravity"],
@@ -105,7 +118,8 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
         cluster.close()
     # the hidden value lies within 2.5 standard errors of the fitted one (the 25 %
     # bar is the quick proof's; see the test above)
-    assert 0 < res["value_se"] and abs(res["value"] - 0.4) <= 2.5 * res["value_se"], res
+    value, se = res["values"]["friction"], res["value_se"]["friction"]
+    assert 0 < se and abs(value - 0.4) <= 2.5 * se, res
     assert res["weighted_rmse_after"] < 0.7 * res["weighted_rmse_before"], res
     # the fit's 6 and the start it did not take (the diagnosis' trial runs, cached)
     assert res["evaluations"] <= 7

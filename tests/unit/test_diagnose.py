@@ -33,7 +33,7 @@ def test_a_hidden_effect_ranks_first_with_its_size(hidden):
     verdict, rows = rank(residual, sigma, cal, {k: v * 0.03 * 3 for k, v in cands.items()})
     assert rows[0]["effect"] == f"effect_{hidden}"
     assert verdict["effect"] == f"effect_{hidden}"
-    assert abs(rows[0]["implied_change"] - 0.8) < 0.15
+    assert abs(rows[0]["implied_change"][0] - 0.8) < 0.15
     assert rows[0]["explained_share"] > 0.7      # the rest is the noise
 
 
@@ -49,8 +49,8 @@ def test_the_implied_size_standard_error_is_its_scatter_over_noise():
     for _ in range(400):
         residual = -truth + sigma * rng.normal(size=N)
         _, rows = rank(residual, sigma, cal, {"effect_2": signature})
-        sizes.append(rows[0]["implied_change"])
-        ses.append(rows[0]["implied_se"])
+        sizes.append(rows[0]["implied_change"][0])
+        ses.append(rows[0]["implied_se"][0])
     assert np.ptp(ses) < 1e-12                       # it depends on the design only
     assert np.std(sizes) == pytest.approx(ses[0], rel=0.1)
     assert np.mean(sizes) == pytest.approx(0.8, abs=3 * ses[0] / np.sqrt(400))
@@ -102,4 +102,72 @@ def test_a_strongly_aliased_effect_the_data_demand_is_named_with_a_warning():
     assert row["verdict"] == ("explains the misfit; largely mimicked by re-calibration, "
                               "confirm with improve")
     assert verdict["effect"] == "strong"
-    assert abs(row["implied_change"] - 0.5) < 0.05
+    assert abs(row["implied_change"][0] - 0.5) < 0.05
+
+
+def test_both_parameters_of_an_effect_are_sized_with_their_joint_errors():
+    """A hidden two-parameter effect (sizes 0.6 and -0.4): the implied sizes
+    scatter over noise draws as the reported standard errors say, with the
+    reported correlation, and the effect ranks first with two degrees of
+    freedom."""
+    _, cal, cands = world(5)
+    sigma = np.full(N, 0.03)
+    two = np.column_stack([cands["effect_1"], 0.6 * cands["effect_1"] + cands["effect_3"]])
+    two *= 0.09
+    truth = two @ [0.6, -0.4]
+    rng = np.random.default_rng(3)
+    sizes, first = [], None
+    for _ in range(400):
+        residual = -truth + sigma * rng.normal(size=N)
+        verdict, rows = rank(residual, sigma, cal, {"two": two, "other": cands["effect_0"]})
+        first = first or rows[0]
+        assert rows[0]["effect"] == "two" and rows[0]["determined"] == [True, True]
+        sizes.append(rows[0]["implied_change"])
+    sizes = np.array(sizes)
+    assert np.mean(sizes, axis=0) == pytest.approx([0.6, -0.4], abs=0.02)
+    assert np.std(sizes, axis=0) == pytest.approx(first["implied_se"], rel=0.1)
+    assert np.corrcoef(sizes.T)[0, 1] == pytest.approx(first["correlation"][0][1], abs=0.08)
+    assert first["correlation"][0][1] < -0.3            # the second column shares the first's
+    assert first["verdict"] == "explains the misfit" and not first["indistinct"]
+
+
+def test_two_parameters_with_the_same_signature_cannot_be_told_apart():
+    rng, cal, cands = world(9)
+    sigma = np.full(N, 0.03)
+    s = cands["effect_2"] * 0.09
+    twins = np.column_stack([s, 2.0 * s + 0.02 * s.std() * rng.normal(size=N)])
+    residual = -0.5 * s + sigma * rng.normal(size=N)
+    _, rows = rank(residual, sigma, cal, {"twins": twins})
+    (a, b, r), = rows[0]["indistinct"]
+    assert (a, b) == (0, 1) and r < -0.95
+    assert rows[0]["condition_number"] > 30
+
+
+def test_a_parameter_with_no_signature_has_no_size_and_takes_no_degree_of_freedom():
+    rng, cal, cands = world(4)
+    sigma = np.full(N, 0.03)
+    s = cands["effect_4"] * 0.09
+    residual = -0.7 * s + sigma * rng.normal(size=N)
+    _, rows = rank(residual, sigma, cal, {"half": np.column_stack([s, np.zeros(N)])})
+    row = rows[0]
+    assert row["dof"] == 1 and np.isinf(row["implied_se"][1])
+    assert np.isnan(row["implied_change"][1])
+    assert row["implied_change"][0] == pytest.approx(0.7, abs=0.1)
+
+
+def test_an_extra_parameter_that_explains_nothing_costs_the_effect_nothing():
+    """A candidate made of the hidden signature plus a noise column: the noise
+    column is sized (with its error) but not determined by the data, so the
+    effect is scored on one degree of freedom, as the candidate without it."""
+    rng, cal, cands = world(12)
+    sigma = np.full(N, 0.03)
+    s = cands["effect_1"] * 0.09
+    residual = -0.2 * s + sigma * rng.normal(size=N)
+    padded = np.column_stack([s, rng.normal(size=N) * 0.09])
+    _, rows = rank(residual, sigma, cal, {"one": s, "padded": padded})
+    one, pad = (next(r for r in rows if r["effect"] == n) for n in ("one", "padded"))
+    assert pad["determined"] == [True, False] and pad["dof"] == 1
+    assert np.isfinite(pad["implied_se"][1])
+    assert pad["score"] == pytest.approx(one["score"], rel=1e-9)
+    assert pad["p_value"] == pytest.approx(one["p_value"], rel=1e-9)
+    assert pad["implied_change"][0] == pytest.approx(one["implied_change"][0], rel=1e-9)
