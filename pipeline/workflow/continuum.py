@@ -1,0 +1,111 @@
+"""Measurements from published continuum theory, not from the engine: data on
+which the diagnosis loop meets physics it did not make, each set with the
+verdict a rock mechanician would expect of it.
+
+- Jaeger's single plane of weakness (Jaeger J C, 1960, Shear failure of
+  anisotropic rocks, Geological Magazine 97:65-72): an isotropic matrix and
+  one weak plane with its own cohesion c_w and friction angle phi_w. With beta
+  the angle between sigma_1 and the plane's normal (the layering angle in this
+  project's convention: 0 deg, layers across the load), the plane slips when
+  sigma_1 - sigma_3 = 2 (c_w + sigma_3 tan phi_w) / ((1 - tan phi_w cot beta)
+  sin 2 beta); the rock fails at the lower of that and the matrix strength.
+  Expected: a weak bedding plane, its friction sized.
+- A transversely isotropic elastic solid (Lekhnitskii S G, 1963, Theory of
+  elasticity of an anisotropic elastic body, Holden-Day): loaded at beta to
+  the symmetry axis (the foliation normal), 1 / E(beta) = cos^4 beta / E_n
+  + sin^4 beta / E_p + (1 / G - 2 nu / E_n) sin^2 beta cos^2 beta, with a shear
+  modulus G on the foliation below Saint-Venant's estimate. Expected: a
+  foliation stiffness.
+"""
+import math
+
+import numpy as np
+
+from pipeline.workflow.synthesize import write_csv
+
+ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
+TRIAXIAL_ANGLES = (0.0, 30.0, 60.0, 90.0)
+
+
+def jaeger_strength(angle_deg, sigma3, matrix_sigma1, cw, phiw_deg):
+    """sigma_1 at failure [MPa] of a matrix whose strength at ``sigma3`` is
+    ``matrix_sigma1``, crossed by one plane of cohesion ``cw`` [MPa] and friction
+    angle ``phiw_deg`` whose normal is ``angle_deg`` from sigma_1."""
+    beta = math.radians(angle_deg)
+    mu = math.tan(math.radians(phiw_deg))
+    sin2b = math.sin(2.0 * beta)
+    # no slip with the plane across or along the load, or where the plane's
+    # friction alone holds it (1 - mu cot beta <= 0)
+    if sin2b <= 1e-12 or 1.0 - mu / math.tan(beta) <= 0.0:
+        return matrix_sigma1
+    plane = sigma3 + 2.0 * (cw + sigma3 * mu) / ((1.0 - mu / math.tan(beta)) * sin2b)
+    return min(matrix_sigma1, plane)
+
+
+def ti_modulus(angle_deg, e_normal, e_parallel, shear, nu):
+    """Young's modulus [GPa] of a transversely isotropic solid loaded at
+    ``angle_deg`` to its symmetry axis: moduli across (``e_normal``) and along
+    (``e_parallel``) the foliation, shear modulus ``shear`` on it and Poisson's
+    ratio ``nu`` of a strain along the foliation under a load across it."""
+    c2 = math.cos(math.radians(angle_deg)) ** 2
+    s2 = 1.0 - c2
+    return 1.0 / (c2 * c2 / e_normal + s2 * s2 / e_parallel
+                  + (1.0 / shear - 2.0 * nu / e_normal) * s2 * c2)
+
+
+def saint_venant_shear(e_normal, e_parallel, nu):
+    """Saint-Venant's estimate of the shear modulus on the foliation [GPa]."""
+    return 1.0 / (1.0 / e_normal + 1.0 / e_parallel + 2.0 * nu / e_normal)
+
+
+def jaeger_rows(matrix, cw, phiw_deg):
+    """(test, angle, confinement, quantity, value) of UCS at every angle and
+    4 MPa biaxial tests at four; ``matrix`` is {sigma_3: matrix sigma_1} [MPa]."""
+    rows = [("ucs", a, 0.0, "peak_stress", jaeger_strength(a, 0.0, matrix[0.0], cw, phiw_deg))
+            for a in ANGLES]
+    rows += [("triaxial", a, 4.0, "peak_stress",
+              jaeger_strength(a, 4.0, matrix[4.0], cw, phiw_deg)) for a in TRIAXIAL_ANGLES]
+    return rows
+
+
+def ti_rows(e_normal, e_parallel, shear, nu):
+    """The UCS tests' Young's modulus at every angle."""
+    return [("ucs", a, 0.0, "youngs_modulus", ti_modulus(a, e_normal, e_parallel, shear, nu))
+            for a in ANGLES]
+
+
+def noisy(rows, noise, seed):
+    """Each value times (1 + noise x N(0, 1)), with std noise x value."""
+    rng = np.random.default_rng(seed)
+    return [(t, a, c, q, v * (1.0 + noise * rng.standard_normal()), noise * v)
+            for t, a, c, q, v in rows]
+
+
+def continuum_sets(lab, noise=0.03, seed=0):
+    """The sets, built around the lab's own 0 deg values ``lab`` ({(test,
+    confinement, quantity): value}, e.g. from the calibration's measurements
+    file): [{name, expected, theory, rows}]."""
+    matrix = {0.0: lab[("ucs", 0.0, "peak_stress")], 4.0: lab[("triaxial", 4.0, "peak_stress")]}
+    e_n = lab[("ucs", 0.0, "youngs_modulus")]
+    e_p, nu = 2.0 * e_n, 0.25
+    shear = 0.6 * saint_venant_shear(e_n, e_p, nu)
+    cw, phiw = 9.0, 30.0
+    return [
+        dict(name="jaeger_plane_of_weakness", expected="weak_bedding",
+             theory=(f"Jaeger's single plane of weakness: the lab's 0 deg strength as an "
+                     f"isotropic matrix ({matrix[0.0]:g} MPa in UCS, {matrix[4.0]:g} MPa at "
+                     f"4 MPa), a plane with c_w = {cw:g} MPa, phi_w = {phiw:g} deg"),
+             rows=noisy(jaeger_rows(matrix, cw, phiw), noise, seed)),
+        dict(name="transversely_isotropic", expected="foliation_stiffness",
+             theory=(f"transversely isotropic elasticity: E across the foliation {e_n:g} GPa "
+                     f"(the lab's), along it {e_p:g} GPa, nu {nu:g}, shear modulus on it "
+                     f"{shear:.3g} GPa (0.6 x Saint-Venant's)"),
+             rows=noisy(ti_rows(e_n, e_p, shear, nu), noise, seed + 1)),
+    ]
+
+
+def write_set(s, folder, noise, seed):
+    """The set's measurements CSV in ``folder``; returns its path."""
+    note = (f"{s['theory']}; relative noise {noise:g}, seed {seed}; expected verdict: "
+            f"missing effect {s['expected']} (not made by the engine)")
+    return write_csv(s["rows"], folder / f"{s['name']}.csv", note)

@@ -1,0 +1,66 @@
+"""The continuum-theory measurement sets against the theories' own closed
+forms: Jaeger's weakest orientation and strength, the transversely isotropic
+modulus in its isotropic and Saint-Venant limits."""
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.workflow.continuum import (ANGLES, TRIAXIAL_ANGLES, continuum_sets,
+                                         jaeger_strength, saint_venant_shear, ti_modulus)
+
+LAB = {("ucs", 0.0, "peak_stress"): 59.84, ("triaxial", 4.0, "peak_stress"): 102.66,
+       ("ucs", 0.0, "youngs_modulus"): 33.0}
+
+
+@pytest.mark.parametrize("sigma3,phiw", [(0.0, 30.0), (4.0, 30.0), (10.0, 20.0)])
+def test_the_plane_is_weakest_at_45_plus_half_its_friction_angle(sigma3, phiw):
+    """Jaeger: the minimum of the slip strength lies at beta = 45 + phi_w / 2,
+    where sigma_1 - sigma_3 = 2 (c_w + mu sigma_3) / (sqrt(1 + mu^2) - mu)."""
+    cw, mu = 5.0, math.tan(math.radians(phiw))
+    betas = np.linspace(0.0, 90.0, 90_001)
+    s1 = np.array([jaeger_strength(b, sigma3, 1e9, cw, phiw) for b in betas])
+    assert betas[np.argmin(s1)] == pytest.approx(45.0 + phiw / 2, abs=2e-3)
+    expected = sigma3 + 2 * (cw + mu * sigma3) / (math.sqrt(1 + mu * mu) - mu)
+    assert s1.min() == pytest.approx(expected, rel=1e-9)
+
+
+def test_the_plane_cannot_slip_across_along_or_within_its_friction_angle():
+    for beta in (0.0, 10.0, 30.0, 90.0):        # phi_w = 30 deg
+        assert jaeger_strength(beta, 2.0, 80.0, 1.0, 30.0) == 80.0
+    assert jaeger_strength(60.0, 2.0, 80.0, 1.0, 30.0) < 80.0
+
+
+def test_an_isotropic_solid_has_one_modulus_at_every_angle():
+    e, nu = 40.0, 0.2
+    for beta in ANGLES:
+        assert ti_modulus(beta, e, e, e / (2 * (1 + nu)), nu) == pytest.approx(e, rel=1e-12)
+
+
+def test_saint_venants_shear_modulus_interpolates_the_compliance():
+    """With Saint-Venant's G, 1 / E(beta) = cos^2 / E_n + sin^2 / E_p exactly; a
+    softer G makes intermediate angles softer than both."""
+    e_n, e_p, nu = 30.0, 60.0, 0.25
+    g = saint_venant_shear(e_n, e_p, nu)
+    for beta in ANGLES:
+        c2 = math.cos(math.radians(beta)) ** 2
+        assert 1 / ti_modulus(beta, e_n, e_p, g, nu) == pytest.approx(c2 / e_n + (1 - c2) / e_p,
+                                                                      rel=1e-12)
+    assert ti_modulus(0.0, e_n, e_p, g, nu) == pytest.approx(e_n)
+    assert ti_modulus(90.0, e_n, e_p, g, nu) == pytest.approx(e_p)
+    assert ti_modulus(30.0, e_n, e_p, 0.5 * g, nu) < e_n
+
+
+def test_the_sets_are_the_lab_at_zero_degrees_and_repeat_with_their_seed():
+    sets = continuum_sets(LAB, noise=0.0)
+    jaeger, ti = sets
+    assert (jaeger["expected"], ti["expected"]) == ("weak_bedding", "foliation_stiffness")
+    assert len(jaeger["rows"]) == len(ANGLES) + len(TRIAXIAL_ANGLES)
+    first = {(t, c, q): v for t, a, c, q, v, _ in jaeger["rows"] + ti["rows"] if a == 0.0}
+    assert first == pytest.approx(LAB, rel=1e-12)
+    noisy = [continuum_sets(LAB, noise=0.03, seed=4) for _ in range(2)]
+    assert noisy[0][0]["rows"] == noisy[1][0]["rows"]
+    for clean_row, row in zip(jaeger["rows"], noisy[0][0]["rows"]):
+        clean, (value, std) = clean_row[4], row[4:]
+        assert std == pytest.approx(0.03 * clean)
+        assert abs(value / clean - 1) < 0.15
