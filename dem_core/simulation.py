@@ -135,8 +135,7 @@ class Simulation:
         if between is not None:
             w.len_a[k], w.len_b[k] = (w.names[b] for b in between)
         else:
-            w.len_a[k] = w.len_b[k] = -1
-            w.len_fixed[k] = length
+            self.set_servo_length(name, length)
 
     def set_servo_length(self, name, length):
         """Spread the servo wall's target stress over ``length`` [m] from now
