@@ -36,10 +36,10 @@ def run_set(s, calibrated, client, folder, noise, seed):
     csv = write_set(s, folder, noise, seed)
     measured = load_measurements(csv)
     t0 = time.perf_counter()
-    diag = diagnose(calibrated, measured, client, folder.parent / "tasks")
+    diag = diagnose(calibrated, measured, client, folder.parent / "tasks", progress=True)
     top = diag["ranking"][0]
     imp = improve(calibrated, measured, top["effect"], client, folder.parent / "tasks",
-                  diagnosis=diag)
+                  diagnosis=diag, progress=True)
     wall = time.perf_counter() - t0
     write_diagnosis_report(diag, folder / s["name"], csv.name, calibrated)
     write_improve_report(imp, folder / s["name"])

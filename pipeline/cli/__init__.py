@@ -85,6 +85,7 @@ def build_parser():
     dia.add_argument("--effects", help="comma-separated candidates (default: all of "
                      "`dem-study effects`)")
     dia.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
+    dia.add_argument("--no-progress", action="store_true", help="no progress line")
     dia.set_defaults(func=diagnose_cmd)
     imp = _study_command(sub, "improve", "add an effect, fit it with the calibration "
                          "knobs, re-run, and show the error before and after")
@@ -92,6 +93,7 @@ def build_parser():
     imp.add_argument("--effect", required=True, help="the effect to add, one of "
                      "`dem-study effects` (e.g. the diagnosis' first)")
     imp.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
+    imp.add_argument("--no-progress", action="store_true", help="no progress line")
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
                           "of a study's netCDF")

@@ -132,7 +132,8 @@ def diagnose_cmd(args):
     result = _on_calibrated(args, study, folder, f"diagnosing {study.name} against "
                             f"{Path(args.measurements).name}",
                             lambda st, client: diagnose(st, measurements, client,
-                                                        folder / "tasks", candidates))
+                                                        folder / "tasks", candidates,
+                                                        progress=not args.no_progress))
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
@@ -152,7 +153,8 @@ def improve_cmd(args):
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
                          lambda st, client: improve(st, measurements, args.effect, client,
-                                                    folder / "tasks"))
+                                                    folder / "tasks",
+                                                    progress=not args.no_progress))
     res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
     if res["kept_start"]:

@@ -83,11 +83,12 @@ def evaluate(evaluator, rows, variants):
 
 
 def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None,
-             default_rel_std=0.05):
+             default_rel_std=0.05, progress=False):
     """Rank the candidate effects (default: the whole library) as explanations
     of the misfit between the study's model and the measurements, with the
-    calibration knobs (default: REFIT_KNOBS) allowed to
-    re-adjust. Returns a dict: verdict, ranking rows, the runs made."""
+    calibration knobs (default: REFIT_KNOBS) allowed to re-adjust; ``progress``
+    draws a progress line while virtual tests run. Returns a dict: verdict,
+    ranking rows, the runs made."""
     rows = direct_rows(measurements)
     if not rows:
         raise ValueError("the measurements have no ucs, triaxial or brazilian rows to "
@@ -96,7 +97,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     names = candidates or list(EFFECTS)
     effects = {n: get(n) for n in names}
     base_effects = dict(study.effects or {})
-    ev = Evaluator(study, lambda: client, cache_dir)
+    ev = Evaluator(study, lambda: client, cache_dir, progress=progress)
     variants = {"base": to_model(study.material, base_effects)}
     for k in knobs:
         variants[f"knob:{k}"] = to_model(

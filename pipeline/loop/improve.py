@@ -15,22 +15,23 @@ from pipeline.spec.microparameters import to_model
 
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
-            max_evals=6, default_rel_std=0.05):
+            max_evals=6, default_rel_std=0.05, progress=False):
     """Switch ``effect`` on, fit all its parameters together with the
     calibration knobs to the measurements (weighted least squares, scipy,
     reusing the diagnosis' sensitivities as the Jacobian, from the better of
     the diagnosis' implied values and its first trial setting), re-run, and
     return the points before and after with the weighted RMSE of each. The fit
     never ends worse than it started: when no point with the effect on beats
-    the model without it, the model without it is returned (``kept_start``)."""
+    the model without it, the model without it is returned (``kept_start``).
+    ``progress`` draws a progress line while virtual tests run."""
     rows = direct_rows(measurements)
     params = get(effect).parameters
     q = len(params)
     knobs = knobs or list(REFIT_KNOBS)
     diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
-                                      knobs, default_rel_std)
+                                      knobs, default_rel_std, progress)
     row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
-    ev = Evaluator(study, lambda: client, cache_dir)
+    ev = Evaluator(study, lambda: client, cache_dir, progress=progress)
     measured = np.array([m.value for m in rows])
     sigma = np.array(diagnosis["sigma"])
     base_effects = dict(study.effects or {})

@@ -141,9 +141,10 @@ def sizes_text(row):
     correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
     = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
     be so (it has its joint-fit value, but the effect is not scored on it)."""
-    text = ", ".join(f"{p['name']} = {p['implied_value']:.3g} +- {p['implied_se']:.2g}"
-                     + ("" if p.get("determined", True) else " (not determined by these data)")
-                     for p in row["parameters"])
+    text = ", ".join(f"{p['name']}: no size from these data" if not math.isfinite(
+        p["implied_se"]) else f"{p['name']} = {p['implied_value']:.3g} +- {p['implied_se']:.2g}"
+        + ("" if p.get("determined", True) else " (not determined by these data)")
+        for p in row["parameters"])
     corr = row.get("correlation") or [[1.0]]
     if len(corr) == 2 and all(math.isfinite(p["implied_se"]) for p in row["parameters"]):
         text += f" (r {corr[0][1]:+.2f})"

@@ -7,18 +7,20 @@ import math
 
 import numpy as np
 
-from pipeline.run.scheduler import run_cached
+from pipeline.run.scheduler import Progress, run_cached
 from pipeline.run.tasks import make_task, task_id
 
 
 class Evaluator:
     """``client`` is a zero-argument callable returning the dask client
     (opened on first need); ``packings(point)`` how many packings a point
-    runs on (default: the study's)."""
+    runs on (default: the study's); ``progress``: a progress line on stderr
+    for each batch that computes anything."""
 
-    def __init__(self, study, client, cache_dir, packings=None):
+    def __init__(self, study, client, cache_dir, packings=None, progress=False):
         self.study, self.client, self.cache = study, client, cache_dir
         self.packings = packings or (lambda point: study.packings)
+        self.progress = (lambda n: Progress(n)) if progress else None
         self.computed = 0
         self.cached = 0
 
@@ -33,7 +35,7 @@ class Evaluator:
         per = {label: {key: (task_id(t), t) for key, t in self.tasks(model, points).items()}
                for label, model in variants.items()}
         every = {tid: t for tasks in per.values() for tid, t in tasks.values()}
-        payloads, computed = run_cached(self.client, self.cache, every)
+        payloads, computed = run_cached(self.client, self.cache, every, self.progress)
         self.computed += computed
         self.cached += len(every) - computed
         out = {}

@@ -88,3 +88,19 @@ def test_parameter_errors_are_the_inverse_information_with_the_knobs_free():
     blind[:, 1] = 0.0                              # a parameter the data do not see
     se_b, _ = improve_module.parameter_errors(blind, 2)
     assert np.isinf(se_b[1]) and np.isfinite(se_b[0])
+
+
+@pytest.mark.parametrize("asked", [True, False])
+def test_the_loop_draws_a_progress_line_only_when_asked(asked, monkeypatch):
+    """diagnose and improve run their virtual tests through an Evaluator that
+    hands run_cached a Progress factory (the line on stderr) when asked."""
+    from pipeline.run import evaluator
+    from pipeline.run.scheduler import Progress
+    seen = []
+
+    def run_cached(client, cache, tasks, progress=None):
+        seen.append(progress)
+        return {}, 0
+    monkeypatch.setattr(evaluator, "run_cached", run_cached)
+    evaluator.Evaluator(None, None, None, progress=asked).run({}, [])
+    assert isinstance(seen[0](3), Progress) if asked else seen[0] is None
