@@ -19,9 +19,7 @@ verdict a rock mechanician would expect of it.
 """
 import math
 
-import numpy as np
-
-from pipeline.workflow.synthesize import write_csv
+from pipeline.workflow.synthesize import noisy, write_csv
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 TRIAXIAL_ANGLES = (0.0, 30.0, 60.0, 90.0)
@@ -72,13 +70,6 @@ def ti_rows(e_normal, e_parallel, shear, nu):
     """The UCS tests' Young's modulus at every angle."""
     return [("ucs", a, 0.0, "youngs_modulus", ti_modulus(a, e_normal, e_parallel, shear, nu))
             for a in ANGLES]
-
-
-def noisy(rows, noise, seed):
-    """Each value times (1 + noise x N(0, 1)), with std noise x value."""
-    rng = np.random.default_rng(seed)
-    return [(t, a, c, q, v * (1.0 + noise * rng.standard_normal()), noise * v)
-            for t, a, c, q, v in rows]
 
 
 def continuum_sets(lab, noise=0.03, seed=0):

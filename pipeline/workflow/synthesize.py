@@ -41,7 +41,6 @@ def synthetic_rows(ds, noise, seed):
     """Rows (test, angle, confinement, quantity, value, std) from the packing
     means of a study dataset, each value times (1 + noise x N(0, 1)); std is
     noise x value. Envelope rows are left out: they are fits of the peaks."""
-    rng = np.random.default_rng(seed)
     rows = []
     for a in ds.angle.values:
         for c in ds.confinement.values:
@@ -53,13 +52,17 @@ def synthetic_rows(ds, noise, seed):
         if "tensile_strength" in ds and np.isfinite(brazilian_peaks(ds).sel(angle=a)).any():
             rows.append(("brazilian", a, math.nan, "tensile_strength",
                          float(brazilian_peaks(ds).sel(angle=a).mean("packing"))))
-    out = []
-    for test, a, c, q, v in rows:
-        if not math.isfinite(v):
-            continue          # a failed virtual test is not a measurement
-        out.append((test, float(a), c, q, v * (1.0 + noise * rng.standard_normal()),
-                    noise * v))
-    return out
+    # a failed virtual test is not a measurement
+    return noisy([(test, float(a), c, q, v) for test, a, c, q, v in rows if math.isfinite(v)],
+                 noise, seed)
+
+
+def noisy(rows, noise, seed):
+    """Rows (test, angle, confinement, quantity, value) with each value times
+    (1 + noise x N(0, 1)) and its std noise x value appended."""
+    rng = np.random.default_rng(seed)
+    return [(t, a, c, q, v * (1.0 + noise * rng.standard_normal()), noise * v)
+            for t, a, c, q, v in rows]
 
 
 def write_csv(rows, path, header_comment):
