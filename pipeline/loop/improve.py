@@ -8,7 +8,7 @@ from scipy import optimize
 from dem_core.effects import get
 from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, direct_rows, evaluate,
                                     trial_settings)
-from pipeline.loop.ranking import projector
+from pipeline.loop.ranking import errors, joint, projector
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import KNOBS, scaled_material
 from pipeline.spec.microparameters import to_model
@@ -89,19 +89,12 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
 def parameter_errors(jac, q):
     """Standard errors and correlation of the first ``q`` parameters of a
-    weighted Jacobian with the other columns (the knobs) free: from the
-    inverse of the information left once the knobs' directions are projected
-    out. A parameter with no signature of its own has an infinite error."""
-    own = projector(jac[:, q:]) @ jac[:, :q]
-    info = own.T @ own
-    seen = np.diag(info) > 1e-12 * max(float(np.max(np.diag(info))), 1e-300)
+    weighted Jacobian with the other columns (the knobs) free, as the
+    diagnosis' joint fit has them (pipeline.loop.ranking.joint). A parameter
+    with no signature of its own has an infinite error."""
+    seen, cov = joint(projector(jac[:, q:]) @ jac[:, :q], jac[:, :q])
     se = np.full(q, math.inf)
     corr = np.eye(q)
-    if seen.any():
-        cov = np.linalg.pinv(info[np.ix_(seen, seen)])
-        s = np.sqrt(np.maximum(np.diag(cov), 0.0))
-        se[seen] = s
-        idx = np.flatnonzero(seen)
-        if np.all(s > 0):
-            corr[np.ix_(idx, idx)] = cov / np.outer(s, s)
+    if len(seen):
+        se[seen], corr[np.ix_(seen, seen)] = errors(cov)
     return se, corr

@@ -96,6 +96,22 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
     return verdict, rows
 
 
+def joint(u, s):
+    """The columns of ``u`` (= P s, the weighted signatures ``s`` with
+    re-calibration projected out) that these data see, and the covariance of
+    their sizes fitted jointly. A column that re-calibration absorbs entirely
+    (or that has no signature) has no size these data can give."""
+    uu, ss = (u * u).sum(axis=0), (s * s).sum(axis=0)
+    seen = np.flatnonzero(uu > 1e-12 * np.maximum(ss, 1e-300))
+    return seen, np.linalg.pinv(u[:, seen].T @ u[:, seen])
+
+
+def errors(cov):
+    """Standard errors and correlation matrix of a covariance."""
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    return se, cov / np.outer(se, se) if np.all(se > 0) else np.eye(len(se))
+
+
 def _fit(u, py):
     """Least-squares sizes of the columns ``u`` against ``py``: (sizes, the
     misfit they explain, their covariance)."""
@@ -127,9 +143,7 @@ def _row(name, s, proj, py, ss0, dof0, p, bounds):
     q = s.shape[1]
     u = proj @ s
     uu_cols, ss_cols = (u * u).sum(axis=0), (s * s).sum(axis=0)
-    # a parameter whose signature re-calibration absorbs entirely (or that
-    # has none) has no size these data can give
-    seen = np.flatnonzero(uu_cols > 1e-12 * np.maximum(ss_cols, 1e-300))
+    seen, cov = joint(u, s)
     row = dict(effect=name, dof=1, score=0.0, p_value=1.0,
                implied_change=[np.nan] * q, implied_se=[np.inf] * q, determined=[False] * q,
                correlation=np.eye(q).tolist(), condition_number=np.inf, indistinct=[],
@@ -139,9 +153,8 @@ def _row(name, s, proj, py, ss0, dof0, p, bounds):
         return row
     # the joint fit of every parameter seen: how well each is pinned down with
     # the others free, and whether two can be told apart
-    size, _, cov = _fit(u[:, seen], py)
-    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    corr = cov / np.outer(se, se) if np.all(se > 0) else np.eye(len(se))
+    size = -cov @ (u[:, seen].T @ py)
+    se, corr = errors(cov)
     full = np.eye(q)
     full[np.ix_(seen, seen)] = corr
     for k, j in enumerate(seen):
