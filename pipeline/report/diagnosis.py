@@ -141,23 +141,31 @@ def sizes_text(row):
     correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
     = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
     be so (it has its joint-fit value, but the effect is not scored on it)."""
-    text = ", ".join(f"{p['name']}: no size from these data" if not math.isfinite(
-        p["implied_se"]) else f"{p['name']} = {p['implied_value']:.3g} +- {p['implied_se']:.2g}"
-        + ("" if p.get("determined", True) else " (not determined by these data)")
-        for p in row["parameters"])
-    corr = row.get("correlation") or [[1.0]]
-    if len(corr) == 2 and all(math.isfinite(p["implied_se"]) for p in row["parameters"]):
-        text += f" (r {corr[0][1]:+.2f})"
-    return text
+    params = row["parameters"]
+    parts = [f"{p['name']}: no size from these data" if not math.isfinite(p["implied_se"])
+             else _value(p["name"], p["implied_value"], p["implied_se"])
+             + ("" if p.get("determined", True) else " (not determined by these data)")
+             for p in params]
+    return _values(parts, [p["implied_se"] for p in params],
+                   row.get("correlation") or [[1.0]])
 
 
 def fitted_text(res):
     """improve's fitted values with their standard errors (and correlation)."""
     names = list(res["values"])
-    text = ", ".join(f"{n} = {res['values'][n]:.3g} +- {res['value_se'][n]:.2g}"
-                     for n in names)
-    if len(names) == 2 and all(math.isfinite(res["value_se"][n]) for n in names):
-        text += f" (r {res['correlation'][0][1]:+.2f})"
+    return _values([_value(n, res["values"][n], res["value_se"][n]) for n in names],
+                   [res["value_se"][n] for n in names], res["correlation"])
+
+
+def _value(name, value, se):
+    return f"{name} = {value:.3g} +- {se:.2g}"
+
+
+def _values(parts, ses, corr):
+    """The parts joined, with the correlation of two sized parameters."""
+    text = ", ".join(parts)
+    if len(ses) == 2 and all(math.isfinite(e) for e in ses):
+        text += f" (r {corr[0][1]:+.2f})"
     return text
 
 
