@@ -7,13 +7,15 @@ import math
 
 import numpy as np
 
+from dem_core.lab.loading import GAUGE_KEYS
+
 E50_WINDOW = (0.4, 0.6)     # share of peak for the tangent modulus at 50 %
 # crack initiation: the first record by which this share of the cracks at the
 # peak has formed (the onset of the crack count, as Eberhardt et al. 1998 read
 # it from acoustic emission; one or two early breaks of a random packing are
 # not yet the onset)
 CI_SHARE = 0.01
-GAUGE_AXIAL, GAUGE_LATERAL = "gauge_axial_strain", "gauge_lateral_strain"
+GAUGE_AXIAL, GAUGE_LATERAL = GAUGE_KEYS
 
 
 def peak(history):
