@@ -20,6 +20,9 @@ MEASUREMENTS_HELP = ("measurements CSV: test, angle_deg, confinement_mpa, quanti
                      "std (docs/study-format.md)")
 ACCEPT_MISFIT_HELP = ("go on with a calibration that missed the lab by more than its "
                       "tolerance (its misfit is then part of what the diagnosis sees)")
+NO_CALIBRATION_HELP = ("compare the measurements alone; by default the calibration's own lab "
+                       "rows join where the measurements do not measure those points, to hold "
+                       "the knobs")
 RESULTS_HELP = ("results folder (default: results/ of the project whose studies/ folder "
                 "holds the study, else results/ beside the study file)")
 
@@ -76,6 +79,9 @@ def build_parser():
                      "(default: the study's)")
     syn.add_argument("--confinements", help="measure at these confinements only [MPa]")
     syn.add_argument("--tests", help="measure these tests only, e.g. ucs,brazilian")
+    syn.add_argument("--specimens", type=int, help="one row per specimen, this many per "
+                     "point, on packings the model has never seen, as a lab measures "
+                     "(default: the packing means of the study's own packings)")
     syn.add_argument("--workdir", help=RESULTS_HELP)
     syn.add_argument("--no-progress", action="store_true", help="no progress line")
     syn.set_defaults(func=synthesize_cmd)
@@ -85,6 +91,10 @@ def build_parser():
     dia.add_argument("--effects", help="comma-separated candidates (default: all of "
                      "`dem-study effects`)")
     dia.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
+    dia.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
+    dia.add_argument("--plan-runs", action="store_true", help="rank the tests to measure "
+                     "next from sensitivities run at each candidate test (one packing; "
+                     "about 10 virtual tests per candidate) instead of interpolated")
     dia.add_argument("--no-progress", action="store_true", help="no progress line")
     dia.set_defaults(func=diagnose_cmd)
     imp = _study_command(sub, "improve", "add an effect, fit it with the calibration "
@@ -93,6 +103,7 @@ def build_parser():
     imp.add_argument("--effect", required=True, help="the effect to add, one of "
                      "`dem-study effects` (e.g. the diagnosis' first)")
     imp.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
+    imp.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
     imp.add_argument("--no-progress", action="store_true", help="no progress line")
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "

@@ -55,7 +55,8 @@ def synthesize_cmd(args):
     from dem_core.effects import check_effects
     from pipeline.spec.study import load_study
     from pipeline.workflow.study import output_dir
-    from pipeline.workflow.synthesize import synthesize
+    from dataclasses import replace
+    from pipeline.workflow.synthesize import UNSEEN, synthesize
     try:
         study = load_study(args.study, args.resolution).subset(
             numbers("--angles", args.angles), numbers("--confinements", args.confinements),
@@ -65,11 +66,14 @@ def synthesize_cmd(args):
         raise InputError(str(err)) from None
     checked("--noise", args.noise, 0.0, 1.0)
     checked("--seed", args.seed, 0, 2 ** 32 - 1, integer=True)
+    if args.specimens is not None:
+        checked("--specimens", args.specimens, 2, 100, integer=True)
+        study = replace(study, seed=study.seed + UNSEEN, packings=args.specimens)
     log(f"synthesizing {study.name} at '{study.resolution}' resolution with "
         f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...")
     res = synthesize(study, effects, args.noise, args.seed, args.out,
                      output_dir(study, args.workdir), args.workers or 2, args.scheduler,
-                     progress=not args.no_progress)
+                     progress=not args.no_progress, replicates=args.specimens is not None)
     emit(args, f"{res['rows']} measurements -> {res['output']}", res)
     return 0
 
@@ -126,14 +130,17 @@ def _misfit_warning(result):
 def diagnose_cmd(args):
     from pathlib import Path
     from pipeline.loop.diagnose import diagnose
-    from pipeline.report.diagnosis import sizes_text, write_diagnosis_report
+    from pipeline.report.diagnosis import write_diagnosis_report
+    from pipeline.report.diagnosis_text import sizes_text, test_text
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     result = _on_calibrated(args, study, folder, f"diagnosing {study.name} against "
                             f"{Path(args.measurements).name}",
-                            lambda st, client: diagnose(st, measurements, client,
-                                                        folder / "tasks", candidates,
-                                                        progress=not args.no_progress))
+                            lambda st, client: diagnose(
+                                st, measurements, client, folder / "tasks", candidates,
+                                progress=not args.no_progress,
+                                calibration_data=not args.no_calibration_data,
+                                plan_runs=args.plan_runs))
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
@@ -142,6 +149,13 @@ def diagnose_cmd(args):
         lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
                      f"{sizes_text(r)}  "
                      f"aliasing {r['aliasing']:.2f}  {r['verdict']}")
+    plan = result["next_tests"]
+    if plan["tests"]:
+        lines.append(f"measure next (to {plan['criterion']}; sensitivities "
+                     f"{plan['sensitivities']}):")
+        lines += [f"  {test_text(t):<28} {t['parameter']} s.e. {t['se_before']:.3g} -> "
+                  f"{t['se_after']:.3g}, separation {t['separation']:.1f}"
+                  for t in plan["tests"]]
     lines.append(f"report: {paths['report']}")
     emit(args, "\n".join(lines), dict(result, **paths))
     return 0
@@ -149,12 +163,14 @@ def diagnose_cmd(args):
 
 def improve_cmd(args):
     from pipeline.loop.improve import improve
-    from pipeline.report.diagnosis import fitted_text, write_improve_report
+    from pipeline.report.diagnosis import write_improve_report
+    from pipeline.report.diagnosis_text import fitted_text
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
-                         lambda st, client: improve(st, measurements, args.effect, client,
-                                                    folder / "tasks",
-                                                    progress=not args.no_progress))
+                         lambda st, client: improve(
+                             st, measurements, args.effect, client, folder / "tasks",
+                             progress=not args.no_progress,
+                             calibration_data=not args.no_calibration_data))
     res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
     if res["kept_start"]:

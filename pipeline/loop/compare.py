@@ -1,19 +1,15 @@
 """Model versus measurement: residuals, z-scores, error metrics and a picture of
 where the model fails.
 
-The model value at a measured point is the packing mean; its uncertainty is
-the packing scatter, combined with the measurement's std (or
-``default_rel_std`` x value when the file gives none or zero). The scatter is
-pooled per quantity: the relative variance over packings averaged over the
-quantity's angles and confinements, since a standard deviation from two or
-three packings at one point is itself too uncertain to weigh a residual with
-(with two packings one point's could be nearly zero, and an unseen packing
-then looked like a missing effect).
+The model value at a measured point is the packing mean; a residual's
+uncertainty combines that mean's and the measured value's, each counted once
+(pipeline.loop.noise).
 """
 import math
 
 import numpy as np
 
+from pipeline.loop.noise import residual_sigma
 from pipeline.run.dataset import brazilian_peaks
 
 FAIL_Z = 2.0        # |z| above this marks a failing point
@@ -43,52 +39,31 @@ def _model_values(ds, m):
     return np.asarray(da.values, float)
 
 
-def pooled_scatter(keys, means, stds):
-    """Packing standard deviation at each point, pooled over the points that
-    share a key (test, quantity): sqrt(mean relative variance) x |mean|.
-    Points without an estimate (std NaN: fewer than two packings) take the
-    pooled value of their key, or zero when no point of it has one."""
-    means, stds = np.asarray(means, float), np.asarray(stds, float)
-    out = np.zeros(len(means))
-    for key in set(keys):
-        idx = np.array([i for i, k in enumerate(keys) if k == key])
-        ok = idx[np.isfinite(means[idx]) & (means[idx] != 0) & np.isfinite(stds[idx])]
-        if len(ok):
-            out[idx] = math.sqrt(float(np.mean((stds[ok] / means[ok]) ** 2))) \
-                * np.abs(means[idx])
-    return out
-
-
-def measurement_std(m, default_rel_std):
-    """The measurement's std, or ``default_rel_std`` x |value| when the file
-    gives none or zero (which would make every residual infinitely
-    significant)."""
-    return m.std if m.std > 0 else default_rel_std * abs(m.value)
-
-
 def compare(ds, measurements, default_rel_std=0.05):
     """One row per measurement: measured, model mean and (pooled) packing std,
-    residual (model - measured), relative error, combined std, z and a fail
-    flag."""
+    residual (model - measured), relative error, the std of the residual
+    (pipeline.loop.noise), z and a fail flag."""
     values = []
     for m in measurements:
         v = _model_values(ds, m)
         values.append(v[np.isfinite(v)])
     means = [float(ok.mean()) if len(ok) else math.nan for ok in values]
     stds = [float(ok.std(ddof=1)) if len(ok) > 1 else math.nan for ok in values]
-    pooled = pooled_scatter([(m.test, m.quantity) for m in measurements], means, stds)
+    noise = residual_sigma([(m.test, m.quantity) for m in measurements], means, stds,
+                           [len(ok) for ok in values], [m.value for m in measurements],
+                           [m.std for m in measurements], [m.n for m in measurements],
+                           [m.scatter for m in measurements], default_rel_std)
     rows = []
-    for m, ok, model, scatter in zip(measurements, values, means, pooled):
-        scatter = float(scatter)
-        meas_std = measurement_std(m, default_rel_std)
-        sigma = math.hypot(meas_std, scatter)
+    for i, (m, ok, model) in enumerate(zip(measurements, values, means)):
+        sigma = float(noise.sigma[i])
         residual = model - m.value
         z = residual / sigma if sigma > 0 else math.nan
         rows.append(dict(test=m.test, angle_deg=m.angle_deg,
                          confinement_mpa=m.confinement_mpa, quantity=m.quantity,
-                         units=m.units, measured=m.value, measured_std=meas_std,
+                         units=m.units, measured=m.value, measured_std=float(noise.measured[i]),
                          specimens=m.n, specimen_scatter=m.scatter,
-                         model=model, packing_std=scatter, packings=len(ok),
+                         model=model, packing_std=float(noise.packing_scatter[i]),
+                         model_std=float(noise.model[i]), packings=len(ok),
                          residual=residual, rel_error=residual / m.value, sigma=sigma, z=z,
                          fails=bool(abs(z) > FAIL_Z) if math.isfinite(z) else True,
                          line=m.line))

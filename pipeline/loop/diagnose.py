@@ -10,10 +10,15 @@ import math
 import numpy as np
 
 from dem_core.effects import EFFECTS, get
-from pipeline.loop.compare import FAIL_Z, measurement_std, pooled_scatter
-from pipeline.loop.ranking import rank
+from pipeline.loop.compare import FAIL_Z
+from pipeline.loop.noise import residual_sigma
+from pipeline.loop.plan import (candidates as planned_tests, leading, next_tests,
+                                quantities_of, relative_sigma)
+from pipeline.loop.ranking import ALPHA, rank
+from pipeline.loop.scatter import implied_size, scatter_test, with_scatter
 from pipeline.run.evaluator import Evaluator, packing_values
 from pipeline.spec.knobs import scaled_material
+from pipeline.spec.measurements import Measurement, load_measurements
 from pipeline.spec.microparameters import to_model
 from pipeline.spec.quantities import record_key
 
@@ -28,6 +33,22 @@ def direct_rows(measurements):
     """The measurements a single virtual test gives (envelope rows are fits of
     the peak stresses, so they would count the same evidence twice)."""
     return [m for m in measurements if record_key(m.test, m.quantity) is not None]
+
+
+def diagnosis_rows(study, measurements, calibration_data=True):
+    """The rows a diagnosis compares: the measurements' direct rows and, with
+    ``calibration_data``, the direct rows of the lab file the study was
+    calibrated on at points the measurements do not measure themselves. Those
+    hold the knobs: without them a re-calibration may absorb what the
+    calibration data forbid (on seven E(angle) points five knobs took five
+    degrees of freedom, and nothing could be significant)."""
+    rows = [dict(m=m, source="measurements") for m in direct_rows(measurements)]
+    if calibration_data and study.calibration:
+        have = {(m.point, m.quantity) for m in direct_rows(measurements)}
+        rows += [dict(m=m, source="calibration")
+                 for m in direct_rows(load_measurements(study.calibration["measurements"]))
+                 if (m.point, m.quantity) not in have]
+    return rows
 
 
 def trial_values(effect):
@@ -67,32 +88,37 @@ def _label(effect_name, k, p):
 
 def evaluate(evaluator, rows, variants):
     """{label: Model} -> {label: (packing mean (n,), packing std (n,), NaN with
-    fewer than two finished packings)} at the measured ``rows``, all variants
-    run as one batch."""
+    fewer than two finished packings, finished packings (n,))} at the measured
+    ``rows``, all variants run as one batch."""
     points = sorted({m.point for m in rows})
     out = {}
     for label, by_point in evaluator.run(variants, points).items():
-        mean, std = [], []
+        mean, std, count = [], [], []
         for m in rows:
             vals = packing_values(by_point[m.point], record_key(m.test, m.quantity))
             ok = vals[np.isfinite(vals)]
             mean.append(ok.mean() if len(ok) else math.nan)
             std.append(ok.std(ddof=1) if len(ok) > 1 else math.nan)
-        out[label] = (np.array(mean), np.array(std))
+            count.append(len(ok))
+        out[label] = (np.array(mean), np.array(std), np.array(count))
     return out
 
 
 def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None,
-             default_rel_std=0.05, progress=False):
+             default_rel_std=0.05, progress=False, calibration_data=True, plan_runs=False):
     """Rank the candidate effects (default: the whole library) as explanations
     of the misfit between the study's model and the measurements, with the
-    calibration knobs (default: REFIT_KNOBS) allowed to re-adjust; ``progress``
-    draws a progress line while virtual tests run. Returns a dict: verdict,
-    ranking rows, the runs made."""
-    rows = direct_rows(measurements)
-    if not rows:
+    calibration knobs (default: REFIT_KNOBS) allowed to re-adjust, held by the
+    study's calibration data (``calibration_data``, see diagnosis_rows);
+    ``progress`` draws a progress line while virtual tests run. Returns a
+    dict: verdict, ranking rows, the tests to measure next
+    (pipeline.loop.plan; ``plan_runs``: from sensitivities run at every
+    candidate test on one packing, else interpolated), the runs made."""
+    if not direct_rows(measurements):
         raise ValueError("the measurements have no ucs, triaxial or brazilian rows to "
                          "diagnose (envelope rows are fits of the peak stresses)")
+    sources = diagnosis_rows(study, measurements, calibration_data)
+    rows = [r["m"] for r in sources]
     knobs = knobs or list(REFIT_KNOBS)
     names = candidates or list(EFFECTS)
     effects = {n: get(n) for n in names}
@@ -108,16 +134,30 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
             variants[_label(n, k, p)] = to_model(study.material,
                                                  dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
-    base, scatter = out["base"]
-    scatter = pooled_scatter([(m.test, m.quantity) for m in rows], base, scatter)
+    base, packing_std, packings = out["base"]
     measured = np.array([m.value for m in rows])
-    meas_std = np.array([measurement_std(m, default_rel_std) for m in rows])
-    sigma = np.hypot(meas_std, scatter)
+    noise = residual_sigma([(m.test, m.quantity) for m in rows], base, packing_std, packings,
+                           measured, [m.std for m in rows], [m.n for m in rows],
+                           [m.scatter for m in rows], default_rel_std)
+    sigma = noise.sigma
     cal = np.column_stack([(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs])
     sens = {n: signatures(out, base, n, settings) for n, settings in trials.items()}
     bounds = {n: [(p.lo - p.default, p.hi - p.default) for p, _ in settings]
               for n, settings in trials.items()}
-    verdict, ranking = rank(base - measured, sigma, cal, sens, bounds)
+    keys = [(m.test, m.quantity) for m in rows]
+    spread = scatter_test(keys, (measured, [m.scatter for m in rows], [m.n for m in rows]),
+                          (base, packing_std, packings), [m.own_std for m in rows])
+    both = spread["p_value"] is not None
+    verdict, ranking = rank(base - measured, sigma, cal, sens, bounds, noise,
+                            alpha=ALPHA / 2 if both else ALPHA)
+    if both:
+        first = {n: settings[0] for n, settings in trials.items()}
+        sizes = {n: implied_size(spread, keys, out[f"effect:{n}"],
+                                 values[p.name] - p.default)
+                 for n, (p, values) in first.items()}
+        verdict, ranking = with_scatter(verdict, ranking, spread, sizes,
+                                        {n: b[0] for n, b in bounds.items()}, ALPHA)
+        verdict["scatter"] = spread["per_quantity"]
     for r in ranking:
         params = effects[r["effect"]].parameters
         names = [p.name for p in params]
@@ -126,18 +166,54 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                            for p, change, se, det in zip(params, r["implied_change"],
                                                          r["implied_se"], r["determined"])]
         r["indistinct"] = [(names[a], names[b], c) for a, b, c in r["indistinct"]]
+        if "scatter_change" in r:
+            r["scatter_value"] = params[0].default + r["scatter_change"]
         if r["indistinct"] and r["verdict"].startswith("explains"):
             r["verdict"] += "; " + "; ".join(
                 f"{a} and {b} cannot be told apart from these data (correlation {c:+.2f})"
                 for a, b, c in r["indistinct"])
     points = [dict(test=m.test, angle_deg=m.angle_deg, confinement_mpa=m.confinement_mpa,
-                   quantity=m.quantity, units=m.units, measured=m.value,
+                   quantity=m.quantity, units=m.units, measured=m.value, source=src["source"],
                    model=float(b), rel_error=float((b - m.value) / m.value),
                    z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
-              for m, b, sg in zip(rows, base, sigma)]
-    return dict(verdict=verdict, ranking=ranking, knobs=knobs,
-                trials={n: trial_values(e) for n, e in effects.items()},
-                runs_computed=ev.computed, points=points,
-                residual=(base - measured).tolist(), sigma=sigma.tolist(),
-                knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],
-                effect_sensitivity={n: v.T.tolist() for n, v in sens.items()})
+              for m, src, b, sg in zip(rows, sources, base, sigma)]
+    result = dict(verdict=verdict, ranking=ranking, knobs=knobs,
+                  calibration_data=calibration_data,
+                  trials={n: trial_values(e) for n, e in effects.items()},
+                  runs_computed=ev.computed, points=points,
+                  residual=(base - measured).tolist(), sigma=sigma.tolist(),
+                  knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],
+                  effect_sensitivity={n: v.T.tolist() for n, v in sens.items()})
+    result["next_tests"] = next_tests(result, study.confinements_mpa, computed=(
+        planned(study, result, ev, variants, trials, knobs) if plan_runs else None))
+    result["runs_computed"] = ev.computed
+    return result
+
+
+def planned(study, result, ev, variants, trials, knobs):
+    """{candidate test: [(quantity, vector)]} with the sensitivities run there,
+    on the study's first packing, for the model, its knobs and the two leading
+    candidates (the vectors pipeline.loop.plan.next_tests takes)."""
+    cols = leading(result["ranking"])
+    points = result["points"]
+    tests = planned_tests(points, study.confinements_mpa)
+    rows = [Measurement(t, a, c, q, math.nan, math.nan, 0)
+            for t, a, c in tests for q in quantities_of(points, t)]
+    labels = ["base"] + [f"knob:{k}" for k in knobs] + list(dict.fromkeys(
+        _label(n, j, trials[n][j][0]) for n, js in cols.items() for j in range(max(js) + 1)))
+    one = Evaluator(study, ev.client, ev.cache, packings=lambda point: 1,
+                    progress=ev.progress is not None)
+    out = evaluate(one, rows, {label: variants[label] for label in labels})
+    ev.computed += one.computed
+    base = out["base"][0]
+    parts = [(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs]
+    for n, js in cols.items():
+        sig = signatures(out, base, n, [trials[n][j] for j in range(max(js) + 1)])
+        parts += [sig[:, j] for j in js]
+    vectors = {}
+    for i, m in enumerate(rows):
+        rel = relative_sigma(points, result["sigma"], m.test, m.quantity)
+        vec = np.array([base[i], math.nan if rel is None else rel] + [c[i] for c in parts])
+        vectors.setdefault((m.test, m.angle_deg, m.confinement_mpa), []).append(
+            (m.quantity, vec))
+    return vectors

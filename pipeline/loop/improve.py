@@ -6,7 +6,7 @@ import numpy as np
 from scipy import optimize
 
 from dem_core.effects import get
-from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, direct_rows, evaluate,
+from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evaluate,
                                     trial_settings)
 from pipeline.loop.ranking import errors, joint, projector
 from pipeline.run.evaluator import Evaluator
@@ -15,7 +15,7 @@ from pipeline.spec.microparameters import to_model
 
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
-            max_evals=6, default_rel_std=0.05, progress=False):
+            max_evals=6, default_rel_std=0.05, progress=False, calibration_data=True):
     """Switch ``effect`` on, fit all its parameters together with the
     calibration knobs to the measurements (weighted least squares, scipy,
     reusing the diagnosis' sensitivities as the Jacobian, from the better of
@@ -23,13 +23,17 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     return the points before and after with the weighted RMSE of each. The fit
     never ends worse than it started: when no point with the effect on beats
     the model without it, the model without it is returned (``kept_start``).
-    ``progress`` draws a progress line while virtual tests run."""
-    rows = direct_rows(measurements)
+    ``progress`` draws a progress line while virtual tests run; with a
+    ``diagnosis`` its own rows are compared (``calibration_data`` applies to
+    the diagnosis made here without one)."""
     params = get(effect).parameters
     q = len(params)
     knobs = knobs or list(REFIT_KNOBS)
     diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
-                                      knobs, default_rel_std, progress)
+                                      knobs, default_rel_std, progress, calibration_data)
+    # the rows the diagnosis compared, its sensitivities' rows
+    rows = [r["m"] for r in diagnosis_rows(study, measurements,
+                                           diagnosis.get("calibration_data", True))]
     row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
     ev = Evaluator(study, lambda: client, cache_dir, progress=progress)
     measured = np.array([m.value for m in rows])
@@ -50,7 +54,7 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     def fun(x):
         key = tuple(np.round(x, 12))
         if key not in seen:
-            mean, _ = evaluate(ev, rows, {"x": variant(x)})["x"]
+            mean = evaluate(ev, rows, {"x": variant(x)})["x"][0]
             seen[key] = (x.copy(), (mean - measured) / sigma)
         return seen[key][1]
 

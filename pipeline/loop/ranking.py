@@ -7,7 +7,11 @@ weighted by 1/sigma, so a residual at the noise level has size 1:
 - the calibration knobs' sensitivities A (d model / d log knob) are projected
   out: what re-calibration could absorb is not evidence of missing physics;
 - a lack-of-fit test of what is left against chi-square(n - p) says whether
-  anything is missing at this noise level;
+  anything is missing at this noise level; where the sigmas are estimated
+  (pooled scatter of packings and specimens, pipeline.loop.noise) with nu
+  degrees of freedom, a weighted sum of squares over its dof is tested
+  against F(dof, nu) instead, which is what keeps the test's false-alarm
+  rate at its level;
 - each candidate effect's sensitivity signature S (d model / d parameter, one
   column per parameter, measured by switching it on to trial values) is
   projected the same way, U = P S. The joint least-squares fit of all its
@@ -17,8 +21,8 @@ weighted by 1/sigma, so a residual at the noise level has size 1:
   correlate beyond INDISTINCT cannot be told apart from these data. The effect
   is scored on the parameters the data determine (its first, which switches it
   on, and each further one that adds significantly): the misfit their best
-  sizes explain, dSS = (P y)' U (U'U)^-1 U' (P y), a chi-square(q) under "not
-  missing" for q of them (candidates are ordered by that tail), also tested
+  sizes explain, dSS = (P y)' U (U'U)^-1 U' (P y), a chi-square(q) (or F(q, nu))
+  under "not missing" for q of them (candidates are ordered by that tail), also tested
   against the misfit it leaves (partial F). The share of the misfit it
   explains and an aliasing index 1 - |U|^2 / |S|^2 (1: re-calibration
   mimics it entirely) come with it; an effect is "not identifiable" when it
@@ -28,6 +32,8 @@ weighted by 1/sigma, so a residual at the noise level has size 1:
 - after the best candidate the lack-of-fit test is repeated: if structure
   remains, no candidate explains the data.
 """
+import math
+
 import numpy as np
 from scipy import stats
 
@@ -36,6 +42,8 @@ ALIASED = 0.9           # aliasing index above which an effect is flagged as mim
 # |correlation| of two parameters' sizes above which these data cannot tell them
 # apart: a change of one is mostly undone by a change of the other
 INDISTINCT = 0.95
+DRAWS = 4000            # null draws of a lack-of-fit test with estimated sigmas
+RESOLVED = 20           # below RESOLVED / DRAWS the draws cannot resolve p: F instead
 
 
 def projector(a):
@@ -46,15 +54,53 @@ def projector(a):
     return np.eye(n) - a @ np.linalg.pinv(a)
 
 
-def lack_of_fit(y, p_dof):
-    """chi-square test of a weighted residual with p_dof fitted parameters:
-    (statistic, degrees of freedom, p-value)."""
+def tail(ss, dof, nu=math.inf):
+    """P(a weighted sum of squares of ``dof`` noise terms >= ss): chi-square
+    with known sigmas, F(dof, nu) with sigmas estimated on nu degrees of
+    freedom."""
+    if math.isinf(nu):
+        return float(stats.chi2.sf(ss, dof))
+    return float(stats.f.sf(ss / dof, dof, nu))
+
+
+def log_tail(ss, dof, nu=math.inf):
+    if math.isinf(nu):
+        return float(stats.chi2.logsf(ss, dof))
+    return float(stats.f.logsf(ss / dof, dof, nu))
+
+
+def simulated_tail(ss, sens, noise, draws=DRAWS):
+    """P(SS* >= ss) for the weighted misfit left after fitting the columns
+    ``sens`` (unweighted, (n, p)), the sigmas estimated as ``noise`` (a
+    pipeline.loop.noise.Sigma) says: the residuals and the sigmas' estimates
+    drawn together, each draw weighted and projected by its own estimates.
+    A fixed seed keeps the diagnosis deterministic."""
+    rng = np.random.default_rng(0)
+    n = len(noise.sigma)
+    est = noise.draw(rng, draws)
+    z = rng.standard_normal((draws, n)) * noise.sigma / np.sqrt(est)
+    if sens.size:
+        a = sens[None, :, :] / np.sqrt(est)[:, :, None]
+        z = z - np.einsum("dnp,dp->dn", a, np.einsum("dpn,dn->dp", np.linalg.pinv(a), z))
+    return (1 + int(((z * z).sum(axis=1) >= ss).sum())) / (draws + 1)
+
+
+def lack_of_fit(y, p_dof, noise=None, sens=None):
+    """Test of a weighted residual ``y`` with p_dof fitted columns ``sens``:
+    (statistic, degrees of freedom, p-value). With known sigmas (``noise``
+    None or of infinite dof) chi-square; with estimated ones by simulation,
+    or where the misfit is beyond the simulation's resolution, F."""
     dof = max(len(y) - p_dof, 1)
     ss = float(y @ y)
-    return ss, dof, float(stats.chi2.sf(ss, dof))
+    if noise is None or math.isinf(noise.dof):
+        return ss, dof, tail(ss, dof)
+    approx = tail(ss, dof, noise.dof)
+    if approx < RESOLVED / DRAWS:
+        return ss, dof, approx
+    return ss, dof, simulated_tail(ss, sens, noise)
 
 
-def rank(residual, sigma, cal_sens, candidates, bounds=None):
+def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=ALPHA):
     """Rank candidate effects by the misfit each explains beyond re-calibration.
 
     residual, sigma: (n,) model - measured and its combined std;
@@ -62,26 +108,29 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None):
     candidates: {name: (n,) or (n, q) d model / d parameter, one column per
     parameter of the effect (per unit of the parameter)};
     bounds: {name: [(lo, hi), ...]} of each parameter's change allowed from
-    the current value, to flag implied sizes the effect cannot reach.
+    the current value, to flag implied sizes the effect cannot reach;
+    noise: the pipeline.loop.noise.Sigma the sigmas come from, when they are
+    estimated (None: known); alpha: the level of the lack-of-fit decision.
     Returns (verdict dict, rows sorted best first).
     """
     w = 1.0 / np.asarray(sigma, float)
     y = w * np.asarray(residual, float)
-    a = w[:, None] * np.asarray(cal_sens, float).reshape(len(y), -1)
+    cal = np.asarray(cal_sens, float).reshape(len(y), -1)
+    a = w[:, None] * cal
     proj = projector(a)
     py = proj @ y
     p = np.linalg.matrix_rank(a) if a.size else 0
-    ss0, dof0, p_lof = lack_of_fit(py, p)
-    rows = [_row(name, w[:, None] * np.asarray(sens, float).reshape(len(y), -1), proj, py,
-                 ss0, dof0, p, (bounds or {}).get(name))
+    ss0, dof0, p_lof = lack_of_fit(py, p, noise, cal)
+    nu = noise.dof if noise is not None else math.inf
+    rows = [_row(name, np.asarray(sens, float).reshape(len(y), -1), w, cal, proj, py,
+                 ss0, dof0, p, (bounds or {}).get(name), noise)
             for name, sens in candidates.items()]
     # an effect of q parameters explains more by chance than one of one: the
-    # order is by the evidence, the chi-square(q) tail of the misfit explained
-    rows.sort(key=lambda r: (float(stats.chi2.logsf(r["score"], r["dof"]))
-                             if r["score"] > 0 else 0.0))
+    # order is by the evidence, the tail of the misfit explained with q dof
+    rows.sort(key=lambda r: log_tail(r["score"], r["dof"], nu) if r["score"] > 0 else 0.0)
     verdict = dict(points=len(y), calibration_parameters=int(p), misfit=ss0,
-                   dof=dof0, p_lack_of_fit=p_lof)
-    if p_lof > ALPHA:
+                   dof=dof0, sigma_dof=nu, p_lack_of_fit=p_lof)
+    if p_lof > alpha:
         verdict["verdict"] = "nothing is missing at this noise level"
         verdict["effect"] = None
     else:
@@ -137,9 +186,11 @@ def _determined(u, py, seen, ss0, dof0):
     return used
 
 
-def _row(name, s, proj, py, ss0, dof0, p, bounds):
-    """One candidate's statistics from its weighted signature columns ``s``
-    (n, q) against the projected weighted residual ``py``."""
+def _row(name, raw, w, cal, proj, py, ss0, dof0, p, bounds, noise):
+    """One candidate's statistics from its signature columns ``raw`` (n, q),
+    weighted by ``w``, against the projected weighted residual ``py``."""
+    nu = noise.dof if noise is not None else math.inf
+    s = w[:, None] * raw
     q = s.shape[1]
     u = proj @ s
     uu_cols, ss_cols = (u * u).sum(axis=0), (s * s).sum(axis=0)
@@ -174,14 +225,14 @@ def _row(name, s, proj, py, ss0, dof0, p, bounds):
     alias = 1.0 - float(uu_cols[used].sum()) / float(ss_cols[used].sum())
     dof = len(used)
     after = py + u[:, used] @ size
-    _, _, p_after = lack_of_fit(after, p + dof)
+    _, _, p_after = lack_of_fit(after, p + dof, noise, np.column_stack([cal, raw[:, used]]))
     # significant against the noise (chi-square) and against the misfit it
     # leaves unexplained (partial F): any direction takes a small bite out
     # of a large unexplained structure, which is not evidence for it
     rest_dof = max(dof0 - dof, 1)
     rest = max(ss0 - dss, 0.0) / rest_dof
     p_f = float(stats.f.sf(dss / dof / rest, dof, rest_dof)) if rest > 0 else 0.0
-    row.update(score=dss, dof=dof, p_value=max(float(stats.chi2.sf(dss, dof)), p_f),
+    row.update(score=dss, dof=dof, p_value=max(tail(dss, dof, nu), p_f),
                explained_share=dss / ss0 if ss0 > 0 else 0.0, p_lack_of_fit_after=p_after,
                aliasing=alias, aliased=alias > ALIASED)
     reach = bounds or [(-np.inf, np.inf)] * q

@@ -9,11 +9,9 @@ import numpy as np
 from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
+from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
+                                            scatter_lines, sigma_text, sizes_text)
 from pipeline.spec.quantities import QUANTITIES
-
-
-TEST_LABELS = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian",
-               "envelope": "envelope"}
 
 
 def _key(r):
@@ -108,11 +106,12 @@ def write_diagnosis_report(result, folder, measurements_name, study):
     lines = [f"# Diagnosis of {study.name} against {measurements_name}", "",
              f"Model: {study.resolution} resolution, {study.packings} packing(s), "
              f"calibration knobs free: {', '.join(result['knobs'])}.",
-             f"Compared: {len(result['points'])} measured points; {len(failing)} fail "
-             f"(|z| > {FAIL_Z:g}).", "",
+             f"Compared: {len(result['points'])} measured points{held_text(result)}; "
+             f"{len(failing)} fail (|z| > {FAIL_Z:g}).", "",
              *_misfit_lines(result),
-             f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: chi-square "
-             f"{v['misfit']:.1f} on {v['dof']} degrees of freedom, p = {v['p_lack_of_fit']:.2g})",
+             f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: weighted "
+             f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
+             f"{sigma_text(v)}, p = {v['p_lack_of_fit']:.2g})",
              "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
              "## Candidate effects, best first", "",
              "| effect | score (dof) | p | implied values +- s.e. | share explained "
@@ -129,44 +128,13 @@ def write_diagnosis_report(result, folder, measurements_name, study):
               "each implied value with the knobs free, and r the correlation of two "
               "parameters' sizes; an effect whose s.e. is comparable to its range cannot be "
               "pinned down by these measurements, whatever its score.", "",
+              *scatter_lines(result),
+              *next_tests_lines(result.get("next_tests")),
               f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
               "came from the task cache)."]
     report = folder / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return dict(report=str(report), figure=str(fig), table=str(table))
-
-
-def sizes_text(row):
-    """An effect's implied values with their standard errors (and the
-    correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
-    = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
-    be so (it has its joint-fit value, but the effect is not scored on it)."""
-    params = row["parameters"]
-    parts = [f"{p['name']}: no size from these data" if not math.isfinite(p["implied_se"])
-             else _value(p["name"], p["implied_value"], p["implied_se"])
-             + ("" if p.get("determined", True) else " (not determined by these data)")
-             for p in params]
-    return _values(parts, [p["implied_se"] for p in params],
-                   row.get("correlation") or [[1.0]])
-
-
-def fitted_text(res):
-    """improve's fitted values with their standard errors (and correlation)."""
-    names = list(res["values"])
-    return _values([_value(n, res["values"][n], res["value_se"][n]) for n in names],
-                   [res["value_se"][n] for n in names], res["correlation"])
-
-
-def _value(name, value, se):
-    return f"{name} = {value:.3g} +- {se:.2g}"
-
-
-def _values(parts, ses, corr):
-    """The parts joined, with the correlation of two sized parameters."""
-    text = ", ".join(parts)
-    if len(ses) == 2 and all(math.isfinite(e) for e in ses):
-        text += f" (r {corr[0][1]:+.2f})"
-    return text
 
 
 def error_fall_figure(before, after, effect):

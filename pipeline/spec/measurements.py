@@ -12,8 +12,10 @@ line is an error naming the file and line.
 Rows repeated at one test, angle, confinement and quantity are replicate
 specimens: they become one measurement whose value is their mean, whose
 ``scatter`` is their sample standard deviation and whose ``std`` is the
-standard error of the mean (with the rows' own stds, if given, added in
-quadrature), with the number of specimens ``n``.
+standard error of the mean, scatter / sqrt(n), with the number of specimens
+``n``. The rows' own stds are not added: each specimen's measurement error
+is already part of the scatter between them (their RMS, ``own_std``, says
+how much of it, for the test of the scatter itself).
 """
 import csv
 from dataclasses import dataclass
@@ -42,6 +44,7 @@ class Measurement:
     line: int                   # the first line
     n: int = 1                  # replicate specimens
     scatter: float = math.nan   # their sample std (specimen to specimen); nan when n = 1
+    own_std: float = math.nan   # RMS of the replicate rows' own stds (measurement error)
 
     @property
     def point(self):
@@ -145,11 +148,12 @@ def _replicates(rows):
     n = len(rows)
     scatter = float(values.std(ddof=1))
     own = np.array([m.std for m in rows])
-    own_var = float(np.mean(own[np.isfinite(own)] ** 2)) if np.isfinite(own).any() else 0.0
+    own_std = float(np.sqrt(np.mean(own[np.isfinite(own)] ** 2))) if np.isfinite(own).any() \
+        else math.nan
     first = rows[0]
     return Measurement(first.test, first.angle_deg, first.confinement_mpa, first.quantity,
-                       float(values.mean()), math.sqrt((scatter ** 2 + own_var) / n),
-                       first.line, n, scatter)
+                       float(values.mean()), scatter / math.sqrt(n),
+                       first.line, n, scatter, own_std)
 
 
 # the per-angle properties a calibration fits, as (test, quantity) rows of the file

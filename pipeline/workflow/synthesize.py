@@ -12,13 +12,19 @@ from pipeline.spec.measurements import COLUMNS
 from pipeline.spec.points import compression_test
 from pipeline.workflow.study import run_study
 
+# packing seeds from here on are measurements the model has never seen (the
+# study's own packings take its first seeds)
+UNSEEN = 1000
+
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
-               progress=True, client=None):
+               progress=True, client=None, replicates=False):
     """Run ``study`` with the hidden ``effects`` on the calibration saved in the
     results folder ``base`` (sharing its task cache) and write its packing
-    means with noise to the measurements CSV ``out``. Returns a summary dict.
-    An open dask ``client`` is used instead of ``workers`` / ``scheduler``."""
+    means with noise to the measurements CSV ``out``; with ``replicates``, one
+    row per packing instead, each a specimen with its own noise, as a lab
+    records them. Returns a summary dict. An open dask ``client`` is used
+    instead of ``workers`` / ``scheduler``."""
     base = Path(base)
     tag = "_".join(f"{name}_" + "_".join(f"{k}{v:g}" for k, v in sorted(params.items()))
                    for name, params in sorted(effects.items())) or "none"
@@ -26,32 +32,36 @@ def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None
                         scheduler, progress=progress, cache=base / "tasks",
                         base_calibration=base, client=client)
     with xr.open_dataset(summary["output"]) as ds:
-        rows = synthetic_rows(ds.load(), noise, seed)
+        rows = synthetic_rows(ds.load(), noise, seed, replicates)
     note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
             "hidden effect " + (", ".join(
                 f"{name} (" + ", ".join(f"{k} = {v:g}" for k, v in params.items()) + ")"
                 for name, params in effects.items()) or "none")
-            + f", relative noise {noise:g}, seed {seed}")
+            + f", relative noise {noise:g}, seed {seed}, packing seeds from {study.seed}"
+            + (", one row per specimen" if replicates else ""))
     path = write_csv(rows, out, note)
     return dict(output=str(path), rows=len(rows), effects=effects, noise=noise, seed=seed,
                 dataset=summary["output"], computed=summary["computed"])
 
 
-def synthetic_rows(ds, noise, seed):
+def synthetic_rows(ds, noise, seed, replicates=False):
     """Rows (test, angle, confinement, quantity, value, std) from the packing
-    means of a study dataset, each value times (1 + noise x N(0, 1)); std is
-    noise x value. Envelope rows are left out: they are fits of the peaks."""
+    means of a study dataset (with ``replicates``, from each packing: one row
+    per specimen), each value times (1 + noise x N(0, 1)); std is noise x
+    value. Envelope rows are left out: they are fits of the peaks."""
+    def values(da):
+        return [float(v) for v in da.values] if replicates else [float(da.mean("packing"))]
+
     rows = []
     for a in ds.angle.values:
         for c in ds.confinement.values:
             test = compression_test(c)
             quantities = ("peak_stress", "youngs_modulus") if c == 0 else ("peak_stress",)
             for q in quantities:
-                rows.append((test, a, c, q, float(ds[q].sel(angle=a, confinement=c)
-                                                  .mean("packing"))))
+                rows += [(test, a, c, q, v) for v in values(ds[q].sel(angle=a, confinement=c))]
         if "tensile_strength" in ds and np.isfinite(brazilian_peaks(ds).sel(angle=a)).any():
-            rows.append(("brazilian", a, math.nan, "tensile_strength",
-                         float(brazilian_peaks(ds).sel(angle=a).mean("packing"))))
+            rows += [("brazilian", a, math.nan, "tensile_strength", v)
+                     for v in values(brazilian_peaks(ds).sel(angle=a))]
     # a failed virtual test is not a measurement
     return noisy([(test, float(a), c, q, v) for test, a, c, q, v in rows if math.isfinite(v)],
                  noise, seed)

@@ -93,6 +93,27 @@ def test_synthesize_measures_only_the_chosen_points(tmp_path):
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "angles_deg: 10 is not in the study's grid (0, 60)" in bad.stderr
     assert not (tmp_path / "y.csv").exists()
+    bad = subprocess.run(base[:5] + ["--out", str(tmp_path / "y.csv"), "--specimens", "1"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--specimens = 1 is outside the allowed range [2, 100]" \
+        in bad.stderr
+    assert not (tmp_path / "y.csv").exists()
+
+
+def test_synthesize_measures_specimens_as_a_lab_does(tmp_path):
+    """--specimens 2: one row per specimen, on packings the model never ran,
+    which the measurements file turns into one point of two specimens."""
+    syn = tmp_path / "two.csv"
+    subprocess.run([sys.executable, "-m", "pipeline", "synthesize", str(STUDY), "--out",
+                    str(syn), "--workdir", str(tmp_path / "work"), "--no-progress",
+                    "--angles", "0", "--tests", "ucs", "--specimens", "2", "--noise", "0"],
+                   capture_output=True, text=True, check=True)
+    text = syn.read_text()
+    assert "packing seeds from 1000, one row per specimen" in text
+    assert len([ln for ln in text.splitlines() if ln.startswith("ucs,")]) == 4
+    peak = next(m for m in load_measurements(syn) if m.quantity == "peak_stress")
+    assert peak.n == 2 and peak.scatter > 0
+    assert peak.std == pytest.approx(peak.scatter / math.sqrt(2), rel=1e-12)
 
 
 def test_replicate_specimens_set_their_scatter_against_the_packings(local_run, tmp_path):

@@ -65,8 +65,8 @@ def test_replicate_specimens_are_one_point_with_their_scatter(tmp_path):
     assert braz.n == 1 and braz.std == 0.2 and np.isnan(braz.scatter)
     f.write_text(HEADER + "ucs,30,0,peak_stress,50,1\nucs,30,0,peak_stress,60,1\n")
     (both,) = load_measurements(f)
-    # the specimens' own stds add in quadrature to their scatter
-    assert both.std == pytest.approx(np.sqrt((50.0 + 1.0) / 2), rel=1e-12)
+    # each specimen's own error is already part of the scatter: not added again
+    assert both.std == pytest.approx(np.sqrt(50.0 / 2), rel=1e-12)
 
 
 def test_a_lab_file_without_envelope_rows_calibrates_on_their_fit(tmp_path):

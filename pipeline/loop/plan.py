@@ -1,0 +1,187 @@
+"""What to measure next: the tests a lab could add, ranked by what each would
+tell the diagnosis, from the sensitivities it already has.
+
+A candidate test is a point (test, angle, confinement) not yet measured; it
+brings every quantity of its kind the measurements have (a UCS test gives
+its peak and its modulus). Its sensitivities are either measured there
+(``computed``: the diagnosis runs the model, its knobs and the two leading
+candidates at every candidate point on one packing) or interpolated from the
+measured points of the same quantity, linearly in the layering angle and,
+for peak stresses, linearly in the confinement as a Mohr-Coulomb envelope is
+(fitted over the confinements measured at that angle, and extrapolated to at
+most EXTRAPOLATE times the largest). Interpolated, a point no measurement
+brackets is not offered, and a signature that peaks between two measured
+angles (a plane of weakness near 45 + phi / 2 deg) is not seen. A new
+test's sigma is interpolated relative to the model value, so it is assumed
+measured like the others.
+
+Two things a test can do:
+
+- shrink the standard error of the leading candidate's size (its first
+  parameter, fitted jointly with the knobs): the information the test adds
+  to the linearised fit, x x' / sigma^2 per quantity;
+- separate the two leading candidates: each fitted with the knobs, the two
+  predict different values at the new point; ((pred_1 - pred_2) / sigma)^2
+  is the chi-square by which the test would tell them apart (Atkinson and
+  Fedorov's T-optimal design, 1975).
+
+The tests are ranked by separation when the two leading candidates both
+explain the misfit or cannot be told apart; otherwise by the standard error.
+"""
+import math
+
+import numpy as np
+
+from pipeline.loop.ranking import ALPHA
+
+EXTRAPOLATE = 2.0       # a peak stress at most this times the largest measured confinement
+CANDIDATE_ANGLES = tuple(range(0, 91, 15))
+SHOWN = 3
+
+
+def _in_angle(points, angle):
+    """Linear interpolation in angle of (angle, vector) pairs; None outside."""
+    points = sorted(points, key=lambda p: p[0])
+    angles = np.array([a for a, _ in points])
+    if not angles[0] <= angle <= angles[-1]:
+        return None
+    vecs = np.array([v for _, v in points])
+    return np.array([np.interp(angle, angles, vecs[:, j]) for j in range(vecs.shape[1])])
+
+
+def predicted_row(points, vectors, test, angle, confinement, quantity):
+    """The vector of one quantity at a candidate point interpolated from the
+    measured ``points`` (diagnosis point dicts) and their ``vectors``; None
+    when the measurements do not bracket it."""
+    if quantity == "peak_stress" and test in ("ucs", "triaxial"):
+        by_conf = {}
+        for p, v in zip(points, vectors):
+            if p["quantity"] == quantity and p["test"] in ("ucs", "triaxial"):
+                by_conf.setdefault(p["confinement_mpa"], []).append((p["angle_deg"], v))
+        at = {c: _in_angle(pts, angle) for c, pts in by_conf.items()}
+        at = {c: v for c, v in at.items() if v is not None}
+        if confinement in at:
+            return at[confinement]
+        if len(at) < 2 or not 0 <= confinement <= EXTRAPOLATE * max(at):
+            return None
+        c = np.array(sorted(at))
+        slope, intercept = np.polyfit(c, np.array([at[k] for k in c]), 1)
+        return intercept + slope * confinement
+    same = [(p["angle_deg"], v) for p, v in zip(points, vectors)
+            if p["test"] == test and p["quantity"] == quantity]
+    return _in_angle(same, angle) if same else None
+
+
+def candidates(points, confinements=()):
+    """Candidate tests (test, angle, confinement) not yet measured."""
+    measured = {(p["test"], p["angle_deg"], p["confinement_mpa"]) for p in points}
+    tests = {p["test"] for p in points}
+    confs = sorted({p["confinement_mpa"] for p in points if p["test"] == "triaxial"}
+                   | {c for c in confinements if c > 0})
+    if confs:
+        confs.append(EXTRAPOLATE * max(confs))
+    angles = sorted(set(CANDIDATE_ANGLES) | {p["angle_deg"] for p in points})
+    out = []
+    for t in sorted(tests | ({"triaxial"} if "ucs" in tests and confs else set())):
+        for a in angles:
+            for c in (confs if t == "triaxial" else [0.0 if t == "ucs" else math.nan]):
+                key = (t, float(a), c)
+                if not any(k[0] == t and k[1] == a and (k[2] == c or (
+                        math.isnan(c) and math.isnan(k[2]))) for k in measured):
+                    out.append(key)
+    return out
+
+
+def _kind(test):
+    return "ucs" if test == "triaxial" else test
+
+
+def quantities_of(points, test):
+    """The quantities a new ``test`` brings: those its kind has in the points."""
+    return list(dict.fromkeys(p["quantity"] for p in points
+                              if _kind(p["test"]) == _kind(test)))
+
+
+def leading(ranking):
+    """{effect: the columns its size is scored on} of the two leading
+    candidates, or {} when the first has no size."""
+    if not ranking or not ranking[0]["determined"][0]:
+        return {}
+    return {r["effect"]: [j for j, d in enumerate(r["determined"]) if d] or [0]
+            for r in ranking[:2]}
+
+
+def relative_sigma(points, sigma, test, quantity):
+    """Pooled sigma / |model| of the measured points of a (test, quantity)."""
+    rel = [(s / abs(p["model"])) ** 2 for p, s in zip(points, sigma)
+           if p["test"] == test and p["quantity"] == quantity and p["model"]]
+    return math.sqrt(sum(rel) / len(rel)) if rel else None
+
+
+def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
+    """The ``shown`` best tests to add, each a dict: test, angle_deg,
+    confinement_mpa, quantities, the leading parameter's standard error before
+    and after, the separation of the two leading candidates, and the
+    criterion they are ranked by. Empty when no candidate effect is sized.
+    ``computed``: {(test, angle, confinement): [(quantity, vector)]} measured
+    at candidate points (vector: model value, relative sigma, knob columns,
+    the leading candidates' columns), used instead of interpolation."""
+    ranking = diagnosis["ranking"]
+    lead = ranking[0] if ranking else None
+    cols = leading(ranking)
+    if not cols:
+        return dict(criterion=None, tests=[])
+    points = diagnosis["points"]
+    sigma = np.array(diagnosis["sigma"])
+    knobs = np.array(diagnosis["knob_sensitivity"]).T.reshape(len(points), -1)
+    effects = {n: np.array(v).T.reshape(len(points), -1)
+               for n, v in diagnosis["effect_sensitivity"].items()}
+    names = list(cols)
+    model = np.array([p["model"] for p in points])
+    # per measured point: model value, relative sigma, knob and effect columns
+    vectors = [np.concatenate([[model[i], sigma[i] / abs(model[i])], knobs[i]]
+                              + [effects[n][i, cols[n]] for n in names])
+               for i in range(len(points))]
+    p = knobs.shape[1]
+    x_lead = np.column_stack([knobs, effects[names[0]][:, cols[names[0]]]]) / sigma[:, None]
+    info0 = x_lead.T @ x_lead
+    se0 = math.sqrt(max(np.linalg.pinv(info0)[p, p], 0.0))
+    residual = np.array(diagnosis["residual"]) / sigma
+    fits = {}
+    for n in names:
+        x = np.column_stack([knobs, effects[n][:, cols[n]]]) / sigma[:, None]
+        fits[n] = -np.linalg.pinv(x) @ residual
+    separate = len(names) == 2 and (
+        ranking[1]["p_value"] <= ALPHA or lead.get("aliased", False) or bool(lead["indistinct"]))
+    out = []
+    for test, angle, conf in (computed or candidates(points, confinements)):
+        rows = computed[(test, angle, conf)] if computed else [
+            (q, predicted_row(points, vectors, test, angle, conf, q))
+            for q in quantities_of(points, test)]
+        rows = [(q, v) for q, v in rows if v is not None and v[0] != 0 and np.isfinite(v).all()]
+        if not rows:
+            continue
+        info, sep = info0.copy(), 0.0
+        for q, v in rows:
+            s = v[1] * abs(v[0])
+            k = v[2:2 + p]
+            e = {names[0]: v[2 + p:2 + p + len(cols[names[0]])]}
+            if len(names) == 2:
+                e[names[1]] = v[2 + p + len(cols[names[0]]):]
+            x = np.concatenate([k, e[names[0]]]) / s
+            info += np.outer(x, x)
+            if len(names) == 2:
+                pred = [np.concatenate([k, e[n]]) @ fits[n] for n in names]
+                sep += ((pred[0] - pred[1]) / s) ** 2
+        se = math.sqrt(max(np.linalg.pinv(info)[p, p], 0.0))
+        out.append(dict(test=test, angle_deg=angle, confinement_mpa=conf,
+                        quantities=[q for q, _ in rows],
+                        parameter=ranking[0]["parameters"][cols[names[0]][0]]["name"]
+                        if "parameters" in ranking[0] else None,
+                        se_before=se0, se_after=se, separation=float(sep)))
+    key = (lambda t: -t["separation"]) if separate else (lambda t: t["se_after"])
+    out.sort(key=key)
+    criterion = (f"separate {names[0]} from {names[1]}" if separate
+                 else f"shrink the standard error of {names[0]}")
+    return dict(criterion=criterion, effects=names, tests=out[:shown],
+                sensitivities="computed" if computed else "interpolated")

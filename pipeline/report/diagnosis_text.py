@@ -1,0 +1,110 @@
+"""The diagnosis' numbers as text: sizes with their errors, the sigmas' test,
+the scatter between specimens and the tests to measure next, for the reports
+and the command line."""
+import math
+
+TEST_LABELS = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian",
+               "envelope": "envelope"}
+
+
+def held_text(result):
+    n = sum(p.get("source") == "calibration" for p in result["points"])
+    return (f", {n} of them the calibration's own lab rows, which hold the knobs where "
+            "the measurements do not measure those points") if n else ""
+
+
+def sigma_text(verdict):
+    """How the lack-of-fit test treats its sigmas."""
+    dof = verdict.get("sigma_dof", math.inf)
+    if math.isinf(dof):
+        return "sigmas known: chi-square"
+    return (f"sigmas estimated from the scatter of packings and specimens on about "
+            f"{dof:.0f} degrees of freedom: null distribution by simulation")
+
+
+def test_text(t):
+    """``triaxial at 45 deg, 8 MPa``."""
+    where = f"{t['angle_deg']:g} deg"
+    if t["test"] == "triaxial":
+        where += f", {t['confinement_mpa']:g} MPa"
+    return f"{TEST_LABELS[t['test']]} at {where}"
+
+
+def scatter_lines(result):
+    """The report's section on the scatter between replicate specimens."""
+    v = result["verdict"]
+    if v.get("p_scatter") is None:
+        return []
+    lines = ["## Scatter between specimens", "",
+             "The replicate specimens' scatter against the model's between packings plus "
+             "the specimens' own measurement error (relative stds); an F test per quantity, "
+             f"combined p = {v['p_scatter']:.2g}. The means and the scatter are each tested "
+             "at half the level, so that together they alarm at it.", "",
+             "| quantity | specimens | packings | measurement | ratio of variances | p |",
+             "|---|---|---|---|---|---|"]
+    for name, q in v["scatter"].items():
+        lines.append(f"| {name} | {100 * math.sqrt(q['specimen_rel_var']):.1f} % | "
+                     f"{100 * math.sqrt(q['packing_rel_var']):.1f} % | "
+                     f"{100 * math.sqrt(q['measurement_rel_var']):.1f} % | "
+                     f"{q['ratio']:.2f} | {q['p_value']:.2g} |")
+    sized = [r for r in result["ranking"] if math.isfinite(r.get("scatter_value", math.nan))]
+    if sized:
+        lines += ["", "Sizes that would explain the excess, from each candidate's trial: "
+                  + "; ".join(f"{r['effect']} {r['parameters'][0]['name']} = "
+                              f"{r['scatter_value']:.3g} +- {r['scatter_se']:.2g}"
+                              for r in sized)]
+    return lines + [""]
+
+
+def next_tests_lines(plan):
+    """The report's section on what to measure next."""
+    if not plan or not plan["tests"]:
+        return []
+    lines = ["## What to measure next", "",
+             f"Ranked to {plan['criterion']}, "
+             + ("from sensitivities run at each candidate test (one packing)"
+                if plan.get("sensitivities") == "computed" else
+                "from the sensitivities this diagnosis measured, interpolated in angle and, "
+                "for peak stresses, along the Mohr-Coulomb envelope (`--plan-runs` runs "
+                "them at each candidate instead)")
+             + "; a new test is assumed measured like the others.", "",
+             "| test | quantities | s.e. of the leading size before -> after | "
+             "separation of the two leading candidates (chi-square) |", "|---|---|---|---|"]
+    for t in plan["tests"]:
+        lines.append(f"| {test_text(t)} | {', '.join(t['quantities'])} | {t['parameter']}: "
+                     f"{t['se_before']:.3g} -> {t['se_after']:.3g} | "
+                     f"{t['separation']:.1f} |")
+    return lines + [""]
+
+
+def sizes_text(row):
+    """An effect's implied values with their standard errors (and the
+    correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
+    = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
+    be so (it has its joint-fit value, but the effect is not scored on it)."""
+    params = row["parameters"]
+    parts = [f"{p['name']}: no size from these data" if not math.isfinite(p["implied_se"])
+             else _value(p["name"], p["implied_value"], p["implied_se"])
+             + ("" if p.get("determined", True) else " (not determined by these data)")
+             for p in params]
+    return _values(parts, [p["implied_se"] for p in params],
+                   row.get("correlation") or [[1.0]])
+
+
+def fitted_text(res):
+    """improve's fitted values with their standard errors (and correlation)."""
+    names = list(res["values"])
+    return _values([_value(n, res["values"][n], res["value_se"][n]) for n in names],
+                   [res["value_se"][n] for n in names], res["correlation"])
+
+
+def _value(name, value, se):
+    return f"{name} = {value:.3g} +- {se:.2g}"
+
+
+def _values(parts, ses, corr):
+    """The parts joined, with the correlation of two sized parameters."""
+    text = ", ".join(parts)
+    if len(ses) == 2 and all(math.isfinite(e) for e in ses):
+        text += f" (r {corr[0][1]:+.2f})"
+    return text

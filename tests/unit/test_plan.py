@@ -1,0 +1,94 @@
+"""What to measure next (pipeline.loop.plan) on diagnoses with analytic
+sensitivities: interpolation along angle and envelope, the standard error a
+test adds, and the test that separates two candidates."""
+import math
+
+import numpy as np
+import pytest
+
+from pipeline.loop.plan import candidates, next_tests, predicted_row
+
+
+def _point(test, angle, conf, quantity, model):
+    return dict(test=test, angle_deg=float(angle), confinement_mpa=float(conf),
+                quantity=quantity, model=float(model))
+
+
+def _diagnosis(points, effects, residual, sigma=None, knobs=(), second_p=1.0):
+    n = len(points)
+    ranking = [dict(effect=name, determined=[True], p_value=p, indistinct=[], aliased=False,
+                    parameters=[dict(name=f"{name}_size")])
+               for name, p in zip(effects, (1e-6, second_p))]
+    return dict(points=points, ranking=ranking, residual=list(residual),
+                sigma=list(sigma if sigma is not None else np.ones(n)),
+                knob_sensitivity=[list(k) for k in knobs],
+                effect_sensitivity={name: [list(col)] for name, col in effects.items()})
+
+
+def test_sensitivities_interpolate_in_angle_and_along_the_envelope():
+    points = [_point("ucs", 0, 0, "peak_stress", 100), _point("ucs", 60, 0, "peak_stress", 160),
+              _point("triaxial", 0, 4, "peak_stress", 140),
+              _point("triaxial", 60, 4, "peak_stress", 220)]
+    vectors = [np.array([p["model"]]) for p in points]
+    assert predicted_row(points, vectors, "ucs", 30, 0.0, "peak_stress")[0] == 130.0
+    # linear in sigma_3 at 30 deg: 130 at 0 MPa, 180 at 4 MPa -> 230 at 8 MPa
+    assert predicted_row(points, vectors, "triaxial", 30, 8.0, "peak_stress")[0] == \
+        pytest.approx(230.0, rel=1e-12)
+    # not bracketed: beyond the angles measured, or beyond twice the confinement
+    assert predicted_row(points, vectors, "ucs", 75, 0.0, "peak_stress") is None
+    assert predicted_row(points, vectors, "triaxial", 30, 8.5, "peak_stress") is None
+
+
+def test_only_new_points_are_candidates():
+    points = [_point("ucs", 0, 0, "peak_stress", 100), _point("ucs", 90, 0, "peak_stress", 90)]
+    found = candidates(points)
+    assert ("ucs", 0.0, 0.0) not in found and ("ucs", 45.0, 0.0) in found
+    assert all(t == "ucs" for t, _, _ in found)
+
+
+def test_a_test_adds_its_quantities_information_to_the_size():
+    """One effect with a unit signature everywhere, unit sigmas, no knobs: n
+    points give a standard error 1 / sqrt(n); a UCS test brings its peak and
+    its modulus, 1 / sqrt(n + 2)."""
+    points = [_point("ucs", a, 0, q, 50) for a in (0, 90)
+              for q in ("peak_stress", "youngs_modulus")]
+    plan = next_tests(_diagnosis(points, {"soft": np.ones(4)}, np.zeros(4)))
+    assert plan["criterion"] == "shrink the standard error of soft"
+    best = plan["tests"][0]
+    assert best["test"] == "ucs" and best["quantities"] == ["peak_stress", "youngs_modulus"]
+    assert best["se_before"] == pytest.approx(0.5, rel=1e-9)
+    assert best["se_after"] == pytest.approx(1 / math.sqrt(6), rel=1e-9)
+
+
+def test_the_test_that_separates_two_candidates_is_where_their_predictions_part():
+    """Two effects that both fit UCS and 4 MPa peaks at 0 and 90 deg: one
+    shifts the envelope (same change at every confinement), the other tilts
+    it (changes the triaxial peak twice as much). At 8 MPa they predict 1 x
+    and 3 x their size: the highest confinement separates them most."""
+    points = [_point(t, a, c, "peak_stress", 100) for a in (0, 90)
+              for t, c in (("ucs", 0), ("triaxial", 4))]
+    shift, tilt = np.ones(4), np.array([1.0, 2.0, 1.0, 2.0])
+    residual = -0.5 * (shift + tilt)        # halfway between the two
+    plan = next_tests(_diagnosis(points, {"shift": shift, "tilt": tilt}, residual,
+                                 second_p=1e-4))
+    assert plan["criterion"] == "separate shift from tilt"
+    best = plan["tests"][0]
+    assert (best["test"], best["confinement_mpa"]) == ("triaxial", 8.0)
+    # each fitted alone by least squares: shift 1.25, tilt 0.8 -> 1.25 vs 2.4 at
+    # 8 MPa, with the points' unit sigma
+    assert best["separation"] == pytest.approx((1.25 - 3 * 0.8) ** 2, rel=1e-9)
+
+
+def test_sensitivities_run_at_a_candidate_replace_the_interpolation():
+    """A signature that peaks between the measured angles (a plane of
+    weakness) is invisible to interpolation; run there, it leads."""
+    points = [_point("ucs", a, 0, "peak_stress", 50) for a in (0, 90)]
+    diag = _diagnosis(points, {"weak": np.array([0.1, 0.1])}, np.zeros(2))
+    # model value, relative sigma, the effect's column: 10 x the signature at 60 deg
+    computed = {("ucs", 30.0, 0.0): [("peak_stress", np.array([50.0, 0.02, 0.1]))],
+                ("ucs", 60.0, 0.0): [("peak_stress", np.array([50.0, 0.02, 1.0]))]}
+    plan = next_tests(diag, computed=computed)
+    assert plan["sensitivities"] == "computed"
+    assert [t["angle_deg"] for t in plan["tests"]] == [60.0, 30.0]
+    # sigma 0.02 x 50 = 1: information 2 x 0.01 + 1
+    assert plan["tests"][0]["se_after"] == pytest.approx(1 / math.sqrt(1.02), rel=1e-9)

@@ -1,0 +1,66 @@
+"""The scatter between specimens against the model's between packings
+(pipeline.loop.scatter): the F test, the measurement error it allows for,
+and the size of an effect whose trial adds scatter."""
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from pipeline.loop.scatter import implied_size, scatter_test, with_scatter
+
+UCS = ("ucs", "peak_stress")
+
+
+def _points(n=4, value=100.0):
+    return [UCS] * n, np.full(n, value)
+
+
+def test_the_rock_scattering_as_the_model_does_is_an_f_ratio_of_one():
+    keys, v = _points()
+    rock = (v, np.full(4, 5.0), [3] * 4)           # 5 % between specimens, 8 dof
+    model = (v, np.full(4, 5.0), [3] * 4)          # 5 % between packings, 8 dof
+    t = scatter_test(keys, rock, model, [math.nan] * 4)
+    q = t["per_quantity"]["ucs peak_stress"]
+    assert q["ratio"] == pytest.approx(1.0, rel=1e-12)
+    # without measurement error the null is F(8, 8) exactly; the simulated p is
+    # within its 4,000 draws' error of it
+    assert q["p_value"] == pytest.approx(stats.f.sf(1.0, 8, 8), abs=0.03)
+
+
+def test_the_specimens_own_measurement_error_is_expected_in_their_scatter():
+    """3 % measurement noise on top of 4 % packing scatter: 5 % between
+    specimens is what the model predicts, not an excess."""
+    keys, v = _points()
+    t = scatter_test(keys, (v, np.full(4, 5.0), [3] * 4), (v, np.full(4, 4.0), [3] * 4),
+                     [3.0] * 4)
+    assert t["per_quantity"]["ucs peak_stress"]["ratio"] == pytest.approx(1.0, rel=1e-12)
+
+
+def test_an_effect_that_adds_scatter_is_sized_by_the_excess():
+    """Model 4 %, its trial at cov 0.5 gives 8 %; the rock 6 %: the variance
+    excess is (36 - 16) / (64 - 16) of the trial's, so cov = 0.5 sqrt(5/12)."""
+    keys, v = _points()
+    t = scatter_test(keys, (v, np.full(4, 6.0), [3] * 4), (v, np.full(4, 4.0), [3] * 4),
+                     [math.nan] * 4)
+    change, se = implied_size(t, keys, (v, np.full(4, 8.0), [3] * 4), 0.5)
+    assert change == pytest.approx(0.5 * math.sqrt(20 / 48), rel=1e-9)
+    assert 0 < se < change
+    # a trial that adds no scatter sizes nothing
+    assert implied_size(t, keys, (v, np.full(4, 4.0), [3] * 4), 0.5) == (math.nan, math.inf)
+
+
+def test_excess_scatter_alone_names_the_effect_that_explains_it():
+    verdict = dict(verdict="nothing is missing at this noise level", effect=None)
+    ranking = [dict(effect="weak_bedding", verdict="not supported"),
+               dict(effect="strength_scatter", verdict="not supported")]
+    test = dict(p_value=1e-4)
+    sizes = {"weak_bedding": (math.nan, math.inf), "strength_scatter": (0.3, 0.05)}
+    v, r = with_scatter(verdict, ranking, test, sizes,
+                        {"weak_bedding": (-0.95, 0), "strength_scatter": (0, 1)}, 0.01)
+    assert v["verdict"] == "missing effect: strength_scatter"
+    assert r[0]["effect"] == "strength_scatter" and r[0]["scatter_change"] == 0.3
+    # at alpha / 2 = 0.005, p = 0.008 is not enough
+    v, _ = with_scatter(verdict, ranking, dict(p_value=0.008), sizes,
+                        {"weak_bedding": (-0.95, 0), "strength_scatter": (0, 1)}, 0.01)
+    assert v["verdict"].startswith("nothing is missing")
