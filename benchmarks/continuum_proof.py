@@ -9,16 +9,17 @@ folder, proof.json and proof.md.
 Usage: python benchmarks/continuum_proof.py [STUDY] [--resolution quick]
        [--packings 2] [--noise 0.03] [--seed 0] [--out results]
 """
-import argparse
 import json
 import sys
 import time
 
+from proof_args import parser
+
 from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
-from pipeline.report.diagnosis import (fitted_text, sizes_text, write_diagnosis_report,
-                                       write_improve_report)
+from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
+from pipeline.report.diagnosis_text import fitted_text, sizes_text
 from pipeline.run.scheduler import open_client
 from pipeline.spec.measurements import load_measurements
 from pipeline.spec.study import load_study
@@ -78,15 +79,8 @@ def summary_markdown(cases, design, noise):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("study", nargs="?", default="studies/quartz_schist.py")
-    ap.add_argument("--resolution", default="quick")
-    ap.add_argument("--packings", type=int, default=2)
-    ap.add_argument("--noise", type=float, default=0.03)
+    ap = parser(__doc__, None, None, None, 2, design=False)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--out", help="results folder (default results/)")
-    ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     study = load_study(args.study, args.resolution)
     design = study.subset(list(ANGLES), [0.0, 4.0], ["ucs", "triaxial"], args.packings)

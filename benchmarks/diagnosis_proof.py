@@ -9,47 +9,39 @@ proof.json, proof.md and one diagnosis report per hidden effect to
 
 Usage: python benchmarks/diagnosis_proof.py [STUDY] [--resolution quick]
        [--angles 0,30,60,90] [--tests ucs,brazilian] [--confinements 0]
-       [--packings 2] [--noise 0.03] [--null-seeds 5] [--effects a,b] [--out results]
+       [--packings 2] [--noise 0.03] [--null-seeds 20] [--effects a,b | --null-only]
+       [--specimens K] [--out results]
+
+--specimens K measures the hidden effects as a lab would: K replicate
+specimens per point on packings the model has never seen (the null cases
+always are, with K or the design's packings).
 """
-import argparse
 import json
 import sys
 
+from proof_args import design_of, parser
+
 from pipeline.workflow.proof import prove
 from pipeline.workflow.proof_report import summary_markdown
-from pipeline.workflow.study import output_dir
 from pipeline.run.scheduler import open_client
-from pipeline.spec.study import load_study
-
-
-def _floats(text):
-    return [float(v) for v in text.split(",")]
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("study", nargs="?", default="studies/quartz_schist.py")
-    ap.add_argument("--resolution", default="quick")
-    ap.add_argument("--angles", type=_floats, default=[0, 30, 60, 90])
-    ap.add_argument("--confinements", type=_floats, default=[0])
-    ap.add_argument("--tests", default="ucs,brazilian")
-    ap.add_argument("--packings", type=int, default=2)
-    ap.add_argument("--noise", type=float, default=0.03)
-    ap.add_argument("--null-seeds", type=int, default=5)
+    ap = parser(__doc__, [0, 30, 60, 90], [0], "ucs,brazilian", 2)
+    ap.add_argument("--null-seeds", type=int, default=20)
     ap.add_argument("--effects", help="comma-separated effects to hide (default: all)")
-    ap.add_argument("--out", help="results folder (default results/)")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--null-only", action="store_true", help="hide no effect: only the "
+                    "null cases")
+    ap.add_argument("--specimens", type=int, help="replicate specimens per point on unseen "
+                    "packings")
     args = ap.parse_args()
-    study = load_study(args.study, args.resolution)
-    design = study.subset(args.angles, args.confinements, args.tests.split(","),
-                          args.packings)
-    base = output_dir(study, args.out)
+    study, design, base = design_of(args)
     client, cluster = open_client(args.workers)
     try:
         result = prove(design, base, client, client.scheduler.address, noise=args.noise,
-                       null_seeds=args.null_seeds,
-                       effects=args.effects.split(",") if args.effects else None,
+                       null_seeds=args.null_seeds, specimens=args.specimens,
+                       effects=[] if args.null_only else
+                       args.effects.split(",") if args.effects else None,
                        log=lambda m: print(m, file=sys.stderr, flush=True))
     finally:
         client.close()

@@ -4,11 +4,14 @@ Each effect of the library is hidden in turn at the middle of its first
 parameter's range; the synthesized measurements (with noise) are diagnosed
 over the whole library, improved with the top-ranked effect, and diagnosed
 again with the hidden effect left out of the candidates. Measurements with no
-hidden effect, over several noise seeds and once on packings the model has
-never seen, must give "nothing is missing". The criteria are the diagnosis
-loop's targets: the hidden effect ranks first in at least 4 of 5 cases, improve
+hidden effect are made as a lab makes them: replicate specimens, on packings
+the model has never seen, a new set for each of many noise seeds. Their
+lack-of-fit p-values must be uniform over [0, 1] (a Kolmogorov-Smirnov test)
+and none below the diagnosis' level. The criteria are the diagnosis loop's
+targets: the hidden effect ranks first in at least 4 of 5 cases, improve
 lowers the weighted RMSE by at least half and recovers the hidden value within
-25 %.
+25 %. The synthesized sets are a rock of their own, so the calibration's lab
+rows (of the real rock) do not join them.
 """
 from dataclasses import replace
 import math
@@ -16,17 +19,24 @@ from pathlib import Path
 import time
 
 from dem_core.effects import EFFECTS, get
+from scipy import stats
+
 from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
-from pipeline.report.diagnosis import (fitted_text, write_diagnosis_report,
-                                       write_improve_report)
+from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
+from pipeline.report.diagnosis_text import fitted_text
 from pipeline.spec.measurements import load_measurements
-from pipeline.workflow.synthesize import synthesize
+from pipeline.workflow.synthesize import UNSEEN, synthesize
 
 RANKED_FIRST = 4          # of 5 hidden effects
 RMSE_FALL = 0.5
 RECOVERED_WITHIN = 0.25
+UNIFORM_P = 0.05          # Kolmogorov-Smirnov p of the null cases' p-values above this
+UNIFORM_SEEDS = 10        # fewer null seeds cannot show whether p is uniform
+# null seed k measures packings from UNSEEN + NULL_STRIDE (k + 1): its own, and
+# never the hidden-effect data's (from UNSEEN)
+NULL_STRIDE = 100
 
 
 def hidden_value(effect):
@@ -35,12 +45,16 @@ def hidden_value(effect):
     return p, 0.5 * (p.lo + p.hi)
 
 
-def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effects=None,
-          log=print):
+def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effects=None,
+          specimens=None, log=print):
     """Run the proof on ``design`` (a study, usually a subset of the grid a lab
     would measure) whose calibration and task cache live in the results folder
-    ``base``; ``client`` and its scheduler ``address`` serve every run.
-    Returns a dict: cases, null cases, totals and the criteria met."""
+    ``base``; ``client`` and its scheduler ``address`` serve every run. The
+    hidden-effect data are the model's packing means on its own packings, or
+    with ``specimens``, that many replicate specimens per point on packings it
+    has never seen; the null cases always are (``specimens`` or the design's
+    packings per point). Returns a dict: cases, null cases, totals and the
+    criteria met."""
     base = Path(base)
     folder = base / "diagnosis_proof"
     cache = base / "tasks"
@@ -50,23 +64,26 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
         if design.calibration else design
     # synthesized on the calibrated material as it is, never recalibrated
     as_is = replace(calibrated, calibration=None)
-    names = list(effects or EFFECTS)
+    names = list(EFFECTS if effects is None else effects)
     cases = []
     for name in names:
         p, value = hidden_value(get(name))
         csv = folder / f"hidden_{name}.csv"
-        syn = synthesize(as_is, {name: {p.name: value}}, noise, seed, csv, base,
-                         scheduler=address, progress=False)
+        rock = replace(as_is, seed=as_is.seed + UNSEEN, packings=specimens) \
+            if specimens else as_is
+        syn = synthesize(rock, {name: {p.name: value}}, noise, seed, csv, base,
+                         scheduler=address, progress=False, replicates=bool(specimens))
         t1 = time.perf_counter()
         measured = load_measurements(csv)
-        diag = diagnose(calibrated, measured, client, cache)
+        diag = diagnose(calibrated, measured, client, cache, calibration_data=False)
         top = diag["ranking"][0]["effect"]
         imp = improve(calibrated, measured, top, client, cache, diagnosis=diag)
         t2 = time.perf_counter()
         write_diagnosis_report(diag, folder / name, csv.name, calibrated)
         write_improve_report(imp, folder / name)
         left_out = diagnose(calibrated, measured, client, cache,
-                            candidates=[n for n in EFFECTS if n != name])
+                            candidates=[n for n in EFFECTS if n != name],
+                            calibration_data=False)
         case = dict(hidden=name, parameter=p.name, hidden_value=value,
                     verdict=diag["verdict"]["verdict"], ranked_first=top == name,
                     top=top, ranking=[(r["effect"], r["score"], r["verdict"])
@@ -93,19 +110,8 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
             f"weighted RMSE {case['rmse_before']:.2f} -> "
             f"{case['rmse_after']:.2f}; left out: {case['left_out_verdict']!r}; "
             f"{case['runs']} runs, loop {case['loop_wall_s']:.0f} s")
-    null = []
-    for k in range(null_seeds + 1):
-        # the last null case measures packings the model has never seen
-        other = k == null_seeds
-        d = replace(as_is, seed=as_is.seed + 1000) if other else as_is
-        csv = folder / (f"none_seed{100 + k}.csv" if not other else "none_other_packings.csv")
-        syn = synthesize(d, {}, noise, 100 + k, csv, base, scheduler=address, progress=False)
-        diag = diagnose(calibrated, load_measurements(csv), client, cache)
-        null.append(dict(seed=100 + k, other_packings=other, verdict=diag["verdict"]["verdict"],
-                         p_lack_of_fit=diag["verdict"]["p_lack_of_fit"],
-                         runs=syn["computed"] + diag["runs_computed"]))
-        log(f"no hidden effect, seed {100 + k}{' (other packings)' if other else ''}: "
-            f"{null[-1]['verdict']!r} (p = {null[-1]['p_lack_of_fit']:.2g})")
+    null = null_cases(as_is, calibrated, folder, base, client, address, noise, null_seeds,
+                      specimens or design.packings, log)
     first = sum(c["ranked_first"] for c in cases)
     met = dict(
         ranked_first=first >= math.ceil(RANKED_FIRST / len(EFFECTS) * len(cases)),
@@ -113,9 +119,42 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=5, effec
         recovered=all(c["recovered_error"] <= RECOVERED_WITHIN for c in cases
                       if c["ranked_first"]),
         no_false_alarm=all(n["verdict"].startswith("nothing is missing") for n in null),
+        uniform_p=(null_uniformity(null) > UNIFORM_P) if len(null) >= UNIFORM_SEEDS
+        else None,
         left_out=all(not c["left_out_verdict"].startswith("missing effect") for c in cases))
     return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
-                noise=noise, points=cases[0]["points"],
+                null_uniformity=null_uniformity(null), specimens=specimens,
+                noise=noise, points=(cases or null)[0]["points"],
                 packings=design.packings, resolution=design.resolution,
                 runs=sum(c["runs"] for c in cases) + sum(n["runs"] for n in null),
                 wall_time_s=time.perf_counter() - t_start)
+
+
+def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, specimens, log):
+    """Measurements with no hidden effect, each seed on its own unseen
+    packings with ``specimens`` replicates per point, diagnosed."""
+    out = []
+    for k in range(seeds):
+        rock = replace(as_is, seed=as_is.seed + UNSEEN + NULL_STRIDE * (k + 1),
+                       packings=specimens)
+        csv = folder / f"none_seed{100 + k}.csv"
+        syn = synthesize(rock, {}, noise, 100 + k, csv, base, scheduler=address,
+                         progress=False, replicates=True)
+        diag = diagnose(calibrated, load_measurements(csv), client, base / "tasks",
+                        calibration_data=False)
+        v = diag["verdict"]
+        out.append(dict(seed=100 + k, packing_seed=rock.seed, verdict=v["verdict"],
+                        p_lack_of_fit=v["p_lack_of_fit"], sigma_dof=v["sigma_dof"],
+                        points=v["points"],
+                        top=diag["ranking"][0]["effect"],
+                        top_p=diag["ranking"][0]["p_value"],
+                        runs=syn["computed"] + diag["runs_computed"]))
+        log(f"no hidden effect, seed {100 + k} (packings from {rock.seed}): "
+            f"{out[-1]['verdict']!r} (p = {out[-1]['p_lack_of_fit']:.2g})")
+    return out
+
+
+def null_uniformity(null):
+    """Kolmogorov-Smirnov p of the null cases' lack-of-fit p-values against
+    the uniform distribution they have when the test is calibrated."""
+    return float(stats.kstest([n["p_lack_of_fit"] for n in null], "uniform").pvalue)

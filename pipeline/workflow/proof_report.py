@@ -1,6 +1,7 @@
 """The proof of the diagnosis loop (pipeline.workflow.proof) as a page: one
 row per hidden effect, the null cases, the criteria and the totals."""
-from pipeline.workflow.proof import RANKED_FIRST, RECOVERED_WITHIN, RMSE_FALL
+from pipeline.workflow.proof import (RANKED_FIRST, RECOVERED_WITHIN, RMSE_FALL, UNIFORM_P,
+                                     UNIFORM_SEEDS)
 
 
 def summary_markdown(result, design):
@@ -29,10 +30,15 @@ def summary_markdown(result, design):
                      f"{c['rmse_after']:.2f} | "
                      f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
                      f"{c['loop_runs']} | {c['loop_wall_s']:.0f} |")
-    lines += ["", "| no hidden effect | verdict | p (lack of fit) |", "|---|---|---|"]
+    lines += ["", "No hidden effect: each noise seed measures its own packings, never seen "
+              "by the model, with replicate specimens. Calibrated, the lack-of-fit p-values "
+              "are uniform over [0, 1].", "",
+              "| no hidden effect | packing seeds from | verdict | p (lack of fit) | "
+              "sigma dof | top candidate (p) |", "|---|---|---|---|---|---|"]
     for n in result["null"]:
-        what = "unseen packings" if n["other_packings"] else f"noise seed {n['seed']}"
-        lines.append(f"| {what} | {n['verdict']} | {n['p_lack_of_fit']:.2g} |")
+        lines.append(f"| noise seed {n['seed']} | {n['packing_seed']} | {n['verdict']} | "
+                     f"{n['p_lack_of_fit']:.2g} | {n['sigma_dof']:.0f} | "
+                     f"{n['top']} ({n['top_p']:.2g}) |")
     lines += ["", "Criteria:",
               f"- hidden effect ranked first in {result['ranked_first']} of "
               f"{len(result['cases'])} (at least {RANKED_FIRST} of 5): "
@@ -42,6 +48,10 @@ def summary_markdown(result, design):
               f"- recovered value within {100 * RECOVERED_WITHIN:.0f} % of the hidden one: "
               f"{yes[met['recovered']]}",
               f"- no false alarm without a hidden effect: {yes[met['no_false_alarm']]}",
+              f"- the null p-values uniform (Kolmogorov-Smirnov p "
+              f"{result['null_uniformity']:.2g} > {UNIFORM_P:g}): "
+              + (yes[met["uniform_p"]] if met["uniform_p"] is not None
+                 else f"not assessed with fewer than {UNIFORM_SEEDS} seeds"),
               f"- a left-out effect is not replaced by a wrong one named with confidence: "
               f"{yes[met['left_out']]}", "",
               f"{result['runs']} virtual tests run in all, {result['wall_time_s'] / 60:.1f} min."]

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from pipeline.workflow.proof import prove
+from pipeline.workflow.synthesize import UNSEEN
 from pipeline.workflow.proof_report import summary_markdown
 from pipeline.run.scheduler import open_client
 from pipeline.spec.study import load_study
@@ -25,7 +26,7 @@ def proof(tmp_path_factory):
     client, cluster = open_client(2)
     try:
         yield design, base, prove(design, base, client, client.scheduler.address,
-                                  null_seeds=1, effects=list(HIDDEN),
+                                  null_seeds=2, effects=list(HIDDEN),
                                   log=lambda m: None)
     finally:
         client.close()
@@ -41,13 +42,17 @@ def test_each_hidden_effect_is_found_sized_and_fitted(proof):
         assert case["rmse_after"] <= 0.5 * case["rmse_before"]
         # without the hidden effect among the candidates no other is named
         assert not case["left_out_verdict"].startswith("missing effect")
-    assert all(res["criteria_met"].values())
+    assert all(v for v in res["criteria_met"].values() if v is not None)
 
 
-def test_no_hidden_effect_is_no_false_alarm_even_on_unseen_packings(proof):
-    _, _, res = proof
-    assert [n["other_packings"] for n in res["null"]] == [False, True]
+def test_no_hidden_effect_is_no_false_alarm_on_unseen_packings(proof):
+    """Each null seed measures packings of its own, none the model's."""
+    design, _, res = proof
+    seeds = [n["packing_seed"] for n in res["null"]]
+    assert len(set(seeds)) == 2 and min(seeds) >= design.seed + UNSEEN
     assert all(n["verdict"] == "nothing is missing at this noise level" for n in res["null"])
+    # two seeds cannot show uniform p-values: not assessed rather than passed
+    assert res["criteria_met"]["uniform_p"] is None
 
 
 def test_the_proof_leaves_its_data_reports_and_summary(proof):

@@ -1,0 +1,34 @@
+"""The command line the loop's proofs share: a study, its resolution, the
+measured design (a subset of its grid) and where results go."""
+import argparse
+
+from pipeline.spec.study import load_study
+from pipeline.workflow.study import output_dir
+
+
+def _floats(text):
+    return [float(v) for v in text.split(",")]
+
+
+def parser(doc, angles, confinements, tests, packings, design=True):
+    ap = argparse.ArgumentParser(description=doc,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("study", nargs="?", default="studies/quartz_schist.py")
+    ap.add_argument("--resolution", default="quick")
+    if design:
+        ap.add_argument("--angles", type=_floats, default=angles)
+        ap.add_argument("--confinements", type=_floats, default=confinements)
+        ap.add_argument("--tests", default=tests)
+    ap.add_argument("--packings", type=int, default=packings)
+    ap.add_argument("--noise", type=float, default=0.03)
+    ap.add_argument("--out", help="results folder (default results/)")
+    ap.add_argument("--workers", type=int, default=2)
+    return ap
+
+
+def design_of(args):
+    """(study, design, results folder) of parsed arguments."""
+    study = load_study(args.study, args.resolution)
+    design = study.subset(args.angles, args.confinements, args.tests.split(","),
+                          args.packings)
+    return study, design, output_dir(study, args.out)

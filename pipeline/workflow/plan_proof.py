@@ -1,0 +1,76 @@
+"""What to measure next, proven: a hidden effect the diagnosis cannot decide
+on a sparse design; the test it recommends is then measured (made by the
+model with the hidden effect, on packings it has never seen, as replicate
+specimens) and added to the measurements; diagnosed again, the verdict
+should name the hidden effect.
+"""
+from dataclasses import replace
+from pathlib import Path
+
+from pipeline.loop.diagnose import diagnose
+from pipeline.spec.measurements import load_measurements
+from pipeline.workflow.synthesize import UNSEEN, synthesize
+
+
+def point_study(study, test, angle_deg, confinement_mpa):
+    """``study`` reduced to one test point, on its grid or off it."""
+    conf = float(confinement_mpa) if test == "triaxial" else 0.0
+    return replace(study, angles_deg=(float(angle_deg),), confinements_mpa=(conf,),
+                   tests=(test,))
+
+
+def with_rows_of(first, second, out):
+    """``first``'s measurements CSV with ``second``'s data rows appended."""
+    a = Path(first).read_text().splitlines()
+    b = [ln for ln in Path(second).read_text().splitlines()
+         if ln and not ln.startswith("#")][1:]
+    out = Path(out)
+    out.write_text("\n".join(a + b) + "\n")
+    return out
+
+
+def decided(diag, hidden):
+    return diag["verdict"]["verdict"] == f"missing effect: {hidden}"
+
+
+def planned_case(as_is, calibrated, hidden, values, folder, base, client, address,
+                 noise=0.03, seed=0, specimens=3, plan_runs=False, log=print):
+    """One case: the design's measurements with ``hidden`` ({parameter: value})
+    on unseen packings, diagnosed; if undecided, the first recommended test
+    measured and added, diagnosed again (``plan_runs``: the recommendation
+    from sensitivities run at the candidates). Returns a dict of the case."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    rock = replace(as_is, seed=as_is.seed + UNSEEN, packings=specimens)
+    effects = {hidden: values}
+    csv = folder / f"{hidden}_design.csv"
+    runs = synthesize(rock, effects, noise, seed, csv, base, scheduler=address,
+                      progress=False, replicates=True)["computed"]
+    diag = diagnose(calibrated, load_measurements(csv), client, base / "tasks",
+                    calibration_data=False, plan_runs=plan_runs)
+    case = dict(hidden=hidden, values=values, points=len(diag["points"]),
+                verdict=diag["verdict"]["verdict"], p_lack_of_fit=diag["verdict"]["p_lack_of_fit"],
+                top=diag["ranking"][0]["effect"], plan=diag["next_tests"],
+                runs=runs + diag["runs_computed"])
+    log(f"{hidden} {values}: {case['verdict']!r} (top {case['top']}); plan "
+        f"{case['plan']['criterion']}: " + "; ".join(
+            f"{t['test']} {t['angle_deg']:g} deg {t['confinement_mpa']:g} MPa se "
+            f"{t['se_before']:.3g} -> {t['se_after']:.3g}" for t in case["plan"]["tests"]))
+    if decided(diag, hidden) or not case["plan"]["tests"]:
+        return case
+    t = case["plan"]["tests"][0]
+    extra = folder / f"{hidden}_added.csv"
+    runs = synthesize(point_study(rock, t["test"], t["angle_deg"], t["confinement_mpa"]),
+                      effects, noise, seed + 1, extra, base, scheduler=address,
+                      progress=False, replicates=True)["computed"]
+    both = with_rows_of(csv, extra, folder / f"{hidden}_design_and_added.csv")
+    after = diagnose(calibrated, load_measurements(both), client, base / "tasks",
+                     calibration_data=False)
+    lead = next(r for r in after["ranking"] if r["effect"] == hidden)
+    case.update(added=t, verdict_after=after["verdict"]["verdict"],
+                p_lack_of_fit_after=after["verdict"]["p_lack_of_fit"],
+                top_after=after["ranking"][0]["effect"],
+                se_after_measured=lead["implied_se"][0],
+                turned=decided(after, hidden), runs=case["runs"] + runs + after["runs_computed"])
+    log(f"  added {t['test']} at {t['angle_deg']:g} deg: {case['verdict_after']!r}")
+    return case
