@@ -1,23 +1,29 @@
 """How calibrated the diagnosis' lack-of-fit test is, on simulated lab sets with
 nothing missing: the rock is the model's ensemble, the model and the rock
 each sample their own specimens (16 points of four kinds, 3 packings, 3
-specimens, 6 % scatter, 3 % measurement noise, 5 knobs). The same sets are
-tested four ways: the diagnosis' rule (sigmas counted once, null distribution
-simulated), F on Satterthwaite's degrees of freedom, chi-square with the same
-sigmas, and the rule before (packing scatter whole, the specimens' own stds
-added to their scatter); beside them the test of the scatter between
+specimens, 6 % scatter, 3 % measurement noise, 5 knobs, four of them
+shifting one kind of point each). The model's packing
+errors correlate by --rho between the points of a kind, as its packings are
+the same at every angle; a lab's specimens are independent. The same sets
+are tested several ways: the diagnosis' rule (sigmas counted once, the
+model's correlation estimated and whitened, null distribution simulated),
+the same with the points weighted as independent, F on Satterthwaite's
+degrees of freedom, chi-square with the same sigmas, and the rule before
+(packing scatter whole, the specimens' own stds added to their scatter);
+beside them the test of the scatter between
 specimens (pipeline.loop.scatter) and the diagnosis' decision, either test
 at half the level. A calibrated test has uniform p: a Kolmogorov-Smirnov p
 well above 0.05 and 1 % of p below 1 %.
 
-Usage: python benchmarks/lack_of_fit_calibration.py [--sets 1000] [--seed 7]
+Usage: python benchmarks/lack_of_fit_calibration.py [--sets 1000] [--seed 7] [--rho 0.7]
 """
 import argparse
+from dataclasses import replace
 
 import numpy as np
 from scipy import stats
 
-from pipeline.loop.noise import pooled, residual_sigma
+from pipeline.loop.noise import packing_correlation, pooled, residual_sigma
 from pipeline.loop.ranking import ALPHA, lack_of_fit, projector, tail
 from pipeline.loop.scatter import scatter_test
 
@@ -26,32 +32,40 @@ KINDS = [("ucs", "peak_stress"), ("ucs", "youngs_modulus"), ("triaxial", "peak_s
 VALUES = [80.0, 35.0, 120.0, 8.0]
 
 
-def one_set(rng, knobs, packings=3, specimens=3, scatter=0.06, noise=0.03):
+def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03):
     """{rule: p} of one simulated lab set."""
     n = len(knobs)
     keys = KINDS * (n // len(KINDS))
     truth = np.array(VALUES * (n // len(KINDS))) * rng.uniform(0.8, 1.2, n)
-    model = truth[:, None] * (1 + scatter * rng.standard_normal((n, packings)))
+    # a packing's error shared by the points of a kind, and its own at each point
+    shared = rng.standard_normal((len(KINDS), packings))[[KINDS.index(k) for k in keys]]
+    model = truth[:, None] * (1 + scatter * (np.sqrt(rho) * shared + np.sqrt(1 - rho)
+                                             * rng.standard_normal((n, packings))))
     rock = truth[:, None] * (1 + np.hypot(scatter, noise) * rng.standard_normal((n, specimens)))
     m_mean, m_std = model.mean(1), model.std(1, ddof=1)
     r_mean, r_std = rock.mean(1), rock.std(1, ddof=1)
+    rho = packing_correlation(keys, model)
     s = residual_sigma(keys, m_mean, m_std, [packings] * n, r_mean, [noise] * n,
-                       [specimens] * n, r_std, 0.05)
+                       [specimens] * n, r_std, 0.05, rho)
     cal = knobs * truth[:, None]
     residual = m_mean - r_mean
+    w = s.whitener()
+    p = lack_of_fit(projector(w @ cal) @ (w @ residual), knobs.shape[1], s, cal)[2]
+    s = replace(s, model_corr=None)
     w = 1 / s.sigma
-    ss, dof, p = lack_of_fit(projector(w[:, None] * cal) @ (w * residual), knobs.shape[1],
-                             s, cal)
+    ss, dof, p_ind = lack_of_fit(projector(w[:, None] * cal) @ (w * residual), knobs.shape[1],
+                                 s, cal)
     var, _ = pooled(keys, m_mean, m_std, [packings] * n)
     old = np.hypot(np.sqrt([var[k] for k in keys]) * m_mean,
                    np.sqrt((r_std ** 2 + (noise * r_mean) ** 2) / specimens))
     w = 1 / old
     old_p = lack_of_fit(projector(w[:, None] * cal) @ (w * residual), knobs.shape[1])[2]
     spread = scatter_test(keys, (r_mean, r_std, [specimens] * n), (m_mean, m_std, [packings] * n),
-                          noise * r_mean)["p_value"]
+                          noise * r_mean, rho)["p_value"]
     # the decision as a p: alarm when either is below ALPHA / 2
     either = min(1.0, 2 * min(p, spread))
-    return {"diagnosis (simulated null)": p, "F, Satterthwaite dof": tail(ss, dof, s.dof),
+    return {"diagnosis (simulated null)": p, "points weighted as independent": p_ind,
+            "F, Satterthwaite dof": tail(ss, dof, s.dof),
             "chi-square, same sigmas": tail(ss, dof), "before (sigma counted twice)": old_p,
             "scatter between specimens": spread,
             f"decision: either test below {ALPHA / 2:g}": either}
@@ -62,14 +76,20 @@ def main():
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sets", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--rho", type=float, default=0.7)
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    knobs = 0.3 * rng.standard_normal((16, 5))
+    # as the calibration knobs do: four that shift each kind of point together
+    # (a strength or stiffness scale) and one of no particular shape
+    kinds = KINDS * 4
+    knobs = np.column_stack([[[1.0 if k == kind else 0.0 for kind in KINDS] for k in kinds],
+                             0.3 * rng.standard_normal(len(kinds))])
     ps = {}
     for _ in range(args.sets):
-        for rule, p in one_set(rng, knobs).items():
+        for rule, p in one_set(rng, knobs, args.rho).items():
             ps.setdefault(rule, []).append(p)
-    print(f"{args.sets} lab sets with nothing missing\n")
+    print(f"{args.sets} lab sets with nothing missing, model errors correlated by "
+          f"{args.rho:g} within a kind\n")
     print("| rule | Kolmogorov-Smirnov p | p < 1 % | p < 5 % | median p |\n|---|---|---|---|---|")
     for rule, p in ps.items():
         p = np.array(p)

@@ -38,17 +38,19 @@ def summary_markdown(cases, design, args):
              f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg, {args.specimens} "
              f"specimens per point on packings the model has never seen, {args.noise:g} "
              "relative noise.", "",
-             "| hidden | verdict | recommended first (criterion) | s.e. expected / measured "
-             "| verdict with it added | turned |", "|---|---|---|---|---|---|"]
+             "| hidden | verdict | recommended first (criterion) | s.e. of the leading size: "
+             "expected / measured | hidden size's s.e. before -> after | verdict with it added "
+             "| turned |", "|---|---|---|---|---|---|---|"]
     for c in cases:
         values = ", ".join(f"{k} = {v:g}" for k, v in c["values"].items())
         if "added" not in c:
-            lines.append(f"| {c['hidden']} ({values}) | {c['verdict']} | - | - | - | - |")
+            lines.append(f"| {c['hidden']} ({values}) | {c['verdict']} | - | - | - | - | - |")
             continue
         t = c["added"]
         lines.append(f"| {c['hidden']} ({values}) | {c['verdict']} | {test_text(t)} "
                      f"({c['plan']['criterion']}) | {t['se_after']:.3g} / "
                      f"{c['se_after_measured']:.3g} (before {t['se_before']:.3g}) | "
+                     f"{c['hidden_se'][0]:.3g} -> {c['hidden_se'][1]:.3g} | "
                      f"{c['verdict_after']} | {'yes' if c['turned'] else '**no**'} |")
     lines += ["", f"{sum(c['runs'] for c in cases)} virtual tests, "
               f"{sum(c['wall_s'] for c in cases) / 60:.1f} min."]

@@ -11,7 +11,7 @@ import numpy as np
 
 from dem_core.effects import EFFECTS, get
 from pipeline.loop.compare import FAIL_Z
-from pipeline.loop.noise import residual_sigma
+from pipeline.loop.noise import packing_correlation, residual_sigma
 from pipeline.loop.plan import (candidates as planned_tests, leading, next_tests,
                                 quantities_of, relative_sigma)
 from pipeline.loop.ranking import ALPHA, rank
@@ -88,19 +88,24 @@ def _label(effect_name, k, p):
 
 def evaluate(evaluator, rows, variants):
     """{label: Model} -> {label: (packing mean (n,), packing std (n,), NaN with
-    fewer than two finished packings, finished packings (n,))} at the measured
-    ``rows``, all variants run as one batch."""
+    fewer than two finished packings, finished packings (n,), the packings'
+    values (n, packings), nan where one failed)} at the measured ``rows``, all
+    variants run as one batch."""
     points = sorted({m.point for m in rows})
     out = {}
     for label, by_point in evaluator.run(variants, points).items():
-        mean, std, count = [], [], []
+        mean, std, count, each = [], [], [], []
         for m in rows:
             vals = packing_values(by_point[m.point], record_key(m.test, m.quantity))
             ok = vals[np.isfinite(vals)]
             mean.append(ok.mean() if len(ok) else math.nan)
             std.append(ok.std(ddof=1) if len(ok) > 1 else math.nan)
             count.append(len(ok))
-        out[label] = (np.array(mean), np.array(std), np.array(count))
+            each.append(vals)
+        width = max(len(v) for v in each)
+        values = np.array([np.pad(v, (0, width - len(v)), constant_values=np.nan)
+                           for v in each])
+        out[label] = (np.array(mean), np.array(std), np.array(count), values)
     return out
 
 
@@ -134,25 +139,26 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
             variants[_label(n, k, p)] = to_model(study.material,
                                                  dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
-    base, packing_std, packings = out["base"]
+    base, packing_std, packings, each = out["base"]
     measured = np.array([m.value for m in rows])
-    noise = residual_sigma([(m.test, m.quantity) for m in rows], base, packing_std, packings,
-                           measured, [m.std for m in rows], [m.n for m in rows],
-                           [m.scatter for m in rows], default_rel_std)
+    keys = [(m.test, m.quantity) for m in rows]
+    rho = packing_correlation(keys, each)
+    noise = residual_sigma(keys, base, packing_std, packings, measured, [m.std for m in rows],
+                           [m.n for m in rows], [m.scatter for m in rows], default_rel_std, rho)
     sigma = noise.sigma
     cal = np.column_stack([(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs])
     sens = {n: signatures(out, base, n, settings) for n, settings in trials.items()}
     bounds = {n: [(p.lo - p.default, p.hi - p.default) for p, _ in settings]
               for n, settings in trials.items()}
-    keys = [(m.test, m.quantity) for m in rows]
     spread = scatter_test(keys, (measured, [m.scatter for m in rows], [m.n for m in rows]),
-                          (base, packing_std, packings), [m.own_std for m in rows])
+                          (base, packing_std, packings), [m.own_std for m in rows], rho)
     both = spread["p_value"] is not None
     verdict, ranking = rank(base - measured, sigma, cal, sens, bounds, noise,
                             alpha=ALPHA / 2 if both else ALPHA)
+    verdict["packing_correlation"] = {" ".join(k): v for k, v in sorted(rho.items())}
     if both:
         first = {n: settings[0] for n, settings in trials.items()}
-        sizes = {n: implied_size(spread, keys, out[f"effect:{n}"],
+        sizes = {n: implied_size(spread, keys, out[f"effect:{n}"][:3],
                                  values[p.name] - p.default)
                  for n, (p, values) in first.items()}
         verdict, ranking = with_scatter(verdict, ranking, spread, sizes,

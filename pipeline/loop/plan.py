@@ -26,7 +26,10 @@ Two things a test can do:
   Fedorov's T-optimal design, 1975).
 
 The tests are ranked by separation when the two leading candidates both
-explain the misfit or cannot be told apart; otherwise by the standard error.
+explain the misfit or cannot be told apart; when nothing is missing at this
+noise level, by the mean relative gain in the standard errors of the three
+leading candidates' sizes (a test that could reveal any of them); when an
+effect is named, by its standard error.
 """
 import math
 
@@ -102,13 +105,13 @@ def quantities_of(points, test):
                               if _kind(p["test"]) == _kind(test)))
 
 
-def leading(ranking):
-    """{effect: the columns its size is scored on} of the two leading
+def leading(ranking, k=3):
+    """{effect: the columns its size is scored on} of the ``k`` leading
     candidates, or {} when the first has no size."""
     if not ranking or not ranking[0]["determined"][0]:
         return {}
     return {r["effect"]: [j for j, d in enumerate(r["determined"]) if d] or [0]
-            for r in ranking[:2]}
+            for r in ranking[:k]}
 
 
 def relative_sigma(points, sigma, test, quantity):
@@ -121,37 +124,42 @@ def relative_sigma(points, sigma, test, quantity):
 def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     """The ``shown`` best tests to add, each a dict: test, angle_deg,
     confinement_mpa, quantities, the leading parameter's standard error before
-    and after, the separation of the two leading candidates, and the
-    criterion they are ranked by. Empty when no candidate effect is sized.
+    and after, each leading candidate's (``se``), the mean relative gain in
+    their standard errors, the separation of the two leading candidates, and
+    the criterion they are ranked by. Empty when no candidate effect is sized.
     ``computed``: {(test, angle, confinement): [(quantity, vector)]} measured
     at candidate points (vector: model value, relative sigma, knob columns,
     the leading candidates' columns), used instead of interpolation."""
     ranking = diagnosis["ranking"]
-    lead = ranking[0] if ranking else None
     cols = leading(ranking)
     if not cols:
         return dict(criterion=None, tests=[])
     points = diagnosis["points"]
     sigma = np.array(diagnosis["sigma"])
     knobs = np.array(diagnosis["knob_sensitivity"]).T.reshape(len(points), -1)
-    effects = {n: np.array(v).T.reshape(len(points), -1)
-               for n, v in diagnosis["effect_sensitivity"].items()}
+    effects = {n: np.array(v).T.reshape(len(points), -1)[:, cols[n]]
+               for n, v in diagnosis["effect_sensitivity"].items() if n in cols}
     names = list(cols)
     model = np.array([p["model"] for p in points])
     # per measured point: model value, relative sigma, knob and effect columns
     vectors = [np.concatenate([[model[i], sigma[i] / abs(model[i])], knobs[i]]
-                              + [effects[n][i, cols[n]] for n in names])
-               for i in range(len(points))]
+                              + [effects[n][i] for n in names]) for i in range(len(points))]
     p = knobs.shape[1]
-    x_lead = np.column_stack([knobs, effects[names[0]][:, cols[names[0]]]]) / sigma[:, None]
-    info0 = x_lead.T @ x_lead
-    se0 = math.sqrt(max(np.linalg.pinv(info0)[p, p], 0.0))
-    residual = np.array(diagnosis["residual"]) / sigma
-    fits = {}
+    # where each candidate's columns sit in a vector
+    at, start = {}, 2 + p
     for n in names:
-        x = np.column_stack([knobs, effects[n][:, cols[n]]]) / sigma[:, None]
+        at[n] = slice(start, start + len(cols[n]))
+        start += len(cols[n])
+    residual = np.array(diagnosis["residual"]) / sigma
+    info0, fits = {}, {}
+    for n in names:
+        x = np.column_stack([knobs, effects[n]]) / sigma[:, None]
+        info0[n] = x.T @ x
         fits[n] = -np.linalg.pinv(x) @ residual
-    separate = len(names) == 2 and (
+    se0 = {n: _se(info0[n], p) for n in names}
+    lead = ranking[0]
+    undecided = diagnosis["verdict"]["verdict"].startswith("nothing is missing")
+    separate = len(names) > 1 and not undecided and (
         ranking[1]["p_value"] <= ALPHA or lead.get("aliased", False) or bool(lead["indistinct"]))
     out = []
     for test, angle, conf in (computed or candidates(points, confinements)):
@@ -161,27 +169,39 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
         rows = [(q, v) for q, v in rows if v is not None and v[0] != 0 and np.isfinite(v).all()]
         if not rows:
             continue
-        info, sep = info0.copy(), 0.0
+        info = {n: m.copy() for n, m in info0.items()}
+        sep = 0.0
         for q, v in rows:
             s = v[1] * abs(v[0])
-            k = v[2:2 + p]
-            e = {names[0]: v[2 + p:2 + p + len(cols[names[0]])]}
-            if len(names) == 2:
-                e[names[1]] = v[2 + p + len(cols[names[0]]):]
-            x = np.concatenate([k, e[names[0]]]) / s
-            info += np.outer(x, x)
-            if len(names) == 2:
-                pred = [np.concatenate([k, e[n]]) @ fits[n] for n in names]
+            for n in names:
+                x = np.concatenate([v[2:2 + p], v[at[n]]]) / s
+                info[n] += np.outer(x, x)
+            if len(names) > 1:
+                pred = [np.concatenate([v[2:2 + p], v[at[n]]]) @ fits[n] for n in names[:2]]
                 sep += ((pred[0] - pred[1]) / s) ** 2
-        se = math.sqrt(max(np.linalg.pinv(info)[p, p], 0.0))
+        se = {n: _se(info[n], p) for n in names}
+        gain = float(np.mean([math.log(se0[n] / se[n]) for n in names
+                              if se0[n] > 0 and se[n] > 0]))
         out.append(dict(test=test, angle_deg=angle, confinement_mpa=conf,
                         quantities=[q for q, _ in rows],
-                        parameter=ranking[0]["parameters"][cols[names[0]][0]]["name"]
-                        if "parameters" in ranking[0] else None,
-                        se_before=se0, se_after=se, separation=float(sep)))
-    key = (lambda t: -t["separation"]) if separate else (lambda t: t["se_after"])
-    out.sort(key=key)
-    criterion = (f"separate {names[0]} from {names[1]}" if separate
-                 else f"shrink the standard error of {names[0]}")
+                        parameter=lead["parameters"][cols[names[0]][0]]["name"]
+                        if "parameters" in lead else None,
+                        se_before=se0[names[0]], se_after=se[names[0]],
+                        se={n: (se0[n], se[n]) for n in names}, gain=gain,
+                        separation=float(sep)))
+    if separate:
+        out.sort(key=lambda t: -t["separation"])
+        criterion = f"separate {names[0]} from {names[1]}"
+    elif undecided:
+        out.sort(key=lambda t: -t["gain"])
+        criterion = "sharpen the sizes of " + ", ".join(names)
+    else:
+        out.sort(key=lambda t: t["se_after"])
+        criterion = f"shrink the standard error of {names[0]}"
     return dict(criterion=criterion, effects=names, tests=out[:shown],
                 sensitivities="computed" if computed else "interpolated")
+
+
+def _se(info, p):
+    """Standard error of the first effect column (after the p knob columns)."""
+    return math.sqrt(max(np.linalg.pinv(info)[p, p], 0.0))

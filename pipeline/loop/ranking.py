@@ -2,7 +2,9 @@
 
 On the measured points, with residuals r = model - measured and combined
 standard deviations sigma (measurement and packing scatter), everything is
-weighted by 1/sigma, so a residual at the noise level has size 1:
+whitened, weighted by 1/sigma or, where the model's errors correlate between
+points (pipeline.loop.noise), by the inverse Cholesky factor of the
+residuals' covariance, so a residual at the noise level has size 1:
 
 - the calibration knobs' sensitivities A (d model / d log knob) are projected
   out: what re-calibration could absorb is not evidence of missing physics;
@@ -70,17 +72,27 @@ def log_tail(ss, dof, nu=math.inf):
 
 
 def simulated_tail(ss, sens, noise, draws=DRAWS):
-    """P(SS* >= ss) for the weighted misfit left after fitting the columns
+    """P(SS* >= ss) for the whitened misfit left after fitting the columns
     ``sens`` (unweighted, (n, p)), the sigmas estimated as ``noise`` (a
-    pipeline.loop.noise.Sigma) says: the residuals and the sigmas' estimates
-    drawn together, each draw weighted and projected by its own estimates.
-    A fixed seed keeps the diagnosis deterministic."""
+    pipeline.loop.noise.Sigma) says: the residuals (correlated as its
+    covariance is) and the sigmas' estimates drawn together, each draw
+    whitened and projected by its own estimates. A fixed seed keeps the
+    diagnosis deterministic."""
     rng = np.random.default_rng(0)
     n = len(noise.sigma)
-    est = noise.draw(rng, draws)
-    z = rng.standard_normal((draws, n)) * noise.sigma / np.sqrt(est)
+    total, model = noise.draw(rng, draws)
+    eps = rng.standard_normal((draws, n))
+    sens = sens.reshape(n, -1)
+    if noise.correlated:
+        # each draw whitened by the Cholesky factor of its own covariance
+        rhs = np.concatenate([(eps @ np.linalg.cholesky(noise.covariance()).T)[:, :, None],
+                              np.broadcast_to(sens, (draws, n, sens.shape[1]))], axis=2)
+        x = np.linalg.solve(np.linalg.cholesky(noise.covariance(total, model)), rhs)
+        z, a = x[:, :, 0], x[:, :, 1:]
+    else:
+        scale = 1.0 / np.sqrt(total)
+        z, a = eps * noise.sigma * scale, sens[None, :, :] * scale[:, :, None]
     if sens.size:
-        a = sens[None, :, :] / np.sqrt(est)[:, :, None]
         z = z - np.einsum("dnp,dp->dn", a, np.einsum("dpn,dn->dp", np.linalg.pinv(a), z))
     return (1 + int(((z * z).sum(axis=1) >= ss).sum())) / (draws + 1)
 
@@ -113,10 +125,11 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=A
     estimated (None: known); alpha: the level of the lack-of-fit decision.
     Returns (verdict dict, rows sorted best first).
     """
-    w = 1.0 / np.asarray(sigma, float)
-    y = w * np.asarray(residual, float)
+    # whitened: W r has unit covariance (with correlated errors W is not diagonal)
+    w = noise.whitener() if noise is not None else np.diag(1.0 / np.asarray(sigma, float))
+    y = w @ np.asarray(residual, float)
     cal = np.asarray(cal_sens, float).reshape(len(y), -1)
-    a = w[:, None] * cal
+    a = w @ cal
     proj = projector(a)
     py = proj @ y
     p = np.linalg.matrix_rank(a) if a.size else 0
@@ -188,9 +201,9 @@ def _determined(u, py, seen, ss0, dof0):
 
 def _row(name, raw, w, cal, proj, py, ss0, dof0, p, bounds, noise):
     """One candidate's statistics from its signature columns ``raw`` (n, q),
-    weighted by ``w``, against the projected weighted residual ``py``."""
+    whitened by ``w``, against the projected whitened residual ``py``."""
     nu = noise.dof if noise is not None else math.inf
-    s = w[:, None] * raw
+    s = w @ raw
     q = s.shape[1]
     u = proj @ s
     uu_cols, ss_cols = (u * u).sum(axis=0), (s * s).sum(axis=0)

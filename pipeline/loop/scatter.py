@@ -22,7 +22,7 @@ import math
 import numpy as np
 from scipy import stats
 
-from pipeline.loop.noise import pooled
+from pipeline.loop.noise import effective_dof, pooled
 from pipeline.loop.ranking import DRAWS
 
 
@@ -38,12 +38,15 @@ def measurement_variance(keys, measured, own_std, specimens):
     return out
 
 
-def scatter_test(keys, rock, model, own_std):
+def scatter_test(keys, rock, model, own_std, model_rho=None):
     """rock: (values, sample stds, specimens); model: (means, stds, packings)
-    per point. Returns a dict: per-quantity ratios and p-values, the combined
-    p (None without replicates), and the pooled variances for sizing."""
+    per point; model_rho: {key: correlation of the packings' errors between
+    its points} (they share packings, so their variances count less).
+    Returns a dict: per-quantity ratios and p-values, the combined p (None
+    without replicates), and the pooled variances for sizing."""
     r_var, r_dof = pooled(keys, *rock)
     m_var, m_dof = pooled(keys, *model)
+    m_dof = effective_dof(m_dof, keys, model[2], model_rho or {})
     e_var = measurement_variance(keys, rock[0], own_std, rock[2])
     per, logs = {}, []
     rng = np.random.default_rng(0)

@@ -66,11 +66,16 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
     both = with_rows_of(csv, extra, folder / f"{hidden}_design_and_added.csv")
     after = diagnose(calibrated, load_measurements(both), client, base / "tasks",
                      calibration_data=False)
-    lead = next(r for r in after["ranking"] if r["effect"] == hidden)
+
+    def se(d, name):
+        return next(r for r in d["ranking"] if r["effect"] == name)["implied_se"][0]
+
+    planned_for = case["plan"]["effects"][0]
     case.update(added=t, verdict_after=after["verdict"]["verdict"],
                 p_lack_of_fit_after=after["verdict"]["p_lack_of_fit"],
                 top_after=after["ranking"][0]["effect"],
-                se_after_measured=lead["implied_se"][0],
+                se_after_measured=se(after, planned_for),
+                hidden_se=(se(diag, hidden), se(after, hidden)),
                 turned=decided(after, hidden), runs=case["runs"] + runs + after["runs_computed"])
     log(f"  added {t['test']} at {t['angle_deg']:g} deg: {case['verdict_after']!r}")
     return case

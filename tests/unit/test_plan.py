@@ -14,12 +14,14 @@ def _point(test, angle, conf, quantity, model):
                 quantity=quantity, model=float(model))
 
 
-def _diagnosis(points, effects, residual, sigma=None, knobs=(), second_p=1.0):
+def _diagnosis(points, effects, residual, sigma=None, knobs=(), second_p=1.0,
+               verdict="missing effect: the first"):
     n = len(points)
     ranking = [dict(effect=name, determined=[True], p_value=p, indistinct=[], aliased=False,
                     parameters=[dict(name=f"{name}_size")])
-               for name, p in zip(effects, (1e-6, second_p))]
-    return dict(points=points, ranking=ranking, residual=list(residual),
+               for name, p in zip(effects, (1e-6, second_p, 1.0))]
+    return dict(verdict=dict(verdict=verdict), points=points, ranking=ranking,
+                residual=list(residual),
                 sigma=list(sigma if sigma is not None else np.ones(n)),
                 knob_sensitivity=[list(k) for k in knobs],
                 effect_sensitivity={name: [list(col)] for name, col in effects.items()})
@@ -92,3 +94,23 @@ def test_sensitivities_run_at_a_candidate_replace_the_interpolation():
     assert [t["angle_deg"] for t in plan["tests"]] == [60.0, 30.0]
     # sigma 0.02 x 50 = 1: information 2 x 0.01 + 1
     assert plan["tests"][0]["se_after"] == pytest.approx(1 / math.sqrt(1.02), rel=1e-9)
+
+
+def test_when_nothing_is_missing_the_test_that_sharpens_every_candidate_leads():
+    """Three candidates, none significant: one acts on the UCS peak, two on the
+    Brazilian strength. The gain is the mean log ratio of their standard
+    errors: a Brazilian test sharpens two of them, a UCS test one."""
+    points = [_point("ucs", a, 0, "peak_stress", 50) for a in (0, 90)] + \
+        [_point("brazilian", a, math.nan, "tensile_strength", 5) for a in (0, 90)]
+    effects = {"a": np.array([1.0, 1.0, 0, 0]), "b": np.array([0, 0, 1.0, 1.0]),
+               "c": np.array([0, 0, 0.5, 0.5])}
+    plan = next_tests(_diagnosis(points, effects, np.zeros(4),
+                                 verdict="nothing is missing at this noise level"), shown=50)
+    assert plan["criterion"] == "sharpen the sizes of a, b, c"
+    best = plan["tests"][0]
+    assert best["test"] == "brazilian"
+    # unit sigmas: a candidate the test sees gains a third point to its two,
+    # sqrt(3/2) in s.e.; the third candidate gains nothing
+    assert best["gain"] == pytest.approx(2 / 3 * 0.5 * math.log(1.5), rel=1e-9)
+    ucs = next(t for t in plan["tests"] if t["test"] == "ucs")
+    assert ucs["gain"] == pytest.approx(1 / 3 * 0.5 * math.log(1.5), rel=1e-9)
