@@ -10,7 +10,7 @@ proof.json, proof.md and one diagnosis report per hidden effect to
 Usage: python benchmarks/diagnosis_proof.py [STUDY] [--resolution quick]
        [--angles 0,30,60,90] [--tests ucs,brazilian] [--confinements 0]
        [--packings 2] [--noise 0.03] [--null-seeds 20] [--effects a,b | --null-only]
-       [--specimens K] [--out results]
+       [--specimens K] [--name diagnosis_proof] [--out results]
 
 --specimens K measures the hidden effects as a lab would: K replicate
 specimens per point on packings the model has never seen (the null cases
@@ -34,19 +34,21 @@ def main():
                     "null cases")
     ap.add_argument("--specimens", type=int, help="replicate specimens per point on unseen "
                     "packings")
+    ap.add_argument("--name", default="diagnosis_proof", help="the results subfolder "
+                    "(default diagnosis_proof)")
     args = ap.parse_args()
     study, design, base = design_of(args)
     client, cluster = open_client(args.workers)
     try:
         result = prove(design, base, client, client.scheduler.address, noise=args.noise,
-                       null_seeds=args.null_seeds, specimens=args.specimens,
+                       null_seeds=args.null_seeds, specimens=args.specimens, name=args.name,
                        effects=[] if args.null_only else
                        args.effects.split(",") if args.effects else None,
                        log=lambda m: print(m, file=sys.stderr, flush=True))
     finally:
         client.close()
         cluster.close()
-    folder = base / "diagnosis_proof"
+    folder = base / args.name
     (folder / "proof.json").write_text(json.dumps(result, indent=1, default=str))
     (folder / "proof.md").write_text(summary_markdown(result, design))
     print(summary_markdown(result, design))

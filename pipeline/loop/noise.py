@@ -102,7 +102,7 @@ def packing_correlation(keys, values):
     stays well conditioned."""
     values = np.asarray(values, float)
     out = {}
-    for key in set(keys):
+    for key in sorted(set(keys)):
         idx = [i for i, k in enumerate(keys) if k == key]
         num = den = 0.0
         for a in range(len(idx)):
@@ -122,7 +122,7 @@ def pooled(keys, values, stds, counts):
     """Pooled relative variance per key over the points with two or more
     samples: ({key: relative variance}, {key: degrees of freedom})."""
     var, dof = {}, {}
-    for key in set(keys):
+    for key in sorted(set(keys)):
         num = den = 0.0
         for k, v, s, c in zip(keys, values, stds, counts):
             if k == key and c > 1 and math.isfinite(s) and v:

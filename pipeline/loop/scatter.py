@@ -30,7 +30,7 @@ def measurement_variance(keys, measured, own_std, specimens):
     """{key: mean (own std / value)^2 over its replicated points}: the part of
     the specimens' scatter that is measurement error (0 where none is given)."""
     out = {}
-    for key in set(keys):
+    for key in sorted(set(keys)):
         vals = [(s / v) ** 2 if s > 0 and v else 0.0
                 for k, v, s, n in zip(keys, measured, own_std, specimens) if k == key and n > 1]
         if vals:

@@ -46,17 +46,17 @@ def hidden_value(effect):
 
 
 def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effects=None,
-          specimens=None, log=print):
+          specimens=None, name="diagnosis_proof", log=print):
     """Run the proof on ``design`` (a study, usually a subset of the grid a lab
     would measure) whose calibration and task cache live in the results folder
     ``base``; ``client`` and its scheduler ``address`` serve every run. The
     hidden-effect data are the model's packing means on its own packings, or
     with ``specimens``, that many replicate specimens per point on packings it
     has never seen; the null cases always are (``specimens`` or the design's
-    packings per point). Returns a dict: cases, null cases, totals and the
-    criteria met."""
+    packings per point). Its files go to ``base`` / ``name``. Returns a dict:
+    cases, null cases, totals and the criteria met."""
     base = Path(base)
-    folder = base / "diagnosis_proof"
+    folder = base / name
     cache = base / "tasks"
     t_start = time.perf_counter()
     calibrated = design.with_material(
@@ -113,15 +113,18 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
     null = null_cases(as_is, calibrated, folder, base, client, address, noise, null_seeds,
                       specimens or design.packings, log)
     first = sum(c["ranked_first"] for c in cases)
-    met = dict(
+    # a criterion with nothing to judge it on is None, not met
+    hidden = dict(
         ranked_first=first >= math.ceil(RANKED_FIRST / len(EFFECTS) * len(cases)),
         rmse_fall=all(c["rmse_fall"] >= RMSE_FALL for c in cases if c["ranked_first"]),
         recovered=all(c["recovered_error"] <= RECOVERED_WITHIN for c in cases
                       if c["ranked_first"]),
-        no_false_alarm=all(n["verdict"].startswith("nothing is missing") for n in null),
-        uniform_p=(null_uniformity(null) > UNIFORM_P) if len(null) >= UNIFORM_SEEDS
-        else None,
         left_out=all(not c["left_out_verdict"].startswith("missing effect") for c in cases))
+    met = {k: (v if cases else None) for k, v in hidden.items()}
+    met.update(no_false_alarm=all(n["verdict"].startswith("nothing is missing") for n in null)
+               if null else None,
+               uniform_p=(null_uniformity(null) > UNIFORM_P) if len(null) >= UNIFORM_SEEDS
+               else None)
     return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
                 null_uniformity=null_uniformity(null), specimens=specimens,
                 noise=noise, points=(cases or null)[0]["points"],
@@ -145,6 +148,7 @@ def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, s
         v = diag["verdict"]
         out.append(dict(seed=100 + k, packing_seed=rock.seed, verdict=v["verdict"],
                         p_lack_of_fit=v["p_lack_of_fit"], sigma_dof=v["sigma_dof"],
+                        p_scatter=v.get("p_scatter"),
                         points=v["points"],
                         top=diag["ranking"][0]["effect"],
                         top_p=diag["ranking"][0]["p_value"],

@@ -34,25 +34,29 @@ def summary_markdown(result, design):
               "by the model, with replicate specimens. Calibrated, the lack-of-fit p-values "
               "are uniform over [0, 1].", "",
               "| no hidden effect | packing seeds from | verdict | p (lack of fit) | "
-              "sigma dof | top candidate (p) |", "|---|---|---|---|---|---|"]
+              "p (scatter) | sigma dof | top candidate (p) |", "|---|---|---|---|---|---|---|"]
     for n in result["null"]:
+        scatter = "-" if n.get("p_scatter") is None else f"{n['p_scatter']:.2g}"
         lines.append(f"| noise seed {n['seed']} | {n['packing_seed']} | {n['verdict']} | "
-                     f"{n['p_lack_of_fit']:.2g} | {n['sigma_dof']:.0f} | "
+                     f"{n['p_lack_of_fit']:.2g} | {scatter} | {n['sigma_dof']:.0f} | "
                      f"{n['top']} ({n['top_p']:.2g}) |")
+
+    def judged(ok, what=None):
+        return yes[ok] if ok is not None else (what or "not run")
+
     lines += ["", "Criteria:",
               f"- hidden effect ranked first in {result['ranked_first']} of "
               f"{len(result['cases'])} (at least {RANKED_FIRST} of 5): "
-              f"{yes[met['ranked_first']]}",
+              f"{judged(met['ranked_first'])}",
               f"- weighted RMSE falls by at least {100 * RMSE_FALL:.0f} % after improve: "
-              f"{yes[met['rmse_fall']]}",
+              f"{judged(met['rmse_fall'])}",
               f"- recovered value within {100 * RECOVERED_WITHIN:.0f} % of the hidden one: "
-              f"{yes[met['recovered']]}",
-              f"- no false alarm without a hidden effect: {yes[met['no_false_alarm']]}",
+              f"{judged(met['recovered'])}",
+              f"- no false alarm without a hidden effect: {judged(met['no_false_alarm'])}",
               f"- the null p-values uniform (Kolmogorov-Smirnov p "
               f"{result['null_uniformity']:.2g} > {UNIFORM_P:g}): "
-              + (yes[met["uniform_p"]] if met["uniform_p"] is not None
-                 else f"not assessed with fewer than {UNIFORM_SEEDS} seeds"),
+              + judged(met["uniform_p"], f"not assessed with fewer than {UNIFORM_SEEDS} seeds"),
               f"- a left-out effect is not replaced by a wrong one named with confidence: "
-              f"{yes[met['left_out']]}", "",
+              f"{judged(met['left_out'])}", "",
               f"{result['runs']} virtual tests run in all, {result['wall_time_s'] / 60:.1f} min."]
     return "\n".join(lines) + "\n"

@@ -73,3 +73,24 @@ def test_with_nothing_missing_the_lack_of_fit_p_is_uniform_and_alarms_at_its_lev
     assert stats.kstest(p, "uniform").pvalue > 0.01
     # 4 false alarms expected at alpha = 0.01; the binomial's 99.9 % bound is 12
     assert (p < ALPHA).sum() <= 12
+
+
+def test_the_simulated_p_is_the_same_in_every_process():
+    """The null draws go to the pooled estimates in a fixed order, not in the
+    order a set of keys happens to hash in (which changes between runs)."""
+    import os
+    import subprocess
+    import sys
+    code = ("import numpy as np\n"
+            "from pipeline.loop.noise import residual_sigma\n"
+            "from pipeline.loop.ranking import lack_of_fit\n"
+            "keys = [('ucs', 'peak_stress'), ('brazilian', 'tensile_strength'),"
+            " ('triaxial', 'peak_stress')] * 3\n"
+            "s = residual_sigma(keys, np.arange(9.0) + 50, np.full(9, 3.0), [3] * 9,"
+            " np.arange(9.0) + 51, [np.nan] * 9, [3] * 9, np.linspace(1, 4, 9), 0.05)\n"
+            "y = np.linspace(-2, 2, 9)\n"
+            "print(repr(lack_of_fit(y, 0, s, np.zeros((9, 0)))[2]))\n")
+    out = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True, env=dict(os.environ, PYTHONHASHSEED=str(seed))).stdout
+           for seed in (1, 2, 3)}
+    assert len(out) == 1
