@@ -7,7 +7,7 @@ Writes <results>/<study>/measure_next_proof/: each case's CSVs, proof.json and
 proof.md.
 
 Usage: python benchmarks/measure_next_proof.py [STUDY] [--resolution quick]
-       [--angles 0,45,90] [--confinements 0] [--tests ucs,brazilian]
+       [--angles 0,30,90] [--confinements 0,4] [--tests ucs,triaxial,brazilian]
        [--packings 3] [--specimens 3] [--noise 0.03]
        [--case EFFECT:NAME=VALUE[,NAME=VALUE]] ... [--plan-runs] [--out results]
 """
@@ -23,7 +23,9 @@ from pipeline.report.diagnosis_text import test_text
 from pipeline.run.scheduler import open_client
 from pipeline.workflow.plan_proof import planned_case
 
-CASES = ("weak_bedding:strength_ratio=0.8", "platen_friction:friction=0.25")
+CASES = ("weak_bedding:strength_ratio=0.8", "weak_bedding:strength_ratio=0.9",
+         "weak_bedding:strength_ratio=0.95", "platen_friction:friction=0.25",
+         "strength_scatter:cov=0.25")
 
 
 def _case(text):
@@ -58,7 +60,7 @@ def summary_markdown(cases, design, args):
 
 
 def main():
-    ap = parser(__doc__, [0, 45, 90], [0], "ucs,brazilian", 3)
+    ap = parser(__doc__, [0, 30, 90], [0, 4], "ucs,triaxial,brazilian", 3)
     ap.add_argument("--specimens", type=int, default=3)
     ap.add_argument("--case", action="append", help="EFFECT:NAME=VALUE[,NAME=VALUE]")
     ap.add_argument("--plan-runs", action="store_true", help="recommend from sensitivities "

@@ -43,7 +43,8 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
     folder.mkdir(parents=True, exist_ok=True)
     rock = replace(as_is, seed=as_is.seed + UNSEEN, packings=specimens)
     effects = {hidden: values}
-    csv = folder / f"{hidden}_design.csv"
+    stem = hidden + "".join(f"_{k}{v:g}" for k, v in sorted(values.items()))
+    csv = folder / f"{stem}_design.csv"
     runs = synthesize(rock, effects, noise, seed, csv, base, scheduler=address,
                       progress=False, replicates=True)["computed"]
     diag = diagnose(calibrated, load_measurements(csv), client, base / "tasks",
@@ -59,11 +60,11 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
     if decided(diag, hidden) or not case["plan"]["tests"]:
         return case
     t = case["plan"]["tests"][0]
-    extra = folder / f"{hidden}_added.csv"
+    extra = folder / f"{stem}_added.csv"
     runs = synthesize(point_study(rock, t["test"], t["angle_deg"], t["confinement_mpa"]),
                       effects, noise, seed + 1, extra, base, scheduler=address,
                       progress=False, replicates=True)["computed"]
-    both = with_rows_of(csv, extra, folder / f"{hidden}_design_and_added.csv")
+    both = with_rows_of(csv, extra, folder / f"{stem}_design_and_added.csv")
     after = diagnose(calibrated, load_measurements(both), client, base / "tasks",
                      calibration_data=False)
 
