@@ -198,7 +198,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
 
 def planned(study, result, ev, variants, trials, knobs):
     """{candidate test: [(quantity, vector)]} with the sensitivities run there,
-    on the study's first packing, for the model, its knobs and the two leading
+    on the study's first packing, for the model, its knobs and the three leading
     candidates (the vectors pipeline.loop.plan.next_tests takes)."""
     cols = leading(result["ranking"])
     points = result["points"]

@@ -4,7 +4,7 @@ tell the diagnosis, from the sensitivities it already has.
 A candidate test is a point (test, angle, confinement) not yet measured; it
 brings every quantity of its kind the measurements have (a UCS test gives
 its peak and its modulus). Its sensitivities are either measured there
-(``computed``: the diagnosis runs the model, its knobs and the two leading
+(``computed``: the diagnosis runs the model, its knobs and the three leading
 candidates at every candidate point on one packing) or interpolated from the
 measured points of the same quantity, linearly in the layering angle and,
 for peak stresses, linearly in the confinement as a Mohr-Coulomb envelope is
