@@ -11,9 +11,10 @@ residuals' covariance, so a residual at the noise level has size 1:
 - a lack-of-fit test of what is left against chi-square(n - p) says whether
   anything is missing at this noise level; where the sigmas are estimated
   (pooled scatter of packings and specimens, pipeline.loop.noise) with nu
-  degrees of freedom, a weighted sum of squares over its dof is tested
-  against F(dof, nu) instead, which is what keeps the test's false-alarm
-  rate at its level;
+  degrees of freedom, the statistic's null distribution is simulated from
+  those estimates (simulated_tail; F(dof, nu) in the far tail the draws
+  cannot resolve), which is what keeps the test's false-alarm rate at its
+  level;
 - each candidate effect's sensitivity signature S (d model / d parameter, one
   column per parameter, measured by switching it on to trial values) is
   projected the same way, U = P S. The joint least-squares fit of all its
