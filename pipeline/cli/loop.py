@@ -55,8 +55,7 @@ def synthesize_cmd(args):
     from dem_core.effects import check_effects
     from pipeline.spec.study import load_study
     from pipeline.workflow.study import output_dir
-    from dataclasses import replace
-    from pipeline.workflow.synthesize import UNSEEN, synthesize
+    from pipeline.workflow.synthesize import synthesize, unseen
     try:
         study = load_study(args.study, args.resolution).subset(
             numbers("--angles", args.angles), numbers("--confinements", args.confinements),
@@ -68,7 +67,7 @@ def synthesize_cmd(args):
     checked("--seed", args.seed, 0, 2 ** 32 - 1, integer=True)
     if args.specimens is not None:
         checked("--specimens", args.specimens, 2, 100, integer=True)
-        study = replace(study, seed=study.seed + UNSEEN, packings=args.specimens)
+        study = unseen(study, args.specimens)
     log(f"synthesizing {study.name} at '{study.resolution}' resolution with "
         f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...")
     res = synthesize(study, effects, args.noise, args.seed, args.out,

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from pipeline.loop.diagnose import diagnose
 from pipeline.spec.measurements import load_measurements
-from pipeline.workflow.synthesize import UNSEEN, synthesize
+from pipeline.workflow.synthesize import synthesize, unseen
 
 
 def point_study(study, test, angle_deg, confinement_mpa):
@@ -41,7 +41,7 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
     from sensitivities run at the candidates). Returns a dict of the case."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    rock = replace(as_is, seed=as_is.seed + UNSEEN, packings=specimens)
+    rock = unseen(as_is, specimens)
     effects = {hidden: values}
     stem = hidden + "".join(f"_{k}{v:g}" for k, v in sorted(values.items()))
     csv = folder / f"{stem}_design.csv"

@@ -27,15 +27,15 @@ from pipeline.loop.improve import improve
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
 from pipeline.report.diagnosis_text import fitted_text
 from pipeline.spec.measurements import load_measurements
-from pipeline.workflow.synthesize import UNSEEN, synthesize
+from pipeline.workflow.synthesize import synthesize, unseen
 
 RANKED_FIRST = 4          # of 5 hidden effects
 RMSE_FALL = 0.5
 RECOVERED_WITHIN = 0.25
 UNIFORM_P = 0.05          # Kolmogorov-Smirnov p of the null cases' p-values above this
 UNIFORM_SEEDS = 10        # fewer null seeds cannot show whether p is uniform
-# null seed k measures packings from UNSEEN + NULL_STRIDE (k + 1): its own, and
-# never the hidden-effect data's (from UNSEEN)
+# null seed k measures unseen packings from offset NULL_STRIDE (k + 1): its own,
+# and never the hidden-effect data's (offset 0)
 NULL_STRIDE = 100
 
 
@@ -69,8 +69,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
     for name in names:
         p, value = hidden_value(get(name))
         csv = folder / f"hidden_{name}.csv"
-        rock = replace(as_is, seed=as_is.seed + UNSEEN, packings=specimens) \
-            if specimens else as_is
+        rock = unseen(as_is, specimens) if specimens else as_is
         syn = synthesize(rock, {name: {p.name: value}}, noise, seed, csv, base,
                          scheduler=address, progress=False, replicates=bool(specimens))
         t1 = time.perf_counter()
@@ -138,8 +137,7 @@ def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, s
     packings with ``specimens`` replicates per point, diagnosed."""
     out = []
     for k in range(seeds):
-        rock = replace(as_is, seed=as_is.seed + UNSEEN + NULL_STRIDE * (k + 1),
-                       packings=specimens)
+        rock = unseen(as_is, specimens, NULL_STRIDE * (k + 1))
         csv = folder / f"none_seed{100 + k}.csv"
         syn = synthesize(rock, {}, noise, 100 + k, csv, base, scheduler=address,
                          progress=False, replicates=True)

@@ -1,6 +1,7 @@
 """Measurements made by the model itself, with a hidden effect (or none) and
 noise, in the measurements CSV format: data on which the diagnosis loop can be
 tested, because the answer is known."""
+from dataclasses import replace
 import math
 from pathlib import Path
 
@@ -15,6 +16,12 @@ from pipeline.workflow.study import run_study
 # packing seeds from here on are measurements the model has never seen (the
 # study's own packings take its first seeds)
 UNSEEN = 1000
+
+
+def unseen(study, specimens, offset=0):
+    """``study`` on ``specimens`` packings its model has never run: seeds from
+    UNSEEN + ``offset`` on, as a lab's specimens are not the model's."""
+    return replace(study, seed=study.seed + UNSEEN + offset, packings=specimens)
 
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
