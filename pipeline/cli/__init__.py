@@ -95,6 +95,12 @@ def build_parser():
     dia.add_argument("--plan-runs", action="store_true", help="rank the tests to measure "
                      "next from sensitivities run at each candidate test (one packing; "
                      "about 10 virtual tests per candidate) instead of interpolated")
+    dia.add_argument("--screen", metavar="RESOLUTION", help="rank every candidate at this "
+                     "coarser resolution first (its own calibration), then diagnose only the "
+                     "leading ones at the study's; the report says whether the ranking held "
+                     "and where the two resolutions' models disagree")
+    dia.add_argument("--screen-keep", type=int, default=3, help="candidates confirmed at the "
+                     "study's resolution after --screen (default 3)")
     dia.add_argument("--no-progress", action="store_true", help="no progress line")
     dia.set_defaults(func=diagnose_cmd)
     imp = _study_command(sub, "improve", "add an effect, fit it with the calibration "

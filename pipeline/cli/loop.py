@@ -95,28 +95,34 @@ def _loop_inputs(args, effect_names):
 
 
 def _on_calibrated(args, study, folder, what, work):
-    """``work(calibrated study, client)`` on a lazily opened cluster, after the
+    """``work(calibrated study, LazyClient)`` on a lazily opened cluster, after the
     study's calibration (loaded, or run); its dict result gains ``study`` and
     ``calibration_misfits_pct``. A calibration that missed its tolerance is
     refused (InputError) unless ``--accept-misfit``: the loop would read the
     calibration's own misfit as a missing effect."""
-    from pipeline.calibrate.saved import ensure_calibrated, misfit_text, misfits
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
-    missed = {}
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
-            if study.calibration:
-                calibration = ensure_calibrated(study, folder, client, log)
-                missed = misfits(calibration)
-                if missed and not args.accept_misfit:
-                    raise InputError(misfit_text(calibration) + "; the diagnosis would "
-                                     "read that misfit as a missing effect: calibrate at a "
-                                     "finer resolution, or give --accept-misfit")
-                study = study.with_material(calibration["material"])
+            study, missed = _calibrated(args, study, folder, client)
             log(what + " ...")
-            return dict(work(study, client()), study=study, calibration_misfits_pct=missed)
+            return dict(work(study, client), study=study, calibration_misfits_pct=missed)
     except (SchedulerUnreachable, ValueError) as err:
         raise InputError(str(err)) from None
+
+
+def _calibrated(args, study, folder, client):
+    """(the study with its calibrated material, {quantity: missed by %}); the
+    calibration is loaded, or run on ``client`` (a LazyClient)."""
+    from pipeline.calibrate.saved import ensure_calibrated, misfit_text, misfits
+    if not study.calibration:
+        return study, {}
+    calibration = ensure_calibrated(study, folder, client, log)
+    missed = misfits(calibration)
+    if missed and not args.accept_misfit:
+        raise InputError(misfit_text(calibration) + "; the diagnosis would read that "
+                         "misfit as a missing effect: calibrate at a finer resolution, or "
+                         "give --accept-misfit")
+    return study.with_material(calibration["material"]), missed
 
 
 def _misfit_warning(result):
@@ -131,19 +137,34 @@ def diagnose_cmd(args):
     from pipeline.loop.diagnose import diagnose
     from pipeline.report.diagnosis import write_diagnosis_report
     from pipeline.report.diagnosis_text import sizes_text, test_text
+    from pipeline.loop.screen import screen_and_confirm
+    from pipeline.report.diagnosis_text import screening_summary
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
+    coarse = _screen_study(args, study)
+    options = dict(progress=not args.no_progress,
+                   calibration_data=not args.no_calibration_data, plan_runs=args.plan_runs)
+
+    def work(st, client):
+        if coarse is None:
+            return diagnose(st, measurements, client(), folder / "tasks", candidates,
+                            **options)
+        screened, missed = _calibrated(args, coarse, folder, client)
+        log(f"screening at '{coarse.resolution}' resolution, then confirming the "
+            f"{args.screen_keep} leading candidates at '{st.resolution}' ...")
+        res = screen_and_confirm(screened, st, measurements, client(), folder / "tasks",
+                                 candidates, keep=args.screen_keep, **options)
+        res["screening"]["calibration_misfits_pct"] = missed
+        return res
+
     result = _on_calibrated(args, study, folder, f"diagnosing {study.name} against "
-                            f"{Path(args.measurements).name}",
-                            lambda st, client: diagnose(
-                                st, measurements, client, folder / "tasks", candidates,
-                                progress=not args.no_progress,
-                                calibration_data=not args.no_calibration_data,
-                                plan_runs=args.plan_runs))
+                            f"{Path(args.measurements).name}", work)
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
     lines = _misfit_warning(result) + [f"verdict: {result['verdict']['verdict']}"]
+    if "screening" in result:
+        lines = screening_summary(result["screening"]) + lines
     for r in result["ranking"]:
         lines.append(f"  {r['effect']:<22} score {r['score']:7.1f}  p {r['p_value']:.2g}  "
                      f"{sizes_text(r)}  "
@@ -160,6 +181,26 @@ def diagnose_cmd(args):
     return 0
 
 
+def _screen_study(args, study):
+    """The study at the coarser resolution of ``--screen``, or None."""
+    from pipeline.spec.resolution import RESOLUTIONS
+    from pipeline.spec.study import load_study
+    if not args.screen:
+        return None
+    checked("--screen-keep", args.screen_keep, 1, 20, integer=True)
+    scale = RESOLUTIONS[study.resolution].radius_scale
+    coarser = [n for n, r in RESOLUTIONS.items() if r.radius_scale > scale]
+    if args.screen not in coarser:
+        raise InputError(f"--screen {args.screen}: must be a resolution coarser than the "
+                         f"study's '{study.resolution}'"
+                         + (f" (one of: {', '.join(coarser)})" if coarser else
+                            " (there is none)"))
+    try:
+        return load_study(args.study, args.screen)
+    except ValueError as err:
+        raise InputError(str(err)) from None
+
+
 def improve_cmd(args):
     from pipeline.loop.improve import improve
     from pipeline.report.diagnosis import write_improve_report
@@ -167,7 +208,7 @@ def improve_cmd(args):
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
                          lambda st, client: improve(
-                             st, measurements, args.effect, client, folder / "tasks",
+                             st, measurements, args.effect, client(), folder / "tasks",
                              progress=not args.no_progress,
                              calibration_data=not args.no_calibration_data))
     res.pop("study")

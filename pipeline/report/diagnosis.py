@@ -10,7 +10,8 @@ from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            scatter_lines, sigma_text, sizes_text)
+                                            scatter_lines, screening_lines, sigma_text,
+                                            sizes_text)
 from pipeline.spec.quantities import QUANTITIES
 
 
@@ -112,7 +113,8 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: weighted "
              f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
              f"{sigma_text(v)}, p = {v['p_lack_of_fit']:.2g})",
-             "", "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
+             "", *screening_lines(result),
+             "## Where the model fails", "", "![where it fails](where_it_fails.png)", "",
              "## Candidate effects, best first", "",
              "| effect | score (dof) | p | implied values +- s.e. | share explained "
              "| aliasing | verdict |", "|---|---|---|---|---|---|---|"]

@@ -108,3 +108,47 @@ def _values(parts, ses, corr):
     if len(ses) == 2 and all(math.isfinite(e) for e in ses):
         text += f" (r {corr[0][1]:+.2f})"
     return text
+
+
+def screening_summary(s):
+    """What a coarse screening found, whether it held, and the warnings it
+    carries (the command line's lines and the report's opening)."""
+    from pipeline.calibrate.saved import misfit_list
+    from pipeline.loop.screen import DISAGREE_Z
+    d = s["disagreement"]
+    held = ("the ranking held" if s["order_held"] else
+            "the leading candidate held, the order below it did not" if s["top_held"] else
+            "the ranking did NOT hold: the leading candidate changed")
+    lines = [f"screened at '{s['resolution']}' resolution: "
+             f"{', '.join(s['coarse_ranking'][:s['keep']])} led ({s['coarse_verdict']}); "
+             f"confirmed at the study's resolution: {held}"]
+    if not d["agree"]:
+        lines.append(f"WARNING the '{s['resolution']}' model and the study's disagree at "
+                     f"{d['beyond']} of {d['compared']} measured points by more than "
+                     f"{DISAGREE_Z:g} sigma (RMS {d['rms_z']:.1f} sigma), each on its own "
+                     "calibration: a ranking at the coarse resolution need not carry over")
+    if s.get("calibration_misfits_pct"):
+        lines.append(f"WARNING the '{s['resolution']}' calibration missed the lab "
+                     f"(accepted): {misfit_list(s['calibration_misfits_pct'])}")
+    return lines
+
+
+def screening_lines(result):
+    """The report's section on a coarse screening: its summary, its ranking
+    and the points where the two resolutions' models differ most."""
+    s = result.get("screening")
+    if not s:
+        return []
+    lines = ["## Coarse screening", "", *(f"- {t}" for t in screening_summary(s)), "",
+             f"Ranking at '{s['resolution']}' (all candidates): "
+             f"{', '.join(s['coarse_ranking'])}; {s['coarse_runs']} virtual tests there. "
+             "The candidates below are the leading ones, diagnosed again at the study's "
+             "resolution.", "",
+             "| point | quantity | coarse model | study's model | difference | in sigma |",
+             "|---|---|---|---|---|---|"]
+    worst = sorted(s["disagreement"]["points"], key=lambda p: -abs(p["z"])
+                   if math.isfinite(p["z"]) else 0.0)
+    for p in worst[:8]:
+        lines.append(f"| {test_text(p)} | {p['quantity']} | {p['coarse']:.4g} | "
+                     f"{p['fine']:.4g} | {100 * p['rel']:+.1f} % | {p['z']:+.1f} |")
+    return lines + [""]

@@ -135,3 +135,45 @@ def test_the_improve_command_writes_before_and_after(hidden_friction, work):
     assert "**Verdict:" in report and "## What was added: platen_friction" in report
     assert report.count("## What was added") == 1 and "![error fall](error_fall.png)" in report
     assert len(out["figures"]) == 3
+
+
+def test_a_screening_on_the_same_model_holds_and_agrees(hidden_friction, work):
+    """Screened and confirmed on one model, the two diagnoses must agree
+    exactly: the same models at every point, the leading candidates in the
+    same order with the same scores as in the full ranking."""
+    from pipeline.loop.screen import screen_and_confirm
+    study = load_study(STUDY)
+    client, cluster = open_client(1)
+    try:
+        res = screen_and_confirm(study, study, load_measurements(work / "hidden.csv"), client,
+                                 work / "diag_tiny" / "tasks", keep=2,
+                                 knobs=["emod_scale", "strength_scale"])
+    finally:
+        client.close()
+        cluster.close()
+    s = res["screening"]
+    full = [r["effect"] for r in hidden_friction["ranking"]]
+    assert s["coarse_ranking"] == full
+    assert [r["effect"] for r in res["ranking"]] == full[:2]
+    assert s["top_held"] and s["order_held"]
+    scores = {r["effect"]: r["score"] for r in hidden_friction["ranking"]}
+    assert all(r["score"] == pytest.approx(scores[r["effect"]]) for r in res["ranking"])
+    d = s["disagreement"]
+    assert d["compared"] == 12 and d["beyond"] == 0 and d["agree"]
+    assert all(p["z"] == 0.0 and p["rel"] == 0.0 for p in d["points"])
+    # everything ran in the fixture's diagnosis: the task cache serves both
+    assert res["runs_computed"] == 0
+
+
+def test_screen_must_be_coarser_than_the_study(hidden_friction, work):
+    for options, says in ((["--screen", "quick"], "coarser than the study's 'tiny' (there is "
+                                                  "none)"),
+                          (["--screen", "tiny", "--screen-keep", "0"], "--screen-keep")):
+        bad = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
+                              "--measurements", str(work / "hidden.csv"), *options,
+                              "--out", str(work / "bad")],
+                             capture_output=True, text=True)
+        assert bad.returncode == 2, bad.stderr
+        last = bad.stderr.strip().splitlines()[-1]
+        assert last.startswith("error:") and says in last, last
+        assert "Traceback" not in bad.stderr and not (work / "bad").exists()
