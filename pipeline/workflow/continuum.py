@@ -16,6 +16,13 @@ verdict a rock mechanician would expect of it.
   + sin^4 beta / E_p + (1 / G - 2 nu / E_n) sin^2 beta cos^2 beta, with a shear
   modulus G on the foliation below Saint-Venant's estimate. Expected: a
   foliation stiffness.
+- McLamore and Gray's continuous variation (McLamore R, Gray K E, 1967, The
+  mechanical behavior of anisotropic sedimentary rocks, J Eng Ind 89:62-73):
+  not one plane but a Mohr-Coulomb rock whose cohesion and friction vary
+  smoothly with the orientation, c(beta) = c_0 - B cos^n 2(beta - beta_min)
+  and tan phi(beta) = tan phi_0 - D cos^n 2(beta - beta_min), so that the
+  strength dips to a rounded minimum at beta_min instead of Jaeger's cusp.
+  Expected: a weak bedding plane.
 """
 import math
 
@@ -38,6 +45,30 @@ def jaeger_strength(angle_deg, sigma3, matrix_sigma1, cw, phiw_deg):
         return matrix_sigma1
     plane = sigma3 + 2.0 * (cw + sigma3 * mu) / ((1.0 - mu / math.tan(beta)) * sin2b)
     return min(matrix_sigma1, plane)
+
+
+def mohr_coulomb_strength(sigma3, cohesion, phi_deg):
+    """sigma_1 at failure [MPa] of a Mohr-Coulomb solid."""
+    sin = math.sin(math.radians(phi_deg))
+    return (sigma3 * (1.0 + sin) + 2.0 * cohesion * math.cos(math.radians(phi_deg))) \
+        / (1.0 - sin)
+
+
+def mohr_coulomb_through(ucs, sigma3, sigma1):
+    """(cohesion [MPa], friction angle [deg]) of the Mohr-Coulomb envelope
+    through the UCS and one triaxial strength ``sigma1`` at ``sigma3``."""
+    slope = (sigma1 - ucs) / sigma3
+    sin = (slope - 1.0) / (slope + 1.0)
+    return ucs * (1.0 - sin) / (2.0 * math.sqrt(1.0 - sin * sin)), math.degrees(math.asin(sin))
+
+
+def mclamore_gray_strength(angle_deg, sigma3, c0, phi0_deg, c_drop, tan_drop, beta_min_deg,
+                           n=6):
+    """sigma_1 at failure [MPa] with cohesion c0 - c_drop w and friction
+    tan phi0 - tan_drop w, w = cos^n 2(beta - beta_min) (``n`` even: one dip)."""
+    w = math.cos(math.radians(2.0 * (angle_deg - beta_min_deg))) ** n
+    phi = math.degrees(math.atan(math.tan(math.radians(phi0_deg)) - tan_drop * w))
+    return mohr_coulomb_strength(sigma3, c0 - c_drop * w, phi)
 
 
 def ti_modulus(angle_deg, e_normal, e_parallel, shear, nu):
@@ -66,6 +97,23 @@ def jaeger_rows(matrix, cw, phiw_deg):
     return rows
 
 
+def mclamore_gray_rows(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
+    """Jaeger's points (jaeger_rows) under McLamore and Gray's variation,
+    its constants chosen so that the envelope at 0 deg passes through
+    ``matrix`` and, at ``beta_min_deg``, the cohesion is ``c_ratio`` of that
+    envelope's and the friction angle ``phi_min_deg``."""
+    c_ref, phi_ref = mohr_coulomb_through(matrix[0.0], 4.0, matrix[4.0])
+    tan_ref = math.tan(math.radians(phi_ref))
+    # the weight at 0 deg, which the constants absorb
+    w0 = math.cos(math.radians(2.0 * beta_min_deg)) ** n
+    c_drop = c_ref * (1.0 - c_ratio) / (1.0 - w0)
+    tan_drop = (tan_ref - math.tan(math.radians(phi_min_deg))) / (1.0 - w0)
+    c0, phi0 = c_ref + c_drop * w0, math.degrees(math.atan(tan_ref + tan_drop * w0))
+    return [(t, a, c, q, mclamore_gray_strength(a, c, c0, phi0, c_drop, tan_drop,
+                                                beta_min_deg, n))
+            for t, a, c, q, _ in jaeger_rows(matrix, 1.0, 0.0)]
+
+
 def ti_rows(e_normal, e_parallel, shear, nu):
     """The UCS tests' Young's modulus at every angle."""
     return [("ucs", a, 0.0, "youngs_modulus", ti_modulus(a, e_normal, e_parallel, shear, nu))
@@ -81,6 +129,8 @@ def continuum_sets(lab, noise=0.03, seed=0):
     e_p, nu = 2.0 * e_n, 0.25
     shear = 0.6 * saint_venant_shear(e_n, e_p, nu)
     cw, phiw = 9.0, 30.0
+    mg_c_ratio, mg_phi_min, mg_beta_min = 0.7, 30.0, 60.0
+    c_ref, phi_ref = mohr_coulomb_through(matrix[0.0], 4.0, matrix[4.0])
     return [
         dict(name="jaeger_plane_of_weakness", expected="weak_bedding",
              theory=(f"Jaeger's single plane of weakness: the lab's 0 deg strength as an "
@@ -92,6 +142,13 @@ def continuum_sets(lab, noise=0.03, seed=0):
                      f"(the lab's), along it {e_p:g} GPa, nu {nu:g}, shear modulus on it "
                      f"{shear:.3g} GPa (0.6 x Saint-Venant's)"),
              rows=noisy(ti_rows(e_n, e_p, shear, nu), noise, seed + 1)),
+        dict(name="mclamore_gray_variation", expected="weak_bedding",
+             theory=("McLamore and Gray's continuous variation: the lab's 0 deg envelope "
+                     f"(c = {c_ref:.3g} MPa, phi = {phi_ref:.3g} deg), cohesion down to "
+                     f"{mg_c_ratio:g} of it and phi to {mg_phi_min:g} deg at "
+                     f"{mg_beta_min:g} deg, exponent 6"),
+             rows=noisy(mclamore_gray_rows(matrix, mg_c_ratio, mg_phi_min, mg_beta_min),
+                        noise, seed + 2)),
     ]
 
 

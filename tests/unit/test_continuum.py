@@ -1,13 +1,17 @@
 """The continuum-theory measurement sets against the theories' own closed
 forms: Jaeger's weakest orientation and strength, the transversely isotropic
-modulus in its isotropic and Saint-Venant limits."""
+modulus in its isotropic and Saint-Venant limits, McLamore and Gray's
+strength at its minimum and away from it."""
 import math
 
 import numpy as np
 import pytest
 
 from pipeline.workflow.continuum import (ANGLES, TRIAXIAL_ANGLES, continuum_sets,
-                                         jaeger_strength, saint_venant_shear, ti_modulus)
+                                         jaeger_strength, mclamore_gray_rows,
+                                         mclamore_gray_strength, mohr_coulomb_strength,
+                                         mohr_coulomb_through, saint_venant_shear,
+                                         ti_modulus)
 
 LAB = {("ucs", 0.0, "peak_stress"): 59.84, ("triaxial", 4.0, "peak_stress"): 102.66,
        ("ucs", 0.0, "youngs_modulus"): 33.0}
@@ -53,14 +57,47 @@ def test_saint_venants_shear_modulus_interpolates_the_compliance():
 
 def test_the_sets_are_the_lab_at_zero_degrees_and_repeat_with_their_seed():
     sets = continuum_sets(LAB, noise=0.0)
-    jaeger, ti = sets
-    assert (jaeger["expected"], ti["expected"]) == ("weak_bedding", "foliation_stiffness")
-    assert len(jaeger["rows"]) == len(ANGLES) + len(TRIAXIAL_ANGLES)
-    first = {(t, c, q): v for t, a, c, q, v, _ in jaeger["rows"] + ti["rows"] if a == 0.0}
-    assert first == pytest.approx(LAB, rel=1e-12)
+    jaeger, ti, mg = sets
+    assert [s["expected"] for s in sets] == ["weak_bedding", "foliation_stiffness",
+                                             "weak_bedding"]
+    assert len(jaeger["rows"]) == len(mg["rows"]) == len(ANGLES) + len(TRIAXIAL_ANGLES)
+    for rows in (jaeger["rows"] + ti["rows"], mg["rows"] + ti["rows"]):
+        first = {(t, c, q): v for t, a, c, q, v, _ in rows if a == 0.0}
+        assert first == pytest.approx(LAB, rel=1e-12)
     noisy = [continuum_sets(LAB, noise=0.03, seed=4) for _ in range(2)]
     assert noisy[0][0]["rows"] == noisy[1][0]["rows"]
     for clean_row, row in zip(jaeger["rows"], noisy[0][0]["rows"]):
         clean, (value, std) = clean_row[4], row[4:]
         assert std == pytest.approx(0.03 * clean)
         assert abs(value / clean - 1) < 0.15
+
+
+def test_the_mohr_coulomb_envelope_through_two_strengths_gives_them_back():
+    """c = 10 MPa, phi = 50 deg: UCS = 2 c cos phi / (1 - sin phi) = 54.95 MPa."""
+    assert mohr_coulomb_strength(0.0, 10.0, 50.0) == pytest.approx(
+        2 * 10 * math.cos(math.radians(50)) / (1 - math.sin(math.radians(50))), rel=1e-12)
+    c, phi = mohr_coulomb_through(LAB[("ucs", 0.0, "peak_stress")], 4.0,
+                                  LAB[("triaxial", 4.0, "peak_stress")])
+    assert mohr_coulomb_strength(0.0, c, phi) == pytest.approx(59.84, rel=1e-12)
+    assert mohr_coulomb_strength(4.0, c, phi) == pytest.approx(102.66, rel=1e-12)
+
+
+def test_mclamore_gray_dips_to_its_minimum_and_is_the_matrix_away_from_it():
+    """At beta_min the weakness has the minimum's c and phi exactly; with the
+    exponent 6 the weight has fallen to cos^6(60 deg) = 1/64 at 30 deg from it."""
+    s1 = [mclamore_gray_strength(b, 4.0, 10.0, 50.0, 4.0, 0.5, 60.0) for b in range(91)]
+    assert int(np.argmin(s1)) == 60
+    tan_min = math.tan(math.radians(50.0)) - 0.5
+    assert s1[60] == pytest.approx(mohr_coulomb_strength(
+        4.0, 6.0, math.degrees(math.atan(tan_min))), rel=1e-12)
+    w = 0.5 ** 6
+    assert s1[90] == pytest.approx(mohr_coulomb_strength(
+        4.0, 10.0 - 4.0 * w, math.degrees(math.atan(math.tan(math.radians(50.0)) - 0.5 * w))),
+        rel=1e-12)
+    # the set's constants put its minimum where it was asked to be
+    matrix = {0.0: 59.84, 4.0: 102.66}
+    rows = {(a, c): v for _, a, c, _, v in mclamore_gray_rows(matrix, 0.7, 30.0, 60.0)}
+    c_ref, _ = mohr_coulomb_through(59.84, 4.0, 102.66)
+    assert rows[(60.0, 0.0)] == pytest.approx(mohr_coulomb_strength(0.0, 0.7 * c_ref, 30.0),
+                                              rel=1e-12)
+    assert rows[(90.0, 4.0)] == pytest.approx(102.66, rel=1e-12)
