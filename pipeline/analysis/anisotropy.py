@@ -48,15 +48,24 @@ def variance_decomposition(values):
     y = np.asarray(values, float)
     rows, cols = np.nonzero(np.isfinite(y))
     cells = pd.DataFrame(dict(value=y[rows, cols], angle=rows, packing=cols))
-    table = anova_lm(smf.ols("value ~ C(angle) + C(packing)", cells).fit(), typ=2)
-    ss_a, ss_p, ss_r = (max(float(v), 0.0) for v in table["sum_sq"])
+    full = smf.ols("value ~ C(angle) + C(packing)", cells).fit()
+    if full.df_resid > 0:
+        table = anova_lm(full, typ=2)
+        ss_a, ss_p, ss_r = (max(float(v), 0.0) for v in table["sum_sq"])
+    else:
+        # as many cells as the additive model has parameters (missing cells on
+        # a sparse grid): it fits exactly, and each effect's sum of squares is
+        # what the model without it leaves; anova_lm has no residual to test
+        ss_r = 0.0
+        ss_a = float(smf.ols("value ~ C(packing)", cells).fit().ssr)
+        ss_p = float(smf.ols("value ~ C(angle)", cells).fit().ssr)
     ss_t = float(np.sum((cells.value - cells.value.mean()) ** 2))
     out = dict(angle_share=ss_a / ss_t if ss_t > 0 else 0.0,
                packing_share=ss_p / ss_t if ss_t > 0 else 0.0,
                residual_share=ss_r / ss_t if ss_t > 0 else 0.0,
                p_angle=np.nan, p_packing=np.nan)
     # an exact fit (zero residual up to rounding) leaves nothing to test against
-    if table["df"].iloc[2] > 0 and ss_r > 1e-12 * ss_t:
+    if full.df_resid > 0 and ss_r > 1e-12 * ss_t:
         out["p_angle"], out["p_packing"] = (float(p) for p in table["PR(>F)"].iloc[:2])
     return out
 

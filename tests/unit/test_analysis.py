@@ -20,6 +20,20 @@ def test_variance_decomposition_of_an_additive_table():
     assert out["residual_share"] == pytest.approx(0.0, abs=1e-12)
 
 
+def test_a_table_with_as_many_cells_as_parameters_fits_exactly_and_tests_nothing():
+    """Two angles, three packings, two cells missing: four cells for the
+    additive model's four parameters. Angle 90 has packing 0 alone, so the
+    model without angle leaves packing 0's two values 1 and 5 apart (SS 8),
+    the one without packing leaves angle 0's row 1, 2, 3 (SS 2)."""
+    y = np.array([[1.0, 2.0, 3.0], [5.0, np.nan, np.nan]])
+    out = variance_decomposition(y)
+    ss_t = np.sum((np.array([1.0, 2.0, 3.0, 5.0]) - 2.75) ** 2)
+    assert out["angle_share"] == pytest.approx(8.0 / ss_t)
+    assert out["packing_share"] == pytest.approx(2.0 / ss_t)
+    assert out["residual_share"] == 0.0
+    assert np.isnan(out["p_angle"]) and np.isnan(out["p_packing"])
+
+
 def test_variance_decomposition_detects_angle_but_not_packing_noise():
     rng = np.random.default_rng(1)
     angle_effect = 20 * np.sin(np.radians(np.arange(0, 91, 15))) ** 2
