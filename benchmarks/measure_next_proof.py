@@ -3,13 +3,14 @@ an effect in measurements on a sparse design (replicate specimens on packings
 the model has never seen); where the diagnosis cannot decide, the test it
 recommends first is measured, added, and the measurements diagnosed again.
 
-Writes <results>/<study>/measure_next_proof/: each case's CSVs, proof.json and
-proof.md.
+Writes <results>/<study>/<name>/ (default measure_next_proof): each case's
+CSVs, proof.json and proof.md.
 
 Usage: python benchmarks/measure_next_proof.py [STUDY] [--resolution quick]
        [--angles 0,30,90] [--confinements 0,4] [--tests ucs,triaxial,brazilian]
        [--packings 3] [--specimens 3] [--noise 0.03]
-       [--case EFFECT:NAME=VALUE[,NAME=VALUE]] ... [--plan-runs] [--out results]
+       [--case EFFECT:NAME=VALUE[,NAME=VALUE]] ... [--plan-runs] [--name measure_next_proof]
+       [--out results]
 """
 import json
 import sys
@@ -65,9 +66,11 @@ def main():
     ap.add_argument("--case", action="append", help="EFFECT:NAME=VALUE[,NAME=VALUE]")
     ap.add_argument("--plan-runs", action="store_true", help="recommend from sensitivities "
                     "run at the candidate tests (default: interpolated)")
+    ap.add_argument("--name", default="measure_next_proof", help="the results subfolder "
+                    "(default measure_next_proof)")
     args = ap.parse_args()
     study, design, base = design_of(args)
-    folder = base / "measure_next_proof"
+    folder = base / args.name
     client, cluster = open_client(args.workers)
     cases = []
     try:
