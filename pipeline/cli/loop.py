@@ -135,10 +135,9 @@ def _misfit_warning(result):
 def diagnose_cmd(args):
     from pathlib import Path
     from pipeline.loop.diagnose import diagnose
-    from pipeline.report.diagnosis import write_diagnosis_report
-    from pipeline.report.diagnosis_text import sizes_text, test_text
     from pipeline.loop.screen import screen_and_confirm
-    from pipeline.report.diagnosis_text import screening_summary
+    from pipeline.report.diagnosis import write_diagnosis_report
+    from pipeline.report.diagnosis_text import screening_summary, sizes_text, test_text
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     coarse = _screen_study(args, study)
