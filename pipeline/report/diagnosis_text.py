@@ -3,6 +3,9 @@ the scatter between specimens and the tests to measure next, for the reports
 and the command line."""
 import math
 
+from pipeline.calibrate.saved import misfit_list
+from pipeline.loop.screen import DISAGREE_Z
+
 TEST_LABELS = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian",
                "envelope": "envelope"}
 
@@ -113,8 +116,6 @@ def _values(parts, ses, corr):
 def screening_summary(s):
     """What a coarse screening found, whether it held, and the warnings it
     carries (the command line's lines and the report's opening)."""
-    from pipeline.calibrate.saved import misfit_list
-    from pipeline.loop.screen import DISAGREE_Z
     d = s["disagreement"]
     held = ("the ranking held" if s["order_held"] else
             "the leading candidate held, the order below it did not" if s["top_held"] else

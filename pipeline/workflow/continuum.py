@@ -26,6 +26,7 @@ verdict a rock mechanician would expect of it.
 """
 import math
 
+from pipeline.spec.envelope import mohr_coulomb
 from pipeline.workflow.synthesize import noisy, write_csv
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
@@ -52,14 +53,6 @@ def mohr_coulomb_strength(sigma3, cohesion, phi_deg):
     sin = math.sin(math.radians(phi_deg))
     return (sigma3 * (1.0 + sin) + 2.0 * cohesion * math.cos(math.radians(phi_deg))) \
         / (1.0 - sin)
-
-
-def mohr_coulomb_through(ucs, sigma3, sigma1):
-    """(cohesion [MPa], friction angle [deg]) of the Mohr-Coulomb envelope
-    through the UCS and one triaxial strength ``sigma1`` at ``sigma3``."""
-    slope = (sigma1 - ucs) / sigma3
-    sin = (slope - 1.0) / (slope + 1.0)
-    return ucs * (1.0 - sin) / (2.0 * math.sqrt(1.0 - sin * sin)), math.degrees(math.asin(sin))
 
 
 def mclamore_gray_strength(angle_deg, sigma3, c0, phi0_deg, c_drop, tan_drop, beta_min_deg,
@@ -102,7 +95,7 @@ def mclamore_gray_rows(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
     its constants chosen so that the envelope at 0 deg passes through
     ``matrix`` and, at ``beta_min_deg``, the cohesion is ``c_ratio`` of that
     envelope's and the friction angle ``phi_min_deg``."""
-    c_ref, phi_ref = mohr_coulomb_through(matrix[0.0], 4.0, matrix[4.0])
+    c_ref, phi_ref = mohr_coulomb([0.0, 4.0], [matrix[0.0], matrix[4.0]])[:2]
     tan_ref = math.tan(math.radians(phi_ref))
     # the weight at 0 deg, which the constants absorb
     w0 = math.cos(math.radians(2.0 * beta_min_deg)) ** n
@@ -130,7 +123,7 @@ def continuum_sets(lab, noise=0.03, seed=0):
     shear = 0.6 * saint_venant_shear(e_n, e_p, nu)
     cw, phiw = 9.0, 30.0
     mg_c_ratio, mg_phi_min, mg_beta_min = 0.7, 30.0, 60.0
-    c_ref, phi_ref = mohr_coulomb_through(matrix[0.0], 4.0, matrix[4.0])
+    c_ref, phi_ref = mohr_coulomb([0.0, 4.0], [matrix[0.0], matrix[4.0]])[:2]
     return [
         dict(name="jaeger_plane_of_weakness", expected="weak_bedding",
              theory=(f"Jaeger's single plane of weakness: the lab's 0 deg strength as an "

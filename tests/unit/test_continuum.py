@@ -10,8 +10,8 @@ import pytest
 from pipeline.workflow.continuum import (ANGLES, TRIAXIAL_ANGLES, continuum_sets,
                                          jaeger_strength, mclamore_gray_rows,
                                          mclamore_gray_strength, mohr_coulomb_strength,
-                                         mohr_coulomb_through, saint_venant_shear,
-                                         ti_modulus)
+                                         saint_venant_shear, ti_modulus)
+from pipeline.spec.envelope import mohr_coulomb
 
 LAB = {("ucs", 0.0, "peak_stress"): 59.84, ("triaxial", 4.0, "peak_stress"): 102.66,
        ("ucs", 0.0, "youngs_modulus"): 33.0}
@@ -76,8 +76,8 @@ def test_the_mohr_coulomb_envelope_through_two_strengths_gives_them_back():
     """c = 10 MPa, phi = 50 deg: UCS = 2 c cos phi / (1 - sin phi) = 54.95 MPa."""
     assert mohr_coulomb_strength(0.0, 10.0, 50.0) == pytest.approx(
         2 * 10 * math.cos(math.radians(50)) / (1 - math.sin(math.radians(50))), rel=1e-12)
-    c, phi = mohr_coulomb_through(LAB[("ucs", 0.0, "peak_stress")], 4.0,
-                                  LAB[("triaxial", 4.0, "peak_stress")])
+    c, phi = mohr_coulomb([0.0, 4.0], [LAB[("ucs", 0.0, "peak_stress")],
+                                       LAB[("triaxial", 4.0, "peak_stress")]])[:2]
     assert mohr_coulomb_strength(0.0, c, phi) == pytest.approx(59.84, rel=1e-12)
     assert mohr_coulomb_strength(4.0, c, phi) == pytest.approx(102.66, rel=1e-12)
 
@@ -97,7 +97,7 @@ def test_mclamore_gray_dips_to_its_minimum_and_is_the_matrix_away_from_it():
     # the set's constants put its minimum where it was asked to be
     matrix = {0.0: 59.84, 4.0: 102.66}
     rows = {(a, c): v for _, a, c, _, v in mclamore_gray_rows(matrix, 0.7, 30.0, 60.0)}
-    c_ref, _ = mohr_coulomb_through(59.84, 4.0, 102.66)
+    c_ref = mohr_coulomb([0.0, 4.0], [59.84, 102.66])[0]
     assert rows[(60.0, 0.0)] == pytest.approx(mohr_coulomb_strength(0.0, 0.7 * c_ref, 30.0),
                                               rel=1e-12)
     assert rows[(90.0, 4.0)] == pytest.approx(102.66, rel=1e-12)
