@@ -21,6 +21,12 @@ Writes ``convergence.json`` (``e90_over_e0`` {resolution: value}, ``e_gpa``,
 targets), ``convergence.csv`` (every test) and ``convergence.png`` (each
 property against the mean radius, packing spread as bars) to ``--out``.
 
+``--interface-bonds mica_mica`` (or ``quartz_quartz``) gives the bonds across
+the band boundary that mineral's tensile strength and cohesion, a control: the
+difference from the material as calibrated is what the weak boundary rows
+cost at each size (write it to its own ``--out``). ``--strength-angles``
+restricts the strength part.
+
 ``--merge CSV`` adds the tests of an earlier run (this run's win where both
 have a test), so a costly part can run on its own: ``--resolutions fine
 --parts strength --merge results/quartz_schist/convergence.csv``. With
@@ -28,8 +34,8 @@ have a test), so a costly part can run on its own: ``--resolutions fine
 
 Usage: python benchmarks/convergence.py [--resolutions tiny quick paper fine]
        [--strength-resolutions quick paper fine] [--parts elastic strength]
-       [--packings 3] [--material paper] [--merge CSV] [--out results/quartz_schist]
-       [--json]
+       [--strength-angles 0 45 90] [--packings 3] [--material paper]
+       [--interface-bonds mica_mica] [--merge CSV] [--out results/quartz_schist] [--json]
 """
 import argparse
 import csv
@@ -65,8 +71,12 @@ def _one(job):
     from pipeline.run import experiment
     from pipeline.run.packings import packing
     from pipeline.run.properties import tangent_modulus
-    part, name, test, angle, k, calibration = job
+    part, name, test, angle, k, calibration, interface_bonds = job
     study, material = study_and_material(calibration)
+    if interface_bonds:
+        own = getattr(material, interface_bonds)
+        material = replace(material, mica_quartz=replace(
+            material.mica_quartz, tensile_strength=own.tensile_strength, cohesion=own.cohesion))
     spec = _spec(study, name, test, angle, k)
     model = Model.of(material)
     pk = packing(experiment.packing_key(spec))
@@ -88,15 +98,17 @@ def _one(job):
                                                     and rec["central_cracks_at_peak"] == 0))
 
 
-def _jobs(resolutions, strength_resolutions, parts, packings, calibration):
+def _jobs(resolutions, strength_resolutions, parts, packings, calibration,
+          strength_angles=STRENGTH_ANGLES, interface_bonds=None):
     jobs = []
     for name in resolutions:
         if "elastic" in parts:
-            jobs += [("elastic", name, "ucs", a, k, calibration) for a in ANGLES
-                     for k in range(packings)]
+            jobs += [("elastic", name, "ucs", a, k, calibration, interface_bonds)
+                     for a in ANGLES for k in range(packings)]
         if "strength" in parts and name in strength_resolutions:
-            jobs += [("strength", name, t, a, k, calibration) for t in ("ucs", "brazilian")
-                     for a in STRENGTH_ANGLES for k in range(packings)]
+            jobs += [("strength", name, t, a, k, calibration, interface_bonds)
+                     for t in ("ucs", "brazilian") for a in strength_angles
+                     for k in range(packings)]
     return sorted(jobs, key=lambda j: -COST[j[1]])
 
 
@@ -124,10 +136,13 @@ def _read(path):
                 for r in csv.DictReader(f)]
 
 
-def summarise(rows, calibration):
+def summarise(rows, calibration, interface_bonds=None):
     e = _stats(rows, "elastic", "ucs")
     ucs_mpa = _stats(rows, "strength", "ucs")
-    out = dict(material=f"quartz schist, {calibration}-resolution calibration",
+    material = f"quartz schist, {calibration}-resolution calibration"
+    if interface_bonds:
+        material += f", the bonds across the band boundary with {interface_bonds}'s strengths"
+    out = dict(material=material,
                e90_over_e0={r: v["90"][0] / v["0"][0] for r, v in e.items()
                             if "0" in v and "90" in v},
                e_gpa=e, ucs_mpa=ucs_mpa, brazilian_mpa=_stats(rows, "strength", "brazilian"),
@@ -171,7 +186,8 @@ def figure(summary):
                     x, m, s = np.array(pts).T
                     ax.errorbar(x, m, yerr=s, marker="o", capsize=3, label=f"{a} deg")
             ax.set_ylabel(label)
-            ax.legend(title="layering", fontsize=8)
+            if ax.get_lines():
+                ax.legend(title="layering", fontsize=8)
         ax.set_xscale("log")
         ax.invert_xaxis()
         ax.minorticks_off()
@@ -192,10 +208,14 @@ def main():
                     default=["quick", "paper", "fine"])
     ap.add_argument("--parts", nargs="+", choices=("elastic", "strength"),
                     default=["elastic", "strength"])
+    ap.add_argument("--strength-angles", nargs="+", type=float, default=list(STRENGTH_ANGLES))
     ap.add_argument("--packings", type=int, default=3)
     ap.add_argument("--material", choices=("quick", "paper"), default="paper",
                     help="whose saved calibration is the one material (its runs in --merge "
                     "files must be of the same)")
+    ap.add_argument("--interface-bonds", choices=("mica_mica", "quartz_quartz"),
+                    help="a control: the bonds across the band boundary with this mineral's "
+                    "tensile strength and cohesion")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--merge", nargs="+", default=[], help="convergence.csv of earlier runs")
     ap.add_argument("--out", default=str(RESULTS), help="folder for the json, csv and png")
@@ -204,7 +224,7 @@ def main():
     require(args.material)
     rows = [r for path in args.merge for r in _read(path)]
     jobs = _jobs(args.resolutions, args.strength_resolutions, args.parts, args.packings,
-                 args.material)
+                 args.material, args.strength_angles, args.interface_bonds)
     with ProcessPoolExecutor(args.workers) as pool:
         for r in pool.map(_one, jobs):
             rows = [q for q in rows if _key(q) != _key(r)] + [r]
@@ -213,7 +233,7 @@ def main():
                       f"deg packing {r['packing']}: {r['value']:8.2f} {r['units']} "
                       f"({r['discs']} discs, {r['cracks']} cracks, {r['steps']} steps)",
                       flush=True)
-    summary = summarise(rows, args.material)
+    summary = summarise(rows, args.material, args.interface_bonds)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "convergence.json").write_text(json.dumps(summary, indent=1) + "\n")
