@@ -33,7 +33,8 @@ residuals' covariance, so a residual at the noise level has size 1:
   significant; a strongly aliased effect the data still demand is named with
   a warning: improve, a real re-run, confirms or refutes its size;
 - after the best candidate the lack-of-fit test is repeated: if structure
-  remains, no candidate explains the data.
+  remains, no candidate explains the data, and one that explains a significant
+  part of it is named as such.
 """
 import math
 
@@ -150,9 +151,17 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=A
     else:
         best = next((r for r in rows if r["verdict"].startswith("explains the misfit")),
                     None)
+        # a candidate that explains a significant part is named beside the
+        # structure it leaves, so that verdict and ranking tell one story
+        part = next((r for r in rows if r["verdict"].startswith("explains part")), None)
         if best is not None:
             verdict["verdict"] = f"missing effect: {best['effect']}"
             verdict["effect"] = best["effect"]
+        elif part is not None:
+            verdict["verdict"] = ("structure remains that no candidate explains in full; "
+                                  f"{part['effect']} explains part of it")
+            verdict["effect"] = None
+            verdict["partial_effect"] = part["effect"]
         else:
             verdict["verdict"] = "structure remains that no candidate explains"
             verdict["effect"] = None

@@ -89,6 +89,19 @@ def test_an_effect_left_out_is_structure_remains():
     assert not any(r["verdict"].startswith("explains the misfit") for r in rows)
 
 
+def test_an_effect_that_explains_part_is_named_beside_the_structure_left():
+    rng, cal, cands = world(7)
+    sigma = np.full(N, 0.03)
+    unknown = rng.normal(size=N)                 # not among the candidates
+    residual = -0.15 * unknown - 0.2 * cands["effect_2"] + sigma * rng.normal(size=N)
+    verdict, rows = rank(residual, sigma, cal, cands)
+    assert rows[0]["effect"] == "effect_2"
+    assert rows[0]["verdict"] == "explains part of the misfit; structure remains"
+    assert verdict["verdict"] == ("structure remains that no candidate explains in full; "
+                                  "effect_2 explains part of it")
+    assert verdict["effect"] is None and verdict["partial_effect"] == "effect_2"
+
+
 def test_a_strongly_aliased_effect_the_data_demand_is_named_with_a_warning():
     """Most of the signature is what re-calibration does, but what is left is
     far above the noise: the effect is named, flagged as aliased."""
