@@ -24,8 +24,8 @@ property against the mean radius, packing spread as bars) to ``--out``.
 ``--interface-bonds mica_mica`` (or ``quartz_quartz``) gives the bonds across
 the band boundary that mineral's tensile strength and cohesion, a control: the
 difference from the material as calibrated is what the weak boundary rows
-cost at each size (write it to its own ``--out``). ``--strength-angles``
-restricts the strength part.
+cost at each size (write it to its own ``--out``). ``--strength-angles`` and
+``--strength-tests`` restrict the strength part.
 
 ``--merge CSV`` adds the tests of an earlier run (this run's win where both
 have a test), so a costly part can run on its own: ``--resolutions fine
@@ -34,7 +34,8 @@ have a test), so a costly part can run on its own: ``--resolutions fine
 
 Usage: python benchmarks/convergence.py [--resolutions tiny quick paper fine]
        [--strength-resolutions quick paper fine] [--parts elastic strength]
-       [--strength-angles 0 45 90] [--packings 3] [--material paper]
+       [--strength-angles 0 45 90] [--strength-tests ucs brazilian] [--packings 3]
+       [--material paper]
        [--interface-bonds mica_mica] [--merge CSV] [--out results/quartz_schist] [--json]
 """
 import argparse
@@ -50,6 +51,7 @@ from calibrated import RESULTS, require, study_and_material
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 STRENGTH_ANGLES = (0.0, 45.0, 90.0)
+STRENGTH_TESTS = ("ucs", "brazilian")
 # resolution -> (preset the radii scale from, factor on the paper's radii)
 RESOLUTIONS = {"tiny": ("tiny", 1.0), "quick": ("quick", 1.0), "paper": ("paper", 1.0),
                "fine": ("paper", 0.5)}
@@ -99,7 +101,8 @@ def _one(job):
 
 
 def _jobs(resolutions, strength_resolutions, parts, packings, calibration,
-          strength_angles=STRENGTH_ANGLES, interface_bonds=None):
+          strength_angles=STRENGTH_ANGLES, interface_bonds=None,
+          strength_tests=STRENGTH_TESTS):
     jobs = []
     for name in resolutions:
         if "elastic" in parts:
@@ -107,7 +110,7 @@ def _jobs(resolutions, strength_resolutions, parts, packings, calibration,
                      for a in ANGLES for k in range(packings)]
         if "strength" in parts and name in strength_resolutions:
             jobs += [("strength", name, t, a, k, calibration, interface_bonds)
-                     for t in ("ucs", "brazilian") for a in strength_angles
+                     for t in strength_tests for a in strength_angles
                      for k in range(packings)]
     return sorted(jobs, key=lambda j: -COST[j[1]])
 
@@ -209,6 +212,8 @@ def main():
     ap.add_argument("--parts", nargs="+", choices=("elastic", "strength"),
                     default=["elastic", "strength"])
     ap.add_argument("--strength-angles", nargs="+", type=float, default=list(STRENGTH_ANGLES))
+    ap.add_argument("--strength-tests", nargs="+", choices=STRENGTH_TESTS,
+                    default=list(STRENGTH_TESTS))
     ap.add_argument("--packings", type=int, default=3)
     ap.add_argument("--material", choices=("quick", "paper"), default="paper",
                     help="whose saved calibration is the one material (its runs in --merge "
@@ -224,7 +229,8 @@ def main():
     require(args.material)
     rows = [r for path in args.merge for r in _read(path)]
     jobs = _jobs(args.resolutions, args.strength_resolutions, args.parts, args.packings,
-                 args.material, args.strength_angles, args.interface_bonds)
+                 args.material, args.strength_angles, args.interface_bonds,
+                 args.strength_tests)
     with ProcessPoolExecutor(args.workers) as pool:
         for r in pool.map(_one, jobs):
             rows = [q for q in rows if _key(q) != _key(r)] + [r]
