@@ -169,12 +169,16 @@ def summarise(rows, calibration, interface_bonds=None):
 
 def figure(summary):
     from pipeline.report.canvas import new_figure
-    fig = new_figure(figsize=(12, 4), layout="constrained")
     radius = summary["mean_radius_mm"]
-    panels = (("e_gpa", "Young's modulus [GPa]", ("0", "90")),
-              ("ucs_mpa", "UCS [MPa]", ("0", "45", "90")),
-              ("brazilian_mpa", "Brazilian tensile strength [MPa]", ("0", "45", "90")))
-    for ax, panel in zip(fig.subplots(1, 4), panels + (None,)):
+    # only the parts that were run
+    panels = [p for p in (("e_gpa", "Young's modulus [GPa]", ("0", "90")),
+                          ("ucs_mpa", "UCS [MPa]", ("0", "45", "90")),
+                          ("brazilian_mpa", "Brazilian tensile strength [MPa]",
+                           ("0", "45", "90"))) if summary[p[0]]]
+    if summary["e90_over_e0"]:
+        panels.append(None)
+    fig = new_figure(figsize=(max(9, 3 * len(panels)), 4), layout="constrained")
+    for ax, panel in zip(np.atleast_1d(fig.subplots(1, len(panels))), panels):
         if panel is None:
             ratio = summary["e90_over_e0"]
             names = sorted(ratio, key=lambda n: -radius[n])
@@ -189,16 +193,15 @@ def figure(summary):
                     x, m, s = np.array(pts).T
                     ax.errorbar(x, m, yerr=s, marker="o", capsize=3, label=f"{a} deg")
             ax.set_ylabel(label)
-            if ax.get_lines():
-                ax.legend(title="layering", fontsize=8)
+            ax.legend(title="layering", fontsize=8)
         ax.set_xscale("log")
         ax.invert_xaxis()
         ax.minorticks_off()
         ax.set_xticks(list(radius.values()),
                       labels=[f"{n}\n{r:.2g}" for n, r in radius.items()])
         ax.set_xlabel("mean disc radius [mm]")
-    fig.suptitle("Convergence with particle size, finer to the right: one material "
-                 "(bars: std over packings)")
+    fig.suptitle(f"Convergence with particle size, finer to the right (bars: std over "
+                 f"packings)\n{summary['material']}", fontsize=10)
     return fig
 
 
