@@ -57,7 +57,8 @@ def run_set(s, calibrated, client, folder, noise, seed):
                 rmse_before=imp["weighted_rmse_before"],
                 rmse_after=imp["weighted_rmse_after"],
                 got_expected=diag["verdict"]["verdict"] == f"missing effect: {s['expected']}",
-                runs=diag["runs_computed"] + imp["runs_computed"], wall_s=wall)
+                runs=diag["runs_computed"] + imp["runs_computed"],
+                tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)), wall_s=wall)
 
 
 def summary_markdown(cases, design, noise):
@@ -66,13 +67,15 @@ def summary_markdown(cases, design, noise):
              f"packings; {noise:g} relative noise. Each set is made by a published theory, "
              "not by the engine (pipeline/workflow/continuum.py).", "",
              "| set | expected | verdict | expected effect ranked | its sizes | "
-             "weighted RMSE before -> after improve (top effect) | runs | loop wall |",
+             "weighted RMSE before -> after improve (top effect) | loop tests (run now) | "
+             "loop wall |",
              "|---|---|---|---|---|---|---|---|"]
     for c in cases:
         lines.append(f"| {c['name']} | {c['expected']} | {c['verdict']} | "
                      f"{c['expected_rank']} ({c['expected_verdict']}) | "
                      f"{c['expected_sizes']} | {c['rmse_before']:.2f} -> "
-                     f"{c['rmse_after']:.2f} ({c['top']}: {c['improved']}) | {c['runs']} | "
+                     f"{c['rmse_after']:.2f} ({c['top']}: {c['improved']}) | "
+                     f"{c['tests']} ({c['runs']}) | "
                      f"{c['wall_s'] / 60:.1f} min |")
     lines += [""] + [f"- {c['name']}: {c['theory']}." for c in cases]
     return "\n".join(lines) + "\n"

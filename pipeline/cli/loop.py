@@ -219,7 +219,7 @@ def improve_cmd(args):
     text = "".join(w + "\n" for w in _misfit_warning(res)) + (
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
-        f"{res['runs_computed']} virtual tests)\n"
+        f"{res['runs_computed']} virtual tests run, {res['runs_cached']} from the cache)\n"
         f"report: {paths['report']}\ntable: {paths['table']}\n"
         f"figures: {', '.join(paths['figures'])}")
     emit(args, text, dict(res, **paths))

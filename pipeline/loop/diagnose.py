@@ -118,7 +118,8 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     ``progress`` draws a progress line while virtual tests run. Returns a
     dict: verdict, ranking rows, the tests to measure next
     (pipeline.loop.plan; ``plan_runs``: from sensitivities run at every
-    candidate test on one packing, else interpolated), the runs made."""
+    candidate test on one packing, else interpolated), the virtual tests run
+    and those taken from the task cache."""
     if not direct_rows(measurements):
         raise ValueError("the measurements have no ucs, triaxial or brazilian rows to "
                          "diagnose (envelope rows are fits of the peak stresses)")
@@ -186,13 +187,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     result = dict(verdict=verdict, ranking=ranking, knobs=knobs,
                   calibration_data=calibration_data,
                   trials={n: trial_values(e) for n, e in effects.items()},
-                  runs_computed=ev.computed, points=points,
+                  points=points,
                   residual=(base - measured).tolist(), sigma=sigma.tolist(),
                   knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],
                   effect_sensitivity={n: v.T.tolist() for n, v in sens.items()})
     result["next_tests"] = next_tests(result, study.confinements_mpa, computed=(
         planned(study, result, ev, variants, trials, knobs) if plan_runs else None))
-    result["runs_computed"] = ev.computed
+    result["runs_computed"], result["runs_cached"] = ev.computed, ev.cached
     return result
 
 
@@ -211,6 +212,7 @@ def planned(study, result, ev, variants, trials, knobs):
                     progress=ev.progress is not None)
     out = evaluate(one, rows, {label: variants[label] for label in labels})
     ev.computed += one.computed
+    ev.cached += one.cached
     base = out["base"][0]
     parts = [(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs]
     for n, js in cols.items():

@@ -88,7 +88,8 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                 points_before=diagnosis["points"],
                 rel_error_after=(best_r * sigma / measured).tolist(),
                 z_after=best_r.tolist(),
-                evaluations=len(seen), runs_computed=ev.computed, kept_start=kept_start)
+                evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
+                kept_start=kept_start)
 
 
 def parameter_errors(jac, q):

@@ -31,6 +31,7 @@ def screen_and_confirm(coarse_study, study, measurements, client, cache_dir, can
     fine = diagnose(study, measurements, client, cache_dir, candidates=leading, **options)
     fine["screening"] = screening(coarse, fine, coarse_study.resolution, keep)
     fine["runs_computed"] += coarse["runs_computed"]
+    fine["runs_cached"] += coarse["runs_cached"]
     return fine
 
 

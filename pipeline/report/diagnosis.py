@@ -132,8 +132,8 @@ def write_diagnosis_report(result, folder, measurements_name, study):
               "pinned down by these measurements, whatever its score.", "",
               *scatter_lines(result),
               *next_tests_lines(result.get("next_tests")),
-              f"{result['runs_computed']} virtual tests run for this diagnosis (the rest "
-              "came from the task cache)."]
+              f"{result['runs_computed']} virtual tests run for this diagnosis, "
+              f"{result['runs_cached']} taken from the task cache."]
     report = folder / "report.md"
     report.write_text("\n".join(lines) + "\n")
     return dict(report=str(report), figure=str(fig), table=str(table))
@@ -201,7 +201,8 @@ def write_improve_report(res, folder):
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "
              f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "
-             f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests run).",
+             f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests run, "
+             f"{res['runs_cached']} from the task cache).",
              "", "![error fall](error_fall.png)", "", "![before](before.png) "
              "![after](after.png)", "",
              "| test | angle [deg] | confinement [MPa] | quantity | error before | error after |",

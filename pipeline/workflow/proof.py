@@ -99,6 +99,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                     runs=syn["computed"] + diag["runs_computed"] + imp["runs_computed"]
                     + left_out["runs_computed"],
                     loop_runs=diag["runs_computed"] + imp["runs_computed"],
+                    loop_tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)),
                     loop_wall_s=t2 - t1, improve_evaluations=imp["evaluations"])
         case["rmse_fall"] = 1.0 - case["rmse_after"] / case["rmse_before"]
         case["recovered_error"] = (abs(imp["values"][p.name] - value) / abs(value)

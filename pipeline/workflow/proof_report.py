@@ -19,7 +19,8 @@ def summary_markdown(result, design):
              "Recovered: the fitted value +- its standard error with the knobs free.", "",
              "| hidden effect | value | ranked first | top | verdict | recovered | "
              "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
-             "| loop runs | loop wall [s] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| loop tests (run now) | loop wall [s] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in result["cases"]:
         rec = "-" if c["recovered_value"] is None else (
             f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
@@ -29,7 +30,7 @@ def summary_markdown(result, design):
                      f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "
                      f"{c['rmse_after']:.2f} | "
                      f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
-                     f"{c['loop_runs']} | {c['loop_wall_s']:.0f} |")
+                     f"{c['loop_tests']} ({c['loop_runs']}) | {c['loop_wall_s']:.0f} |")
     lines += ["", "No hidden effect: each noise seed measures its own packings, never seen "
               "by the model, with replicate specimens. Calibrated, the lack-of-fit p-values "
               "are uniform over [0, 1].", "",

@@ -162,7 +162,7 @@ def test_a_screening_on_the_same_model_holds_and_agrees(hidden_friction, work):
     assert d["compared"] == 12 and d["beyond"] == 0 and d["agree"]
     assert all(p["z"] == 0.0 and p["rel"] == 0.0 for p in d["points"])
     # everything ran in the fixture's diagnosis: the task cache serves both
-    assert res["runs_computed"] == 0
+    assert res["runs_computed"] == 0 and res["runs_cached"] > 0
 
 
 def test_screen_must_be_coarser_than_the_study(hidden_friction, work):
