@@ -27,6 +27,10 @@ difference from the material as calibrated is what the weak boundary rows
 cost at each size (write it to its own ``--out``). ``--strength-angles`` and
 ``--strength-tests`` restrict the strength part.
 
+Each finished test is also written to ``convergence.partial.csv`` in ``--out`` at
+once (removed when the run ends), so the tests of a stopped run are not lost:
+``--merge`` them into the next.
+
 ``--merge CSV`` adds the tests of an earlier run (this run's win where both
 have a test), so a costly part can run on its own: ``--resolutions fine
 --parts strength --merge results/quartz_schist/convergence.csv``. With
@@ -130,6 +134,13 @@ def _key(row):
     return tuple(row[k] for k in ("part", "resolution", "test", "angle", "packing"))
 
 
+def _write_rows(path, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=sorted({k for r in rows for k in r}))
+        w.writeheader()
+        w.writerows(rows)
+
+
 def _read(path):
     """The tests of an earlier run's convergence.csv, typed as this run's."""
     types = dict(angle=float, packing=int, discs=int, mean_radius_mm=float, value=float,
@@ -231,25 +242,25 @@ def main():
     args = ap.parse_args()
     require(args.material)
     rows = [r for path in args.merge for r in _read(path)]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    partial = out / "convergence.partial.csv"
     jobs = _jobs(args.resolutions, args.strength_resolutions, args.parts, args.packings,
                  args.material, args.strength_angles, args.interface_bonds,
                  args.strength_tests)
     with ProcessPoolExecutor(args.workers) as pool:
         for r in pool.map(_one, jobs):
             rows = [q for q in rows if _key(q) != _key(r)] + [r]
+            _write_rows(partial, rows)
             if not args.json:
                 print(f"{r['part']:8s} {r['resolution']:5s} {r['test']:9s} {r['angle']:4.0f} "
                       f"deg packing {r['packing']}: {r['value']:8.2f} {r['units']} "
                       f"({r['discs']} discs, {r['cracks']} cracks, {r['steps']} steps)",
                       flush=True)
     summary = summarise(rows, args.material, args.interface_bonds)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     (out / "convergence.json").write_text(json.dumps(summary, indent=1) + "\n")
-    with open(out / "convergence.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=sorted({k for r in rows for k in r}))
-        w.writeheader()
-        w.writerows(rows)
+    _write_rows(out / "convergence.csv", rows)
+    partial.unlink(missing_ok=True)
     from pipeline.report.canvas import save
     save(figure(summary), out / "convergence.png")
     if args.json:
