@@ -13,7 +13,7 @@ def _point(angle, model, measured=100.0):
 
 def _diagnosis(order, verdict, models, sigma=None):
     return dict(ranking=[dict(effect=e) for e in order], verdict=dict(verdict=verdict),
-                runs_computed=7, runs_cached=3, points=[_point(a, m) for a, m in models.items()],
+                runs_computed=7, points=[_point(a, m) for a, m in models.items()],
                 sigma=sigma)
 
 
