@@ -90,12 +90,18 @@ def jaeger_rows(matrix, cw, phiw_deg):
     return rows
 
 
+def matrix_envelope(matrix):
+    """(cohesion [MPa], friction angle [deg]) of the Mohr-Coulomb envelope
+    through the matrix's UCS and 4 MPa strength ({0.0: ..., 4.0: ...})."""
+    return mohr_coulomb([0.0, 4.0], [matrix[0.0], matrix[4.0]])[:2]
+
+
 def mclamore_gray_rows(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
     """Jaeger's points (jaeger_rows) under McLamore and Gray's variation,
     its constants chosen so that the envelope at 0 deg passes through
     ``matrix`` and, at ``beta_min_deg``, the cohesion is ``c_ratio`` of that
     envelope's and the friction angle ``phi_min_deg``."""
-    c_ref, phi_ref = mohr_coulomb([0.0, 4.0], [matrix[0.0], matrix[4.0]])[:2]
+    c_ref, phi_ref = matrix_envelope(matrix)
     tan_ref = math.tan(math.radians(phi_ref))
     # the weight at 0 deg, which the constants absorb
     w0 = math.cos(math.radians(2.0 * beta_min_deg)) ** n
@@ -123,7 +129,7 @@ def continuum_sets(lab, noise=0.03, seed=0):
     shear = 0.6 * saint_venant_shear(e_n, e_p, nu)
     cw, phiw = 9.0, 30.0
     mg_c_ratio, mg_phi_min, mg_beta_min = 0.7, 30.0, 60.0
-    c_ref, phi_ref = mohr_coulomb([0.0, 4.0], [matrix[0.0], matrix[4.0]])[:2]
+    c_ref, phi_ref = matrix_envelope(matrix)
     return [
         dict(name="jaeger_plane_of_weakness", expected="weak_bedding",
              theory=(f"Jaeger's single plane of weakness: the lab's 0 deg strength as an "
