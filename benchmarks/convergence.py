@@ -240,6 +240,9 @@ def main():
     ap.add_argument("--out", default=str(RESULTS), help="folder for the json, csv and png")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON only")
     args = ap.parse_args()
+    bad = [a for a in args.strength_angles if not 0.0 <= a <= 90.0]
+    if bad:
+        ap.error(f"--strength-angles: {bad[0]:g} is outside the allowed range [0, 90] deg")
     require(args.material)
     rows = [r for path in args.merge for r in _read(path)]
     out = Path(args.out)
