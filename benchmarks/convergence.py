@@ -12,19 +12,23 @@ Parts (``--parts``):
   the ``--strength-resolutions`` (default quick, paper, fine; tiny's discs are a
   twentieth of the specimen's width). A fine UCS test takes about 8 x a paper one.
 
-Targets (the physics issue's): E(90)/E(0) at paper and fine within 5 % of each
-other and quick within 10 % of paper; UCS packing means at paper and fine
-within one packing standard deviation. The summary says which are met.
+Targets: E(90)/E(0) at paper and fine within 5 % of each other and quick within
+10 % of paper; UCS packing means at paper and fine within one packing standard
+deviation. The summary says which are met, and checks the Brazilian strength's
+packing means at paper and fine the same way.
 
 Writes ``convergence.json`` (``e90_over_e0`` {resolution: value}, ``e_gpa``,
 ``ucs_mpa`` and ``brazilian_mpa`` {resolution: {angle: [mean, std]}}, the
-targets), ``convergence.csv`` (every test) and ``convergence.png`` (each
+targets and checks), ``convergence.csv`` (every test) and ``convergence.png`` (each
 property against the mean radius, packing spread as bars) to ``--out``.
 
 ``--interface-bonds mica_mica`` (or ``quartz_quartz``) gives the bonds across
 the band boundary that mineral's tensile strength and cohesion, a control: the
 difference from the material as calibrated is what the weak boundary rows
-cost at each size (write it to its own ``--out``). ``--strength-angles`` and
+cost at each size (write it to its own ``--out``). ``--fracture-energy G`` gives
+every bond the fracture energy G [J/m2], another control: a bond softens past its
+strength and dissipates G per unit area at every size, where a brittle bond's
+sigma_b^2 / (2 k_n) halves with the radius. ``--strength-angles`` and
 ``--strength-tests`` restrict the strength part.
 
 Each finished test is also written to ``convergence.partial.csv`` in ``--out`` at
@@ -40,7 +44,8 @@ Usage: python benchmarks/convergence.py [--resolutions tiny quick paper fine]
        [--strength-resolutions quick paper fine] [--parts elastic strength]
        [--strength-angles 0 45 90] [--strength-tests ucs brazilian] [--packings 3]
        [--material paper]
-       [--interface-bonds mica_mica] [--merge CSV] [--out results/quartz_schist] [--json]
+       [--interface-bonds mica_mica] [--fracture-energy J_PER_M2] [--merge CSV]
+       [--out results/quartz_schist] [--json]
 """
 import argparse
 import csv
@@ -52,6 +57,7 @@ from pathlib import Path
 import numpy as np
 
 from calibrated import RESULTS, require, study_and_material
+from dem_core.material import FAMILIES
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 STRENGTH_ANGLES = (0.0, 45.0, 90.0)
@@ -77,12 +83,9 @@ def _one(job):
     from pipeline.run import experiment
     from pipeline.run.packings import packing
     from pipeline.run.properties import tangent_modulus
-    part, name, test, angle, k, calibration, interface_bonds = job
+    part, name, test, angle, k, calibration, variant = job
     study, material = study_and_material(calibration)
-    if interface_bonds:
-        own = getattr(material, interface_bonds)
-        material = replace(material, mica_quartz=replace(
-            material.mica_quartz, tensile_strength=own.tensile_strength, cohesion=own.cohesion))
+    material = _variant(material, *variant)
     spec = _spec(study, name, test, angle, k)
     model = Model.of(material)
     pk = packing(experiment.packing_key(spec))
@@ -104,16 +107,30 @@ def _one(job):
                                                     and rec["central_cracks_at_peak"] == 0))
 
 
+def _variant(material, interface_bonds=None, fracture_energy=None):
+    """The controls' changes to the calibrated material: the band boundary's
+    bonds with a mineral's strengths, every bond's fracture energy [J/m2]."""
+    if interface_bonds:
+        own = getattr(material, interface_bonds)
+        material = replace(material, mica_quartz=replace(
+            material.mica_quartz, tensile_strength=own.tensile_strength, cohesion=own.cohesion))
+    if fracture_energy is not None:
+        material = replace(material, **{f: replace(getattr(material, f),
+                                                   fracture_energy=fracture_energy)
+                                        for f in FAMILIES})
+    return material
+
+
 def _jobs(resolutions, strength_resolutions, parts, packings, calibration,
-          strength_angles=STRENGTH_ANGLES, interface_bonds=None,
+          strength_angles=STRENGTH_ANGLES, variant=(None, None),
           strength_tests=STRENGTH_TESTS):
     jobs = []
     for name in resolutions:
         if "elastic" in parts:
-            jobs += [("elastic", name, "ucs", a, k, calibration, interface_bonds)
+            jobs += [("elastic", name, "ucs", a, k, calibration, variant)
                      for a in ANGLES for k in range(packings)]
         if "strength" in parts and name in strength_resolutions:
-            jobs += [("strength", name, t, a, k, calibration, interface_bonds)
+            jobs += [("strength", name, t, a, k, calibration, variant)
                      for t in strength_tests for a in strength_angles
                      for k in range(packings)]
     return sorted(jobs, key=lambda j: -COST[j[1]])
@@ -150,12 +167,14 @@ def _read(path):
                 for r in csv.DictReader(f)]
 
 
-def summarise(rows, calibration, interface_bonds=None):
+def summarise(rows, calibration, interface_bonds=None, fracture_energy=None):
     e = _stats(rows, "elastic", "ucs")
     ucs_mpa = _stats(rows, "strength", "ucs")
     material = f"quartz schist, {calibration}-resolution calibration"
     if interface_bonds:
         material += f", the bonds across the band boundary with {interface_bonds}'s strengths"
+    if fracture_energy is not None:
+        material += f", every bond's fracture energy {fracture_energy:g} J/m2"
     out = dict(material=material,
                e90_over_e0={r: v["90"][0] / v["0"][0] for r, v in e.items()
                             if "0" in v and "90" in v},
@@ -175,6 +194,15 @@ def summarise(rows, calibration, interface_bonds=None):
             targets[f"UCS {a} deg paper vs fine within one packing std"] = (
                 abs(mf - m) <= max(s, sf))
     out["targets"] = targets
+    # what a calibration on sigma_t rests on
+    braz, checks = out["brazilian_mpa"], {}
+    if {"paper", "fine"} <= set(braz):
+        for a, (m, s) in braz["paper"].items():
+            if a in braz["fine"]:
+                mf, sf = braz["fine"][a]
+                checks[f"Brazilian {a} deg paper vs fine within one packing std"] = (
+                    abs(mf - m) <= max(s, sf))
+    out["checks"] = checks
     return out
 
 
@@ -235,6 +263,8 @@ def main():
     ap.add_argument("--interface-bonds", choices=("mica_mica", "quartz_quartz"),
                     help="a control: the bonds across the band boundary with this mineral's "
                     "tensile strength and cohesion")
+    ap.add_argument("--fracture-energy", type=float, metavar="J_PER_M2",
+                    help="a control: every family's bond fracture energy [J/m2] (0: brittle)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--merge", nargs="+", default=[], help="convergence.csv of earlier runs")
     ap.add_argument("--out", default=str(RESULTS), help="folder for the json, csv and png")
@@ -243,14 +273,20 @@ def main():
     bad = [a for a in args.strength_angles if not 0.0 <= a <= 90.0]
     if bad:
         ap.error(f"--strength-angles: {bad[0]:g} is outside the allowed range [0, 90] deg")
+    if args.fracture_energy is not None and not 0.0 <= args.fracture_energy <= 1e6:
+        ap.error(f"--fracture-energy: {args.fracture_energy:g} J/m2 is outside the allowed "
+                 "range [0, 1e6]")
     require(args.material)
     rows = [r for path in args.merge for r in _read(path)]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     partial = out / "convergence.partial.csv"
     jobs = _jobs(args.resolutions, args.strength_resolutions, args.parts, args.packings,
-                 args.material, args.strength_angles, args.interface_bonds,
-                 args.strength_tests)
+                 args.material, args.strength_angles,
+                 (args.interface_bonds, args.fracture_energy), args.strength_tests)
+    if not jobs and not rows:
+        ap.error("nothing to run or summarise: --resolutions names none that --parts and "
+                 "--strength-resolutions select, and there is no --merge")
     with ProcessPoolExecutor(args.workers) as pool:
         for r in pool.map(_one, jobs):
             rows = [q for q in rows if _key(q) != _key(r)] + [r]
@@ -260,7 +296,7 @@ def main():
                       f"deg packing {r['packing']}: {r['value']:8.2f} {r['units']} "
                       f"({r['discs']} discs, {r['cracks']} cracks, {r['steps']} steps)",
                       flush=True)
-    summary = summarise(rows, args.material, args.interface_bonds)
+    summary = summarise(rows, args.material, args.interface_bonds, args.fracture_energy)
     (out / "convergence.json").write_text(json.dumps(summary, indent=1) + "\n")
     _write_rows(out / "convergence.csv", rows)
     partial.unlink(missing_ok=True)
@@ -271,7 +307,7 @@ def main():
         return
     for name, value in summary["e90_over_e0"].items():
         print(f"E(90)/E(0) {name:5s}: {value:.3f}")
-    for target, met in summary["targets"].items():
+    for target, met in {**summary["targets"], **summary["checks"]}.items():
         print(f"{'met' if met else 'NOT met'}: {target}")
 
 

@@ -74,7 +74,8 @@ class Effect:
 def _changed(fj, **arrays):
     """A new contact table with ``arrays`` replaced and the state the kernels
     update in place copied, so the original stays as it was."""
-    fresh = dict(state=fj.state.copy(), fs=fj.fs.copy(), active=fj.active.copy())
+    fresh = dict(state=fj.state.copy(), fs=fj.fs.copy(), active=fj.active.copy(),
+                 dmg=fj.dmg.copy())
     fresh.update(arrays)
     return replace(fj, **fresh)
 

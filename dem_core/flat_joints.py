@@ -15,8 +15,10 @@ class FlatJoints:
 
     ``g0`` is the surface gap at installation (the interface is made flush there,
     so installation is stress-free) and ``th0`` the relative rotation then.
-    ``kn``/``ks`` are per unit area [Pa/m]; strengths [Pa]; ``state`` holds one
-    code per element (3 bonded, 0 slit, 1 broken in tension, 2 broken in shear).
+    ``kn``/``ks`` are per unit area [Pa/m]; strengths [Pa]; ``gf`` the bonds'
+    fracture energy [J/m2]; ``state`` holds one code per element (3 bonded,
+    4 bonded and softening, 0 slit, 1 broken in tension, 2 broken in shear) and
+    ``dmg`` a softening element's largest opening [m].
     ``kind`` is 0 for a flat joint, 1 for a smooth joint whose unit plane
     normal ``jn`` points from disc i to disc j (then ``g0`` is the centres'
     separation along ``jn`` at installation).
@@ -38,6 +40,8 @@ class FlatJoints:
     active: np.ndarray
     kind: np.ndarray
     jn: np.ndarray
+    gf: np.ndarray
+    dmg: np.ndarray
 
     @classmethod
     def empty(cls, n_elements=4):
@@ -46,7 +50,8 @@ class FlatJoints:
         return cls(zi, zi.copy(), z, z.copy(), z.copy(), z.copy(), z.copy(), z.copy(),
                    z.copy(), z.copy(), z.copy(), np.zeros(0, np.int8),
                    np.zeros((0, n_elements), np.int8), np.zeros((0, n_elements)),
-                   np.zeros(0, np.uint8), np.zeros(0, np.int8), np.zeros((0, 2)))
+                   np.zeros(0, np.uint8), np.zeros(0, np.int8), np.zeros((0, 2)),
+                   z.copy(), np.zeros((0, n_elements)))
 
     def __len__(self):
         return self.i.shape[0]
@@ -91,7 +96,8 @@ def build_flat_joints(pos, rad, rot, label, pairs, gaps, draws, material):
         cb=arr["cohesion"][fam], tanphi=tanphi, mu=arr["friction"][fam],
         family=fam, state=state, fs=np.zeros((len(pi), nr)),
         active=np.ones(len(pi), np.uint8), kind=np.zeros(len(pi), np.int8),
-        jn=np.zeros((len(pi), 2)))
+        jn=np.zeros((len(pi), 2)), gf=arr["fracture_energy"][fam],
+        dmg=np.zeros((len(pi), nr)))
 
 
 def interface_stiffness(fj):

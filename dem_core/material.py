@@ -20,6 +20,9 @@ STRENGTH_PARAMETERS = (
     Parameter("friction", None, 0.0, 10.0, "1",
               "residual friction coefficient of slits and broken elements"),
     Parameter("bonded_fraction", 0.86, 0.0, 1.0, "1", "share of bonded contacts or elements"),
+    # 0 (or below sigma_b^2 / (2 k_n)): brittle, the bond breaks at its strength
+    Parameter("fracture_energy", 0.0, 0.0, 1e6, "J/m2",
+              "energy a bond dissipates per unit area as it opens to failure"),
 )
 FAMILY_PARAMETERS = (
     Parameter("emod", None, 0.0, 1e13, "Pa", "flat-joint effective modulus E*", lo_open=True),
@@ -58,6 +61,9 @@ class BondParams:
     friction_angle_deg : bond friction angle phi_b [deg] in tau_c = c_b - sigma tan(phi_b).
     friction : residual (sliding) friction coefficient mu [-].
     bonded_fraction : share of bonded contacts (or elements) at genesis [-].
+    fracture_energy : G_f [J/m2], the area under the bond's tension-opening
+        curve; above sigma_b^2 / (2 k_n) the bond softens linearly past its
+        strength instead of breaking there (dem_core.kernels.flat_joint).
     """
     PARAMETERS = STRENGTH_PARAMETERS
     tensile_strength: float
@@ -65,6 +71,7 @@ class BondParams:
     friction_angle_deg: float
     friction: float
     bonded_fraction: float = 0.86
+    fracture_energy: float = 0.0
 
     def validate(self, owner):
         for p in self.PARAMETERS:

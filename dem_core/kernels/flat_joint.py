@@ -5,6 +5,14 @@ into ``nr`` equal elements; the normal force and bending moment of each element 
 integrated in closed form from the linear gap field g(s) = g_c - theta_b * s, and
 strength is checked at the element centroids.
 
+An element whose bonds carry a fracture energy ``gf`` [J/m2] larger than the
+elastic energy they store at their strength, sigma_b^2 / (2 k_n), does not break
+at sigma_b: it softens linearly to zero stress at the opening w_f = 2 gf / sigma_b,
+unloads along the secant to the origin, and its cohesion falls with its tensile
+capacity. The energy a bond dissipates per unit area is then gf whatever the
+particle size; a brittle bond's, sigma_b^2 / (2 k_n), grows with the radius (k_n
+falls as 1 / R), and with it the fracture toughness of the assembly.
+
 A contact of kind SMOOTH is a smooth joint (Mas Ivars et al. 2011): the same
 elements and strengths, but its normal is the fixed joint-plane normal instead
 of the line of centres, its opening is the centres' separation along that
@@ -16,10 +24,12 @@ import numpy as np
 
 from dem_core.jit import jit, jit_inline
 
+# element states; the codes below BONDED carry no bond
 UNBONDED = 0        # slit at genesis
 BROKEN_TENSION = 1
 BROKEN_SHEAR = 2
 BONDED = 3
+SOFTENING = 4       # bonded, past its tensile strength, on the softening branch
 
 FLAT = 0            # contact kinds
 SMOOTH = 1
@@ -62,6 +72,7 @@ def flat_joint_forces(discs, bonds, cracks, delete_gap_ratio, dt, step, time):
     fj_kn, fj_ks, fj_sigb, fj_cb, fj_tanphi = bonds.kn, bonds.ks, bonds.sigb, bonds.cb, bonds.tanphi
     fj_mu, fj_family, fj_state, fj_fs = bonds.mu, bonds.family, bonds.state, bonds.fs
     fj_active, fj_kind, fj_jn = bonds.active, bonds.kind, bonds.jn
+    fj_gf, fj_dmg = bonds.gf, bonds.dmg
     crack_f, crack_i, n_cracks = cracks.f, cracks.i, cracks.n
     nr = fj_state.shape[1]
     cap = crack_f.shape[0]
@@ -147,14 +158,32 @@ def flat_joint_forces(discs, bonds, cracks, delete_gap_ratio, dt, step, time):
                 ge = gc - thb * se
                 fs = fj_fs[c, e] - ks_ae * dus
                 st = fj_state[c, e]
-                if st == BONDED:
-                    fe = kn * le * ge
-                    me = -kn * le * le * le / 12.0 * thb
-                    sig = kn * ge
+                if st == BONDED or st == SOFTENING:
+                    sigb = fj_sigb[c]
                     mode = 0
-                    if sig > fj_sigb[c]:
-                        mode = BROKEN_TENSION
-                    elif abs(fs) / le > fj_cb[c] - sig * fj_tanphi[c]:
+                    if st == BONDED and kn * ge > sigb:
+                        if 2.0 * fj_gf[c] * kn > sigb * sigb:
+                            st = SOFTENING
+                            fj_state[c, e] = SOFTENING
+                        else:
+                            mode = BROKEN_TENSION
+                    # tension-side stiffness and the share of strength left
+                    ke = kn
+                    left = 1.0
+                    if st == SOFTENING:
+                        gmax = max(fj_dmg[c, e], ge)
+                        fj_dmg[c, e] = gmax
+                        wf = 2.0 * fj_gf[c] / sigb
+                        if gmax >= wf:
+                            mode = BROKEN_TENSION
+                        else:
+                            left = (wf - gmax) / (wf - sigb / kn)
+                            if ge > 0.0:
+                                ke = left * sigb / gmax
+                    fe = ke * le * ge
+                    me = -ke * le * le * le / 12.0 * thb
+                    sig = ke * ge
+                    if mode == 0 and abs(fs) / le > left * fj_cb[c] - sig * fj_tanphi[c]:
                         mode = BROKEN_SHEAR
                     if mode != 0:
                         st = mode
@@ -173,7 +202,7 @@ def flat_joint_forces(discs, bonds, cracks, delete_gap_ratio, dt, step, time):
                         n_cracks[0] = k + 1
                     else:
                         n_bonded += 1
-                if st != BONDED:
+                if st < BONDED:             # a slit or broken element
                     fe, me = unbonded_element(ge, thb, le, kn)
                     fmax = -fj_mu[c] * fe
                     if fe >= 0.0:

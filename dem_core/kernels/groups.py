@@ -11,7 +11,7 @@ from collections import namedtuple
 Discs = namedtuple("Discs", "pos vel rot spin rad mass inertia force moment ref_pos")
 # the persistent flat-joint table (dem_core.flat_joints.FlatJoints)
 Bonds = namedtuple("Bonds", "i j g0 th0 rbar kn ks sigb cb tanphi mu family state fs "
-                            "active kind jn")
+                            "active kind jn gf dmg")
 # candidate pairs of linear frictional contacts
 Linear = namedtuple("Linear", "i j kn ks mu fs")
 # rigid walls (dem_core.walls.Walls) with their candidate discs and servo state

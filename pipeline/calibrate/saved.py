@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from dem_core import MODEL_VERSION
-from pipeline.calibrate.stages import PLATEN_NOTE, STAGES, TOLERANCE, calibrate
+from pipeline.calibrate.stages import PLATEN_NOTE, TOLERANCE, calibrate, study_stages
 from pipeline.run.cache import json_default
 from pipeline.spec.quantities import PROPERTIES
 from pipeline.spec.resolution import RESOLUTIONS, finest_first
@@ -96,7 +96,8 @@ def calibration_key(study):
         resolution=study.resolution,
         radii=study.radii_mm, mica=study.mica_thickness_mm,
         quartz=study.quartz_thickness_mm, speed=study.platen_speed, seed=study.seed,
-        stages=STAGES, model=MODEL_VERSION, boundary=study.lateral_boundary)
+        stages=study_stages(study.material), model=MODEL_VERSION,
+        boundary=study.lateral_boundary)
     if study.effects:
         inputs["effects"] = study.effects
     if study.brazilian_jaws != "flat":

@@ -16,20 +16,23 @@ import numpy as np
 from scipy import optimize
 
 from pipeline.calibrate.evaluation import AngleEvaluator
-from pipeline.spec.knobs import KNOBS, scaled_material
+from pipeline.spec.knobs import KNOBS, knob_acts, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS
 from pipeline.spec.study import ROUNDS
 
 # Deformability first: E* sets E_t50, which the strength knobs barely move.
 # Then strength, all four quantities together, because no knob moves one alone:
-# the residual friction sets the ratio of UCS to Brazilian strength, and only
-# trading the bond cohesion against the bond strength tilts the Mohr-Coulomb
-# envelope. The measured sensitivities behind this are in docs/modelling.md
-# (Calibration); the bond friction angle is saturated there and not fitted.
-# The stages repeat until all five quantities agree.
+# the residual friction and the bonds' fracture energy set the ratio of UCS to
+# Brazilian strength, and only trading the bond cohesion against the bond
+# strength tilts the Mohr-Coulomb envelope. The measured sensitivities behind
+# this are in docs/modelling.md (Calibration); the bond friction angle is
+# saturated there and not fitted. The stages repeat until all five quantities
+# agree. A knob that scales nothing in a study's material (a fracture energy
+# scale on brittle bonds) is left out of its stages (study_stages).
 STAGES = (("deformability", ("emod_scale",), ("youngs_modulus",)),
-          ("strength", ("strength_scale", "friction_scale", "cohesion_scale"),
+          ("strength", ("strength_scale", "friction_scale", "cohesion_scale",
+                        "fracture_energy_scale"),
            ("ucs", "tensile_strength", "cohesion", "friction_angle")))
 STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
                "tensile_strength": ("brazilian",), "cohesion": TESTS,
@@ -44,6 +47,14 @@ TOLERANCE = 0.05
 # a disc that peaked with no central crack broke at a loading point: the ISRM
 # method rejects the test, and its peak is a contact strength
 PLATEN_NOTE = "a Brazilian disc broke at a platen: its peak is not the tensile strength"
+
+
+def study_stages(material, stages=STAGES):
+    """``stages`` without the knobs that scale nothing in the user-unit
+    ``material``: their Jacobian column would be zero at the price of a batch
+    of virtual tests per Jacobian."""
+    return tuple((name, tuple(k for k in names if knob_acts(k, material)), quantities)
+                 for name, names, quantities in stages)
 
 
 class _Converged(Exception):
@@ -148,7 +159,7 @@ class _Stage:
 
 def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
               brazilian_packings=None, start=None, jacobians=None, rounds=ROUNDS,
-              tolerance=TOLERANCE, max_evals=8, stages=STAGES, log=print):
+              tolerance=TOLERANCE, max_evals=8, stages=None, log=print):
     """Fit the KNOBS to the lab values at ``angle``, stage by stage, repeating the
     stages (at most ``rounds`` times) until every quantity is within
     ``tolerance``. The model values are means over ``packings`` packings, the
@@ -156,8 +167,10 @@ def calibrate(study, measurements, client, cache_dir, angle=0.0, packings=1,
     dict with the knobs, the calibrated material, the model and lab values, and
     the run counts. ``start`` (knob values) is the first guess and
     ``jacobians`` ({stage: matrix in log knobs}) the sensitivities, both e.g.
-    from a calibration at a coarser resolution."""
+    from a calibration at a coarser resolution. ``stages`` default to the
+    study's (study_stages)."""
     t0 = time.perf_counter()
+    stages = study_stages(study.material) if stages is None else stages
     targets, confs, derived = calibration_targets(measurements, angle)
     if derived:
         log(f"  cohesion {targets['cohesion']:.4g} MPa and friction angle "

@@ -23,6 +23,8 @@ KNOBS = {k.name: k for k in (
           "multiplies every family's k_n / k_s (the interface's by dividing its k_s)"),
     _knob("friction_scale", 0.1, 100.0,
           "multiplies every family's residual friction coefficient"),
+    _knob("fracture_energy_scale", 0.01, 100.0,
+          "multiplies every family's bond fracture energy [J/m2]"),
 )}
 # the family fields (pipeline.spec.microparameters) each knob scales, with the
 # power of the knob that multiplies them; a family without the field is left alone
@@ -33,7 +35,15 @@ KNOB_FIELDS = {"emod_scale": (("emod_gpa", 1), ("normal_stiffness_gpa_per_m", 1)
                "friction_angle_scale": (("friction_angle_deg", 1),),
                "bonded_fraction_scale": (("bonded_fraction", 1),),
                "kratio_scale": (("kratio", 1), ("shear_stiffness_gpa_per_m", -1)),
-               "friction_scale": (("friction", 1),)}
+               "friction_scale": (("friction", 1),),
+               "fracture_energy_scale": (("fracture_energy_j_per_m2", 1),)}
+
+
+def knob_acts(name, material):
+    """Whether knob ``name`` scales anything in the user-unit ``material``: a
+    scale on a field no family has, or has at zero, changes nothing."""
+    fields = [f for f, _ in KNOB_FIELDS[name]]
+    return any(material[fam].get(f, 0.0) for fam in FAMILIES for f in fields)
 
 
 def scaled_material(base, knobs):

@@ -33,7 +33,10 @@ _STRENGTH_FIELDS = (
     _user("friction_angle_deg", "friction_angle_deg"),
     _user("friction", "friction"),
     _user("bonded_fraction", "bonded_fraction"),
+    _user("fracture_energy", "fracture_energy_j_per_m2"),
 )
+# fields a family may leave out: their default switches them off
+OPTIONAL_FIELDS = ("fracture_energy_j_per_m2",)
 FAMILY_FIELDS = {f[0].name: f for f in (
     _user("emod", "emod_gpa", 1e9, "GPa"),
     _user("kratio", "kratio"),
@@ -127,11 +130,11 @@ def to_material(spec):
                 "and kratio at a given particle size)")
         _unknown(f"material.{fam}", entry, tuple(fields))
         for name in fields:
-            if name not in entry:
+            if name not in entry and name not in OPTIONAL_FIELDS:
                 raise ValueError(f"material.{fam}.{name} is missing")
         fams[fam] = kind(**{
             engine: p.check(entry[name], f"material.{fam}.{name}") * factor
-            for name, (p, engine, factor) in fields.items()})
+            for name, (p, engine, factor) in fields.items() if name in entry})
     glob = {engine: p.check(spec[name], f"material.{name}") * factor
             for name, (p, engine, factor) in GLOBAL_FIELDS.items() if name in spec}
     for name, choices in CHOICE_FIELDS.items():

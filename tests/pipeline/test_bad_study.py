@@ -29,6 +29,8 @@ CASES = [
     (dict(material=material(emod_gpa=0.0)), "emod_gpa"),
     (dict(material=dict(material(), density=-1.0)), "density"),
     (dict(material=material(tensile_strength_mpa=-3.0)), "tensile_strength_mpa"),
+    (dict(material=material(fracture_energy_j_per_m2=-5.0)),
+     "mica_mica.fracture_energy_j_per_m2 = -5.0 J/m2 is outside the allowed range [0, "),
     (dict(material={"mica_mica": ROCK, "quartz_quartz": ROCK}), "mica_quartz"),
     (dict(material=material(cohesoin_mpa=3.0)), "cohesoin_mpa"),
     (dict(anglse_deg=[0]), "anglse_deg"),

@@ -9,7 +9,7 @@ import pytest
 
 from pipeline.calibrate import evaluation, saved, stages
 from pipeline.calibrate.saved import calibration_table
-from pipeline.calibrate.stages import GOAL, calibrate
+from pipeline.calibrate.stages import TOLERANCE, calibrate
 from pipeline.spec.knobs import KNOBS, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS, Point
@@ -53,6 +53,20 @@ def test_knobs_scale_every_family_and_keep_the_ratios(tiny_study):
     assert k["shear_stiffness_gpa_per_m"] == 0.5 * base["shear_stiffness_gpa_per_m"]
     assert k["normal_stiffness_gpa_per_m"] == base["normal_stiffness_gpa_per_m"]
     assert tiny_study.material["mica_mica"]["emod_gpa"] == 30.0     # base untouched
+
+
+def test_the_fracture_energy_knob_is_fitted_only_where_a_bond_has_one(tiny_study):
+    brittle = tiny_study.material
+    names = dict((n, k) for n, k, _ in stages.study_stages(brittle))
+    assert "fracture_energy_scale" not in names["strength"]
+    assert names["strength"] == ("strength_scale", "friction_scale", "cohesion_scale")
+    soft = json.loads(json.dumps(brittle))
+    soft["quartz_quartz"]["fracture_energy_j_per_m2"] = 20.0
+    names = dict((n, k) for n, k, _ in stages.study_stages(soft))
+    assert names["strength"][-1] == "fracture_energy_scale"
+    scaled = scaled_material(soft, dict(fracture_energy_scale=1.5))
+    assert scaled["quartz_quartz"]["fracture_energy_j_per_m2"] == 30.0
+    assert "fracture_energy_j_per_m2" not in scaled["mica_mica"]
 
 
 @pytest.mark.parametrize("knobs, words", [
@@ -137,8 +151,8 @@ def test_a_bad_calibration_block_is_refused_before_anything_runs(tmp_path):
 
 def test_calibration_recovers_knobs_that_made_the_data(tiny_study, tmp_path):
     """Lab values made by the model at known knobs; calibration from all-ones
-    must land on values that reproduce them (E and sigma_t within 3 %) and near
-the hidden knobs."""
+    must land on values that reproduce them (E and sigma_t within the
+    calibration's tolerance) and near the hidden knobs."""
     hidden = dict(emod_scale=1.4, strength_scale=0.75)
     client, cluster = open_client(2)
     try:
@@ -157,8 +171,11 @@ the hidden knobs."""
         client.close()
         cluster.close()
     for q in ("youngs_modulus", "tensile_strength"):
-        # within the goal at which a stage stops
-        assert abs(result["model"][q] / truth[q] - 1) <= GOAL, (q, result["model"][q], truth[q])
+        # a stage stops within GOAL at its own point, and a later stage moves the
+        # earlier quantities (a weaker bond cracks sooner, which lowers E_t50):
+        # the rounds repeat until every quantity is within TOLERANCE
+        assert abs(result["model"][q] / truth[q] - 1) <= TOLERANCE, (
+            q, result["model"][q], truth[q])
     assert abs(result["knobs"]["emod_scale"] / 1.4 - 1) < 0.1
     assert abs(result["knobs"]["strength_scale"] / 0.75 - 1) < 0.1
     assert result["runs_computed"] > 0 and result["evaluations"] >= 3
