@@ -36,9 +36,10 @@ once (removed when the run ends), so the tests of a stopped run are not lost:
 ``--merge`` them into the next.
 
 ``--merge CSV`` adds the tests of an earlier run (this run's win where both
-have a test), so a costly part can run on its own: ``--resolutions fine
---parts strength --merge results/quartz_schist/convergence.csv``. With
-``--resolutions`` and nothing after it, the earlier tests are only summarised.
+have a test, and the last file's where merged files share one), so a costly
+part can run on its own: ``--resolutions fine --parts strength --merge
+results/quartz_schist/convergence.csv``. With ``--resolutions`` and nothing
+after it, the earlier tests are only summarised.
 
 Usage: python benchmarks/convergence.py [--resolutions tiny quick paper fine]
        [--strength-resolutions quick paper fine] [--parts elastic strength]
@@ -277,7 +278,8 @@ def main():
         ap.error(f"--fracture-energy: {args.fracture_energy:g} J/m2 is outside the allowed "
                  "range [0, 1e6]")
     require(args.material)
-    rows = [r for path in args.merge for r in _read(path)]
+    # a test in several merged files counts once (the last file's)
+    rows = list({_key(r): r for path in args.merge for r in _read(path)}.values())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     partial = out / "convergence.partial.csv"
