@@ -23,16 +23,18 @@ from pipeline.spec.study import ROUNDS
 
 # Deformability first: E* sets E_t50, which the strength knobs barely move.
 # Then strength, all four quantities together, because no knob moves one alone:
-# the residual friction and the bonds' fracture energy set the ratio of UCS to
-# Brazilian strength, and only trading the bond cohesion against the bond
-# strength tilts the Mohr-Coulomb envelope. The measured sensitivities behind
-# this are in docs/modelling.md (Calibration); the bond friction angle is
-# saturated there and not fitted. The stages repeat until all five quantities
-# agree. A knob that scales nothing in a study's material (a fracture energy
-# scale on brittle bonds) is left out of its stages (study_stages).
+# the residual friction and the bonded fraction set the ratio of UCS to
+# Brazilian strength (at paper resolution the friction's hold on it saturates,
+# and only the bonded fraction moves it far enough), and only trading the bond
+# cohesion against the bond strength tilts the Mohr-Coulomb envelope. The
+# measured sensitivities behind this are in docs/modelling.md (Calibration); the
+# bond friction angle is saturated there and not fitted. The stages repeat until
+# all five quantities agree. A knob that scales nothing in a study's material (a
+# fracture energy scale on brittle bonds) is left out of its stages
+# (study_stages).
 STAGES = (("deformability", ("emod_scale",), ("youngs_modulus",)),
           ("strength", ("strength_scale", "friction_scale", "cohesion_scale",
-                        "fracture_energy_scale"),
+                        "bonded_fraction_scale", "fracture_energy_scale"),
            ("ucs", "tensile_strength", "cohesion", "friction_angle")))
 STAGE_TESTS = {"youngs_modulus": ("ucs",), "ucs": ("ucs",),
                "tensile_strength": ("brazilian",), "cohesion": TESTS,

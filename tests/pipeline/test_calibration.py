@@ -59,7 +59,8 @@ def test_the_fracture_energy_knob_is_fitted_only_where_a_bond_has_one(tiny_study
     brittle = tiny_study.material
     names = dict((n, k) for n, k, _ in stages.study_stages(brittle))
     assert "fracture_energy_scale" not in names["strength"]
-    assert names["strength"] == ("strength_scale", "friction_scale", "cohesion_scale")
+    assert names["strength"] == ("strength_scale", "friction_scale", "cohesion_scale",
+                                 "bonded_fraction_scale")
     soft = json.loads(json.dumps(brittle))
     soft["quartz_quartz"]["fracture_energy_j_per_m2"] = 20.0
     names = dict((n, k) for n, k, _ in stages.study_stages(soft))
