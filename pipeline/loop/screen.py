@@ -55,7 +55,8 @@ def model_disagreement(coarse_points, fine_points, fine_sigma):
     """The two calibrated models at the points both compared: each point's
     difference in units of the fine diagnosis' sigma (``fine_sigma``, one per
     fine point), the relative difference, and how many differ beyond
-    DISAGREE_Z."""
+    DISAGREE_Z. ``agree`` is None when no point could be compared (none in
+    common, or no sigma): then nothing is known either way."""
     def key(p):
         return p["test"], p["angle_deg"], p["confinement_mpa"], p["quantity"]
     coarse = {key(p): p for p in coarse_points}
@@ -73,4 +74,4 @@ def model_disagreement(coarse_points, fine_points, fine_sigma):
     return dict(points=rows, compared=len(rows),
                 beyond=int((np.abs(zs) > DISAGREE_Z).sum()),
                 rms_z=float(np.sqrt(np.mean(zs ** 2))) if len(zs) else math.nan,
-                agree=bool(len(zs)) and not (np.abs(zs) > DISAGREE_Z).any())
+                agree=bool(not (np.abs(zs) > DISAGREE_Z).any()) if len(zs) else None)

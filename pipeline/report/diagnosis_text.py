@@ -123,7 +123,11 @@ def screening_summary(s):
     lines = [f"screened at '{s['resolution']}' resolution: "
              f"{', '.join(s['coarse_ranking'][:s['keep']])} led ({s['coarse_verdict']}); "
              f"confirmed at the study's resolution: {held}"]
-    if not d["agree"]:
+    if d["agree"] is None:
+        lines.append(f"WARNING no measured point could be compared between the "
+                     f"'{s['resolution']}' model and the study's, so whether they agree is "
+                     "unknown: a ranking at the coarse resolution need not carry over")
+    elif not d["agree"]:
         lines.append(f"WARNING the '{s['resolution']}' model and the study's disagree at "
                      f"{d['beyond']} of {d['compared']} measured points by more than "
                      f"{DISAGREE_Z:g} sigma (RMS {d['rms_z']:.1f} sigma), each on its own "

@@ -40,6 +40,16 @@ def test_a_changed_leader_and_a_disagreement_are_reported():
     assert report.index("+2.5 |") < report.index("-0.2 |")
 
 
+def test_models_with_no_point_in_common_are_not_said_to_disagree():
+    coarse = _diagnosis(["a", "b"], "nothing is missing at this noise level", {0: 100.0})
+    fine = _diagnosis(["a", "b"], "nothing is missing at this noise level", {30: 90.0},
+                      sigma=[2.0])
+    s = screening(coarse, fine, "tiny", 2)
+    assert s["disagreement"]["compared"] == 0 and s["disagreement"]["agree"] is None
+    text = "\n".join(screening_summary(s))
+    assert "no measured point could be compared" in text and "disagree at" not in text
+
+
 def test_a_held_ranking_on_agreeing_models_says_so_without_warning():
     coarse = _diagnosis(["a", "b", "c"], "nothing is missing at this noise level",
                         {0: 100.0, 30: 90.0})
