@@ -14,12 +14,7 @@ from pipeline.spec.study import load_study
 ROOT = Path(__file__).resolve().parents[2]
 
 
-# no paper calibration of this model version reaches the lab (its strength stage
-# stalls: results/quartz_schist/README.md); strict, so the mark goes once one does
-PAPER_PENDING = pytest.mark.xfail(reason="no up-to-date paper calibration", strict=True)
-
-
-@pytest.fixture(scope="module", params=["quick", pytest.param("paper", marks=PAPER_PENDING)])
+@pytest.fixture(scope="module", params=["quick", "paper"])
 def schist(request):
     study = load_study(ROOT / "studies" / "quartz_schist.py", request.param)
     saved = load_saved(study, ROOT / "results" / "quartz_schist")
