@@ -1,6 +1,7 @@
-"""Bit-for-bit fingerprints of five quick virtual tests (calibrated quartz schist:
-UCS, biaxial, Brazilian with curved jaws, and two with effects that reach the
-smooth-joint, platen-friction and strength-scatter code), with their wall times.
+"""Bit-for-bit fingerprints of six quick virtual tests (calibrated quartz schist:
+UCS, biaxial, Brazilian with curved jaws, two with effects that reach the
+smooth-joint, platen-friction and strength-scatter code, and a Brazilian test whose
+bonds carry a fracture energy, for the softening bond law), with their wall times.
 
 A change meant to make the engine faster without changing its physics must
 leave every fingerprint as it was: save them before the change, compare after.
@@ -13,15 +14,24 @@ import hashlib
 import json
 import os
 import sys
+from dataclasses import replace
 
 from calibrated import require, study_and_material
+from dem_core.material import FAMILIES
 
-CASES = (("ucs", 30.0, 0.0, None),
-         ("triaxial", 60.0, 4.0, None),
-         ("brazilian", 45.0, 0.0, None),
+# (test, angle [deg], confinement [MPa], effects, every bond's fracture energy [J/m2])
+CASES = (("ucs", 30.0, 0.0, None, None),
+         ("triaxial", 60.0, 4.0, None, None),
+         ("brazilian", 45.0, 0.0, None, None),
          ("ucs", 45.0, 0.0, {"weak_bedding": {"strength_ratio": 0.5, "joint_friction": 0.4},
-                             "platen_friction": {"friction": 0.3}}),
-         ("triaxial", 15.0, 2.0, {"strength_scatter": {"cov": 0.3}}))
+                             "platen_friction": {"friction": 0.3}}, None),
+         ("triaxial", 15.0, 2.0, {"strength_scatter": {"cov": 0.3}}, None),
+         ("brazilian", 0.0, 0.0, None, 30.0))
+
+
+def _with_fracture_energy(material, gf):
+    return replace(material, **{f: replace(getattr(material, f), fracture_energy=gf)
+                                for f in FAMILIES})
 
 
 def fingerprints():
@@ -29,12 +39,14 @@ def fingerprints():
     from pipeline.run import experiment as vt
     study, material = study_and_material("quick")
     out = {}
-    for test, angle, conf, effects in CASES:
-        rec, res = vt.run(study.spec(test, angle, conf), Model.of(material, effects))
+    for test, angle, conf, effects, gf in CASES:
+        mat = material if gf is None else _with_fracture_energy(material, gf)
+        rec, res = vt.run(study.spec(test, angle, conf), Model.of(mat, effects))
         digest = hashlib.sha256(res.final["pos"].tobytes()
                                 + res.history["axial_stress"].tobytes()).hexdigest()[:16]
-        name = f"{test} {angle:g} deg {conf:g} MPa" + (" + " + ", ".join(effects)
-                                                        if effects else "")
+        name = (f"{test} {angle:g} deg {conf:g} MPa"
+                + (" + " + ", ".join(effects) if effects else "")
+                + (f" + G_f {gf:g} J/m2" if gf is not None else ""))
         out[name] = dict(fingerprint=digest, steps=rec["steps"],
                          wall_time_s=round(rec["wall_time_s"], 2),
                          particle_steps_per_s=rec["n_particles"] * rec["steps"]

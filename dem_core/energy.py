@@ -1,7 +1,7 @@
 """Kinetic and elastic energy, for conservation checks and diagnostics."""
 import numpy as np
 
-from dem_core.kernels.flat_joint import BONDED, SOFTENING
+from dem_core.kernels.flat_joint import BONDED, SOFTENING, softening_branch
 
 
 def kinetic_energy(mass, inertia, vel, spin):
@@ -25,9 +25,8 @@ def bonded_strain_energy(pos, rot, rad, fj):
     bonded = ((fj.state == BONDED) & active) | softening
     kn = np.broadcast_to(fj.kn[:, None], ge.shape)
     with np.errstate(divide="ignore", invalid="ignore"):
-        wf = 2.0 * fj.gf / fj.sigb
-        left = (wf[:, None] - fj.dmg) / (wf - fj.sigb / fj.kn)[:, None]
-        secant = left * fj.sigb[:, None] / fj.dmg
+        _, secant = softening_branch.py_func(fj.dmg, (2.0 * fj.gf / fj.sigb)[:, None],
+                                             fj.sigb[:, None], fj.kn[:, None])
     ke = np.where(softening & (ge > 0.0), secant, kn)
     normal = 0.5 * ke * (le[:, None] * ge ** 2 + (le ** 3 / 12.0 * thb ** 2)[:, None])
     shear = fj.fs ** 2 / (2.0 * (fj.ks * le)[:, None])

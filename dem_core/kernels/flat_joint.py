@@ -36,6 +36,16 @@ SMOOTH = 1
 
 
 @jit_inline
+def softening_branch(gmax, wf, sigb, kn):
+    """Share of the tensile strength an element has left after its largest opening
+    ``gmax`` on the linear softening branch that ends at ``wf``, and the secant
+    normal stiffness back to the origin. Branch-free, so that the numpy energy
+    diagnostic calls its ``py_func`` on arrays."""
+    left = (wf - gmax) / (wf - sigb / kn)
+    return left, left * sigb / gmax
+
+
+@jit_inline
 def unbonded_element(g_e, theta_b, le, kn):
     """Compression-only resultant (F tension-positive, M about the centroid).
 
@@ -177,9 +187,9 @@ def flat_joint_forces(discs, bonds, cracks, delete_gap_ratio, dt, step, time):
                         if gmax >= wf:
                             mode = BROKEN_TENSION
                         else:
-                            left = (wf - gmax) / (wf - sigb / kn)
+                            left, secant = softening_branch(gmax, wf, sigb, kn)
                             if ge > 0.0:
-                                ke = left * sigb / gmax
+                                ke = secant
                     fe = ke * le * ge
                     me = -ke * le * le * le / 12.0 * thb
                     sig = ke * ge
