@@ -13,9 +13,12 @@ degrees of freedom, chi-square with the same sigmas, and the rule before
 beside them the test of the scatter between
 specimens (pipeline.loop.scatter) and the diagnosis' decision, either test
 at half the level. A calibrated test has uniform p: a Kolmogorov-Smirnov p
-well above 0.05 and 1 % of p below 1 %.
+well above 0.05 and 1 % of p below 1 %. With --scatter-factor F the rock's
+specimens scatter F times as much as the model's packings (a strength
+scatter the model lacks), and the share of p below a level is the power.
 
 Usage: python benchmarks/lack_of_fit_calibration.py [--sets 1000] [--seed 7] [--rho 0.7]
+       [--scatter-factor 1]
 """
 import argparse
 from dataclasses import replace
@@ -32,7 +35,7 @@ KINDS = [("ucs", "peak_stress"), ("ucs", "youngs_modulus"), ("triaxial", "peak_s
 VALUES = [80.0, 35.0, 120.0, 8.0]
 
 
-def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03):
+def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03, factor=1.0):
     """{rule: p} of one simulated lab set."""
     n = len(knobs)
     keys = KINDS * (n // len(KINDS))
@@ -41,7 +44,8 @@ def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03):
     shared = rng.standard_normal((len(KINDS), packings))[[KINDS.index(k) for k in keys]]
     model = truth[:, None] * (1 + scatter * (np.sqrt(rho) * shared + np.sqrt(1 - rho)
                                              * rng.standard_normal((n, packings))))
-    rock = truth[:, None] * (1 + np.hypot(scatter, noise) * rng.standard_normal((n, specimens)))
+    rock = truth[:, None] * (1 + np.hypot(factor * scatter, noise)
+                             * rng.standard_normal((n, specimens)))
     m_mean, m_std = model.mean(1), model.std(1, ddof=1)
     r_mean, r_std = rock.mean(1), rock.std(1, ddof=1)
     rho = packing_correlation(keys, model)
@@ -77,7 +81,13 @@ def main():
     ap.add_argument("--sets", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--rho", type=float, default=0.7)
+    ap.add_argument("--scatter-factor", type=float, default=1.0,
+                    help="the rock's specimens scatter this many times the model's packings")
     args = ap.parse_args()
+    for name, value, lo, hi in (("--rho", args.rho, 0.0, 1.0),
+                                ("--scatter-factor", args.scatter_factor, 1.0, 100.0)):
+        if not lo <= value <= hi:
+            ap.error(f"{name} {value:g} is outside [{lo:g}, {hi:g}]")
     rng = np.random.default_rng(args.seed)
     # as the calibration knobs do: four that shift each kind of point together
     # (a strength or stiffness scale) and one of no particular shape
@@ -86,9 +96,11 @@ def main():
                              0.3 * rng.standard_normal(len(kinds))])
     ps = {}
     for _ in range(args.sets):
-        for rule, p in one_set(rng, knobs, args.rho).items():
+        for rule, p in one_set(rng, knobs, args.rho, factor=args.scatter_factor).items():
             ps.setdefault(rule, []).append(p)
-    print(f"{args.sets} lab sets with nothing missing, model errors correlated by "
+    missing = ("nothing missing" if args.scatter_factor == 1 else
+               f"specimens scattering {args.scatter_factor:g} x the model's packings")
+    print(f"{args.sets} lab sets with {missing}, model errors correlated by "
           f"{args.rho:g} within a kind\n")
     print("| rule | Kolmogorov-Smirnov p | p < 1 % | p < 5 % | median p |\n|---|---|---|---|---|")
     for rule, p in ps.items():
