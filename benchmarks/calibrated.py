@@ -23,6 +23,14 @@ def study_and_material(resolution):
     return study, to_material(saved["material"])
 
 
+def with_fracture_energy(material, gf):
+    """``material`` with every family's bond fracture energy set to ``gf`` [J/m2]."""
+    from dataclasses import replace
+    from dem_core.material import FAMILIES
+    return replace(material, **{f: replace(getattr(material, f), fracture_energy=gf)
+                                for f in FAMILIES})
+
+
 def require(resolution):
     """Exit 2 with one line when the calibration is missing (before any work)."""
     try:

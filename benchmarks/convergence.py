@@ -55,9 +55,8 @@ from dataclasses import replace
 import json
 from pathlib import Path
 
-from calibrated import RESULTS, require, study_and_material
+from calibrated import RESULTS, require, study_and_material, with_fracture_energy
 from convergence_summary import figure, summarise
-from dem_core.material import FAMILIES
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 STRENGTH_ANGLES = (0.0, 45.0, 90.0)
@@ -115,9 +114,7 @@ def _variant(material, interface_bonds=None, fracture_energy=None):
         material = replace(material, mica_quartz=replace(
             material.mica_quartz, tensile_strength=own.tensile_strength, cohesion=own.cohesion))
     if fracture_energy is not None:
-        material = replace(material, **{f: replace(getattr(material, f),
-                                                   fracture_energy=fracture_energy)
-                                        for f in FAMILIES})
+        material = with_fracture_energy(material, fracture_energy)
     return material
 
 

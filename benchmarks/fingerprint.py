@@ -14,10 +14,8 @@ import hashlib
 import json
 import os
 import sys
-from dataclasses import replace
 
-from calibrated import require, study_and_material
-from dem_core.material import FAMILIES
+from calibrated import require, study_and_material, with_fracture_energy
 
 # (test, angle [deg], confinement [MPa], effects, every bond's fracture energy [J/m2])
 CASES = (("ucs", 30.0, 0.0, None, None),
@@ -29,18 +27,13 @@ CASES = (("ucs", 30.0, 0.0, None, None),
          ("brazilian", 0.0, 0.0, None, 30.0))
 
 
-def _with_fracture_energy(material, gf):
-    return replace(material, **{f: replace(getattr(material, f), fracture_energy=gf)
-                                for f in FAMILIES})
-
-
 def fingerprints():
     from dem_core.model import Model
     from pipeline.run import experiment as vt
     study, material = study_and_material("quick")
     out = {}
     for test, angle, conf, effects, gf in CASES:
-        mat = material if gf is None else _with_fracture_energy(material, gf)
+        mat = material if gf is None else with_fracture_energy(material, gf)
         rec, res = vt.run(study.spec(test, angle, conf), Model.of(mat, effects))
         digest = hashlib.sha256(res.final["pos"].tobytes()
                                 + res.history["axial_stress"].tobytes()).hexdigest()[:16]
