@@ -49,6 +49,20 @@ def test_foliation_stiffness_raises_E_along_the_layers_not_across():
     assert 0.0 <= gain[0] < 0.25 * gain[90], gain
 
 
+def test_soft_foliation_shear_lowers_E_most_at_intermediate_angles():
+    """A transversely isotropic solid with a soft shear modulus G on the
+    foliation (Lekhnitskii 1963): 1/E(beta) gains (1/G) sin^2 beta cos^2 beta,
+    largest at 45 deg and nil across (0 deg) or along (90 deg) the layers."""
+    eff = effect("foliation_stiffness", shear_ratio=0.2)
+    drops = [{a: -change("youngs_modulus_gpa", a, eff, k) for a in (0, 45, 90)}
+             for k in range(3)]
+    for d in drops:
+        assert d[45] > max(d[0], d[90]), drops
+    mean = {a: np.mean([d[a] for d in drops]) for a in (0, 45, 90)}
+    assert mean[45] > 0.15, mean
+    assert mean[45] > mean[0] + 0.08 and mean[45] > mean[90] + 0.05, mean
+
+
 def test_foliation_microcracks_soften_most_across_the_layers():
     """Open cracks parallel to the foliation are closed by load across it
     (0 deg) and barely loaded along it (90 deg) (Walsh 1965)."""

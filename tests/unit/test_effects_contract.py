@@ -91,3 +91,33 @@ def test_effects_are_part_of_the_task_hash():
     # the stored values are explicit, so a default written out hashes the same
     assert tid({"weak_bedding": {"strength_ratio": 0.5}}) == \
         tid({"weak_bedding": {"strength_ratio": 0.5, "joint_friction": 0.5}})
+
+
+def test_foliation_stiffness_scales_each_contact_by_its_orientation():
+    """k_n by 1 + (A - 1) cos^4 psi and k_s also by 1 + (S - 1) sin^4 psi, psi
+    between the contact normal and the layering: a contact whose interface lies
+    along the foliation (normal across it) keeps k_n and has k_s times S."""
+    from dem_core.specimen import Layering, build_specimen
+    spec = TestSpec(test="ucs", angle_deg=30.0, resolution="tiny")
+    packing = experiment.make_packing(spec)
+    mat = to_material(MATERIAL)
+    layering = Layering(30.0, 0.012, 0.012)
+    base = build_specimen(packing, mat, layering).fj
+    a, s = 2.5, 0.3
+    fj = build_specimen(packing, mat, layering, Model.of(
+        mat, {"foliation_stiffness": {"anisotropy_ratio": a, "shear_ratio": s}})).fj
+    d = packing.pos[base.j] - packing.pos[base.i]
+    cos = np.abs(d @ np.array([np.cos(np.radians(30.0)), np.sin(np.radians(30.0))])) \
+        / np.hypot(d[:, 0], d[:, 1])
+    normal = 1.0 + (a - 1.0) * cos ** 4
+    assert np.allclose(fj.kn / base.kn, normal, rtol=1e-12)
+    assert np.allclose(fj.ks / base.ks, normal * (1.0 + (s - 1.0) * (1.0 - cos ** 2) ** 2),
+                       rtol=1e-12)
+    across = cos < 0.05
+    assert across.sum() > 10
+    assert np.allclose(fj.ks[across] / base.ks[across], s, rtol=0.02)
+    assert np.allclose(fj.kn[across], base.kn[across], rtol=1e-5)
+    # the shear ratio alone leaves every normal stiffness as it was, bit for bit
+    shear_only = build_specimen(packing, mat, layering, Model.of(
+        mat, {"foliation_stiffness": {"shear_ratio": s}})).fj
+    assert np.array_equal(shear_only.kn, base.kn)
