@@ -10,7 +10,7 @@ from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evalu
                                     trial_settings)
 from pipeline.loop.ranking import errors, joint, projector
 from pipeline.run.evaluator import Evaluator
-from pipeline.spec.knobs import KNOBS, scaled_material
+from pipeline.spec.knobs import knob_range, scaled_material
 from pipeline.spec.microparameters import to_model
 
 
@@ -39,8 +39,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     measured = np.array([m.value for m in rows])
     sigma = np.array(diagnosis["sigma"])
     base_effects = dict(study.effects or {})
-    lo = np.array([p.lo for p in params] + [math.log(KNOBS[k].lo) for k in knobs])
-    hi = np.array([p.hi for p in params] + [math.log(KNOBS[k].hi) for k in knobs])
+    ranges = [knob_range(k, study.material) for k in knobs]
+    lo = np.array([p.lo for p in params] + [math.log(a) for a, _ in ranges])
+    hi = np.array([p.hi for p in params] + [math.log(b) for _, b in ranges])
 
     def variant(x):
         x = np.clip(x, lo, hi)

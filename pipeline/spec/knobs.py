@@ -46,6 +46,22 @@ def knob_acts(name, material):
     return any(material[fam].get(f, 0.0) for fam in FAMILIES for f in fields)
 
 
+FRICTION_ANGLE_MAX_DEG = 89.0
+
+
+def knob_range(name, material):
+    """(lo, hi) of knob ``name`` on the user-unit ``material``: its own range,
+    narrowed so that the scaled material stays valid (a bond friction angle
+    below FRICTION_ANGLE_MAX_DEG), so that a fit may search all of it."""
+    lo, hi = KNOBS[name].lo, KNOBS[name].hi
+    if name == "friction_angle_scale":
+        steepest = max(material[fam]["friction_angle_deg"] for fam in FAMILIES)
+        if steepest > 0:
+            # a hair inside, so that exp(log(hi)) cannot round past the limit
+            hi = min(hi, FRICTION_ANGLE_MAX_DEG / steepest * (1.0 - 1e-9))
+    return lo, hi
+
+
 def scaled_material(base, knobs):
     """The base user-unit material with each knob applied to all families;
     ValueError naming the knob when a value is out of its range or would push a
@@ -61,7 +77,8 @@ def scaled_material(base, knobs):
                 if f in out[fam]:
                     out[fam][f] *= value ** power
     for fam in FAMILIES:
-        if out[fam]["friction_angle_deg"] > 89.0:
+        if out[fam]["friction_angle_deg"] > FRICTION_ANGLE_MAX_DEG:
             raise ValueError(f"friction_angle_scale makes material.{fam}.friction_angle_deg "
-                             f"{out[fam]['friction_angle_deg']:.1f} deg, above the allowed 89")
+                             f"{out[fam]['friction_angle_deg']:.1f} deg, above the allowed "
+                             f"{FRICTION_ANGLE_MAX_DEG:g}")
     return out

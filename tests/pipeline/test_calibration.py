@@ -1,6 +1,7 @@
 """Calibration: the knobs, the lab file checks, and recovery of known knobs
 from data the model itself produced (tiny resolution)."""
 import json
+import math
 from pathlib import Path
 import re
 
@@ -10,7 +11,7 @@ import pytest
 from pipeline.calibrate import evaluation, saved, stages
 from pipeline.calibrate.saved import calibration_table
 from pipeline.calibrate.stages import TOLERANCE, calibrate
-from pipeline.spec.knobs import KNOBS, scaled_material
+from pipeline.spec.knobs import KNOBS, knob_range, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS, Point
 from pipeline.spec.quantities import PROPERTIES
@@ -78,6 +79,21 @@ def test_the_fracture_energy_knob_is_fitted_only_where_a_bond_has_one(tiny_study
 def test_bad_knobs_are_named(tiny_study, knobs, words):
     with pytest.raises(ValueError, match=words.replace("[", r"\[").replace("]", r"\]")):
         scaled_material(tiny_study.material, knobs)
+
+
+def test_a_knob_range_keeps_the_scaled_material_valid(tiny_study):
+    """A fit searching a knob's whole range (improve) never builds a material
+    the engine refuses: the friction angle scale stops where the steepest
+    family reaches 89 deg."""
+    steepest = max(tiny_study.material[f]["friction_angle_deg"]
+                   for f in ("mica_mica", "quartz_quartz", "mica_quartz"))
+    lo, hi = knob_range("friction_angle_scale", tiny_study.material)
+    assert lo == 0.1 and hi == pytest.approx(89.0 / steepest) and hi < 8.0
+    top = scaled_material(tiny_study.material, dict(friction_angle_scale=math.exp(math.log(hi))))
+    assert max(top[f]["friction_angle_deg"] for f in ("mica_mica", "quartz_quartz")) <= 89.0
+    with pytest.raises(ValueError, match="above the allowed 89"):
+        scaled_material(tiny_study.material, dict(friction_angle_scale=hi * 1.001))
+    assert knob_range("emod_scale", tiny_study.material) == (0.01, 1000.0)
 
 
 def test_calibration_targets_need_every_quantity(tmp_path):

@@ -104,3 +104,30 @@ def test_the_loop_draws_a_progress_line_only_when_asked(asked, monkeypatch):
     monkeypatch.setattr(evaluator, "run_cached", run_cached)
     evaluator.Evaluator(None, None, None, progress=asked).run({}, [])
     assert isinstance(seen[0](3), Progress) if asked else seen[0] is None
+
+
+def test_the_fit_stays_inside_the_materials_the_engine_accepts(tiny_study, measurements,
+                                                               monkeypatch):
+    """Measurements that pull the bond friction angle far up: the fit may go as
+    far as 89 deg in the steepest family, never beyond (the engine refuses such a
+    material, and a refused material ended the whole fit)."""
+    steepest = max(tiny_study.material[f]["friction_angle_deg"]
+                   for f in ("mica_mica", "quartz_quartz", "mica_quartz"))
+    phi0 = tiny_study.model().material.mica_mica.friction_angle_deg
+    pull = -BEFORE / 5.0                   # a friction angle scale of e^5 would cancel
+    seen = []
+
+    def evaluate(ev, rows, variants):
+        (label, model), = variants.items()
+        m = model.material
+        seen.append(max(getattr(m, f).friction_angle_deg
+                        for f in ("mica_mica", "quartz_quartz", "mica_quartz")))
+        return {label: (MEASURED + BEFORE + pull * np.log(m.mica_mica.friction_angle_deg
+                                                           / phi0), None)}
+    monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    diagnosis = _diagnosis(0.3, np.zeros(3))
+    diagnosis["knob_sensitivity"] = [pull.tolist()]
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["friction_angle_scale"], diagnosis=diagnosis)
+    assert max(seen) <= 89.0 and max(seen) > 0.99 * 89.0, seen
+    assert res["knobs"]["friction_angle_scale"] == pytest.approx(89.0 / steepest, rel=1e-6)
