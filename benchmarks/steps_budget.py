@@ -44,7 +44,7 @@ def budget(h, bonds, loading):
     cracks = h["cracks"].astype(float)
     step = h["step"] - h["step"][0] + loading.record_every
     k_peak = int(np.argmax(s))
-    onset = int(np.argmax(cracks >= max(1.0, loading.onset_share * bonds)))
+    onset = int(np.argmax(cracks >= loading.onset_cracks(bonds)))
     rate = np.full(len(s), np.nan)
     de = e[WINDOW:] - e[:-WINDOW]
     rate[WINDOW // 2:len(s) - WINDOW + WINDOW // 2] = np.where(

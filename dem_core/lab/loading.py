@@ -57,6 +57,11 @@ class Loading:
                              "the allowed range (0, 100]")
         return self
 
+    def onset_cracks(self, bonds):
+        """Cracks among ``bonds`` flat joints at which cracking counts as begun
+        and the platens slow down (at least one)."""
+        return max(1, self.onset_share * bonds)
+
 
 @dataclass
 class LabResult:
@@ -167,7 +172,7 @@ def drive(sim, loading, height0, width_fn, lateral_fn, failing=any_crack, gauge=
     peak = 0.0
     steps = 0
     onset = None                          # step at which cracking started
-    onset_cracks = max(1, loading.onset_share * len(sim.fj))
+    onset_cracks = loading.onset_cracks(len(sim.fj))
     reason = "max_steps"
     t0 = time.perf_counter()
     while steps < loading.max_steps:
