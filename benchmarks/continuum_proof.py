@@ -92,7 +92,8 @@ def main():
     client, cluster = open_client(args.workers)
     try:
         calibrated = design.with_material(
-            ensure_calibrated(design, base, lambda: client)["material"])
+            ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
+            args.packing_layout)
         cases = []
         for s in continuum_sets(lab_values(study), args.noise, args.seed):
             cases.append(run_set(s, calibrated, client, folder, args.noise, args.seed))

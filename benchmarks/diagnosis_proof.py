@@ -42,6 +42,7 @@ def main():
     try:
         result = prove(design, base, client, client.scheduler.address, noise=args.noise,
                        null_seeds=args.null_seeds, specimens=args.specimens, name=args.name,
+                       packing_layout=args.packing_layout,
                        effects=[] if args.null_only else
                        args.effects.split(",") if args.effects else None,
                        log=lambda m: print(m, file=sys.stderr, flush=True))

@@ -75,7 +75,8 @@ def main():
     cases = []
     try:
         calibrated = design.with_material(
-            ensure_calibrated(design, base, lambda: client)["material"])
+            ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
+            args.packing_layout)
         as_is = replace(calibrated, calibration=None)
         for text in args.case or CASES:
             hidden, values = _case(text)

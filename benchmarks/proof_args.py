@@ -2,6 +2,7 @@
 measured design (a subset of its grid) and where results go."""
 import argparse
 
+from pipeline.spec.layout import PACKING_LAYOUTS
 from pipeline.spec.study import load_study
 from pipeline.workflow.study import output_dir
 
@@ -23,6 +24,9 @@ def parser(doc, angles, confinements, tests, packings, design=True):
     ap.add_argument("--noise", type=float, default=0.03)
     ap.add_argument("--out", help="results folder (default results/)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
+                    help="the model's packings at the measured points (default per_point: "
+                    "each point its own, as a lab's cores are)")
     return ap
 
 

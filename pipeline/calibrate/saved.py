@@ -11,7 +11,7 @@ from pipeline.calibrate.stages import PLATEN_NOTE, TOLERANCE, calibrate, study_s
 from pipeline.run.cache import json_default
 from pipeline.spec.quantities import PROPERTIES
 from pipeline.spec.resolution import RESOLUTIONS, finest_first
-from pipeline.spec.study import ROUNDS
+from pipeline.spec.study_calibration import ROUNDS
 
 
 def calibration_table(result):
@@ -102,6 +102,8 @@ def calibration_key(study):
         inputs["effects"] = study.effects
     if study.brazilian_jaws != "flat":
         inputs["jaws"] = study.brazilian_jaws
+    if study.packing_layout != "shared":
+        inputs["packing_layout"] = study.packing_layout
     if cal["brazilian_packings"] != cal["packings"]:
         inputs["brazilian_packings"] = cal["brazilian_packings"]
     if cal["rounds"] != ROUNDS:

@@ -19,7 +19,7 @@ from pipeline.calibrate.evaluation import AngleEvaluator
 from pipeline.spec.knobs import KNOBS, knob_acts, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS
-from pipeline.spec.study import ROUNDS
+from pipeline.spec.study_calibration import ROUNDS
 
 # Deformability first: E* sets E_t50, which the strength knobs barely move.
 # Then strength, all four quantities together, because no knob moves one alone:

@@ -13,6 +13,7 @@ from pipeline.cli.cache import cache_cmd
 from pipeline.cli.common import InputError, Parser
 from pipeline.cli.loop import compare_cmd, diagnose_cmd, improve_cmd, plot_cmd, synthesize_cmd
 from pipeline.cli.study import calibrate_cmd, effects_cmd, run_cmd, test_one_cmd
+from pipeline.spec.layout import PACKING_LAYOUTS
 
 STUDY_HELP = "study script: a Python file that defines STUDY (docs/study-format.md)"
 JSON_HELP = "print the result as one JSON object on stdout, and nothing else there"
@@ -23,6 +24,9 @@ ACCEPT_MISFIT_HELP = ("go on with a calibration that missed the lab by more than
 NO_CALIBRATION_HELP = ("compare the measurements alone; by default the calibration's own lab "
                        "rows join where the measurements do not measure those points, to hold "
                        "the knobs")
+LAYOUT_HELP = ("the model's packings at the measured points: per_point (default: each point "
+               "its own, as a lab's cores are independent) or shared (the same packings at "
+               "every point, as the study's sweep runs)")
 RESULTS_HELP = ("results folder (default: results/ of the project whose studies/ folder "
                 "holds the study, else results/ beside the study file)")
 
@@ -91,6 +95,8 @@ def build_parser():
     dia.add_argument("--effects", help="comma-separated candidates (default: all of "
                      "`dem-study effects`)")
     dia.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
+    dia.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
+                     help=LAYOUT_HELP)
     dia.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
     dia.add_argument("--plan-runs", action="store_true", help="rank the tests to measure "
                      "next from sensitivities run at each candidate test (one packing; "
@@ -109,6 +115,8 @@ def build_parser():
     imp.add_argument("--effect", required=True, help="the effect to add, one of "
                      "`dem-study effects` (e.g. the diagnosis' first)")
     imp.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
+    imp.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
+                     help=LAYOUT_HELP)
     imp.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
     imp.add_argument("--no-progress", action="store_true", help="no progress line")
     imp.set_defaults(func=improve_cmd)

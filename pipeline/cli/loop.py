@@ -111,18 +111,20 @@ def _on_calibrated(args, study, folder, what, work):
 
 
 def _calibrated(args, study, folder, client):
-    """(the study with its calibrated material, {quantity: missed by %}); the
-    calibration is loaded, or run on ``client`` (a LazyClient)."""
+    """(the study with its calibrated material and the loop's packing layout,
+    {quantity: missed by %}); the calibration is loaded, or run on ``client``
+    (a LazyClient), on the study's own layout."""
     from pipeline.calibrate.saved import ensure_calibrated, misfit_text, misfits
     if not study.calibration:
-        return study, {}
+        return study.with_packing_layout(args.packing_layout), {}
     calibration = ensure_calibrated(study, folder, client, log)
     missed = misfits(calibration)
     if missed and not args.accept_misfit:
         raise InputError(misfit_text(calibration) + "; the diagnosis would read that "
                          "misfit as a missing effect: calibrate at a finer resolution, or "
                          "give --accept-misfit")
-    return study.with_material(calibration["material"]), missed
+    return (study.with_material(calibration["material"])
+            .with_packing_layout(args.packing_layout), missed)
 
 
 def _misfit_warning(result):

@@ -4,6 +4,10 @@ ranking built from them (the statistics are in pipeline.loop.ranking).
 
 Every variant runs on the same packings as the base model, so the packing
 scatter cancels in the differences; every run goes through the task cache.
+With the study's packings shared by its points, the model's packing errors
+correlate between points and the statistics whiten with that correlation;
+with packings of their own at each point (``packing_layout`` "per_point", as
+a lab's cores are) the points are independent.
 """
 import math
 
@@ -143,7 +147,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     base, packing_std, packings, each = out["base"]
     measured = np.array([m.value for m in rows])
     keys = [(m.test, m.quantity) for m in rows]
-    rho = packing_correlation(keys, each)
+    rho = packing_correlation(keys, each) if study.packing_layout == "shared" else {}
     noise = residual_sigma(keys, base, packing_std, packings, measured, [m.std for m in rows],
                            [m.n for m in rows], [m.scatter for m in rows], default_rel_std, rho)
     sigma = noise.sigma
@@ -185,7 +189,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                    z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
               for m, src, b, sg in zip(rows, sources, base, sigma)]
     result = dict(verdict=verdict, ranking=ranking, knobs=knobs,
-                  calibration_data=calibration_data,
+                  calibration_data=calibration_data, packing_layout=study.packing_layout,
                   trials={n: trial_values(e) for n, e in effects.items()},
                   points=points,
                   residual=(base - measured).tolist(), sigma=sigma.tolist(),

@@ -31,6 +31,11 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     knobs = knobs or list(REFIT_KNOBS)
     diagnosis = diagnosis or diagnose(study, measurements, client, cache_dir, [effect],
                                       knobs, default_rel_std, progress, calibration_data)
+    layout = diagnosis.get("packing_layout", "shared")
+    if layout != study.packing_layout:
+        # its sensitivities and sigmas belong to the other packings
+        raise ValueError(f"the diagnosis ran the model's packings {layout}, this study runs "
+                         f"them {study.packing_layout}")
     # the rows the diagnosis compared, its sensitivities' rows
     rows = [r["m"] for r in diagnosis_rows(study, measurements,
                                            diagnosis.get("calibration_data", True))]

@@ -14,22 +14,18 @@ from dem_core.effects import check_effects
 from dem_core.lab import Loading
 from dem_core.lab.biaxial import check_boundary
 from dem_core.lab.brazilian import check_jaws
-from dem_core.parameters import Parameter
 from pipeline.spec.knobs import scaled_material
-from pipeline.spec.measurements import calibration_targets
+from pipeline.spec.layout import check_layout, point_seed_offset
+from pipeline.spec.study_calibration import calibration_block, number as _num
 from pipeline.spec.microparameters import to_material, to_model
 from pipeline.spec.points import (TESTS, TestSpec, default_boundary, grid_problem,
                                   runnable_tests)
-from pipeline.spec.quantities import PROPERTIES, QUANTITIES
 from pipeline.spec.resolution import resolution as get_resolution
 
 FIELDS = ("name", "material", "angles_deg", "confinements_mpa", "packings", "tests",
           "resolution", "radii_mm", "mica_thickness_mm", "quartz_thickness_mm",
           "platen_speed", "seed", "description", "calibration", "effects", "brazilian_jaws",
-          "lateral_boundary", "institution", "references")
-CALIBRATION_FIELDS = ("measurements", "angle_deg", "packings", "brazilian_packings", "rounds",
-                      "start", "reference_values")
-ROUNDS = 2           # default number of times the calibration stages repeat
+          "lateral_boundary", "institution", "references", "packing_layout")
 
 
 @dataclass(frozen=True)
@@ -55,11 +51,16 @@ class Study:
     institution: str = ""
     references: str = ""
     source: str = None          # the study file, when loaded from one
+    packing_layout: str = "shared"
 
     def to_json(self):
         """The study as JSON, with no path of this machine in it: the study
         file by name, the calibration data relative to the study file."""
         d = dict(self.__dict__)
+        if d["packing_layout"] == "shared":
+            # the default leaves the JSON of earlier studies, and the
+            # datasets that carry it, as they were
+            del d["packing_layout"]
         if self.source:
             d["source"] = Path(self.source).name
             if self.calibration:
@@ -91,7 +92,9 @@ class Study:
                         packing=packing, resolution=self.resolution,
                         mica_thickness_mm=self.mica_thickness_mm,
                         quartz_thickness_mm=self.quartz_thickness_mm,
-                        platen_speed=self.platen_speed[test], seed_base=self.seed,
+                        platen_speed=self.platen_speed[test],
+                        seed_base=self.seed + (point_seed_offset(test, angle, confinement)
+                                               if self.packing_layout == "per_point" else 0),
                         radii_mm=self.radii_mm,
                         # the other tests do not depend on it: their task ids should not
                         brazilian_jaws=self.brazilian_jaws if test == "brazilian" else "flat",
@@ -124,6 +127,10 @@ class Study:
             raise ValueError("the subset of the study's grid holds no virtual test")
         return Study(**d)
 
+    def with_packing_layout(self, layout):
+        check_layout(layout)
+        return Study(**{**self.__dict__, "packing_layout": layout})
+
     def with_effects(self, effects):
         return Study(**{**self.__dict__, "effects": check_effects(effects)})
 
@@ -136,10 +143,6 @@ def _show(v):
     return f"{v:g}" if isinstance(v, (int, float)) else repr(v)
 
 
-def _num(field, value, lo, hi, lo_open=False, integer=False, units="1"):
-    return Parameter(field, None, lo, hi, units, lo_open=lo_open, integer=integer).check(value)
-
-
 def _list(field, value):
     if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
         raise ValueError(f"{field} must be a list, got {value!r}")
@@ -147,62 +150,6 @@ def _list(field, value):
     if not value:
         raise ValueError(f"{field} is empty: the study grid needs at least one value")
     return value
-
-
-def _calibration(value, base_dir):
-    if value is None:
-        return None
-    if not isinstance(value, dict):
-        raise ValueError("study.calibration must be a mapping with measurements, "
-                         "angle_deg and packings")
-    unknown = sorted(set(value) - set(CALIBRATION_FIELDS))
-    if unknown:
-        raise ValueError(f"study.calibration: unknown field {unknown[0]!r}; allowed: "
-                         f"{', '.join(CALIBRATION_FIELDS)}")
-    if not isinstance(value.get("measurements"), str):
-        raise ValueError("study.calibration.measurements must be the path of a "
-                         "measurements CSV")
-    path = Path(value["measurements"])
-    if not path.is_absolute() and base_dir is not None:
-        path = Path(base_dir) / path
-    angle = _num("calibration.angle_deg", value.get("angle_deg", 0.0), 0.0, 90.0,
-                 units="deg")
-    packings = _num("calibration.packings", value.get("packings", 1), 1, 100, integer=True)
-    braz = _num("calibration.brazilian_packings", value.get("brazilian_packings", packings),
-                1, 100, integer=True)
-    rounds = _num("calibration.rounds", value.get("rounds", ROUNDS), 1, 10, integer=True)
-    calibration_targets(path, angle)     # a bad file fails here, before anything runs
-    start = value.get("start", {})
-    if not isinstance(start, dict):
-        raise ValueError("study.calibration.start must map knob names to values")
-    for k, v in start.items():
-        _num(f"calibration.start.{k}", v, 0.0, 1e6, lo_open=True)
-    return dict(measurements=str(path.resolve()), angle_deg=angle, packings=packings,
-                brazilian_packings=braz, rounds=rounds, start=dict(start),
-                reference_values=_reference_values(value.get("reference_values", {})))
-
-
-def _reference_values(value):
-    """{column name: {property: value in its table units}}: other models' or
-    papers' values shown beside the calibration's in its table."""
-    if not isinstance(value, dict):
-        raise ValueError("study.calibration.reference_values must map a column name to "
-                         "{property: value}")
-    for column, values in value.items():
-        if not isinstance(column, str) or not re.fullmatch(r"[A-Za-z0-9_]+", column):
-            raise ValueError(f"study.calibration.reference_values: column name {column!r} "
-                             "must be letters, digits or _")
-        if not isinstance(values, dict):
-            raise ValueError(f"study.calibration.reference_values.{column} must map "
-                             f"properties ({', '.join(PROPERTIES)}) to values")
-        for name, v in values.items():
-            if name not in PROPERTIES:
-                raise ValueError(f"study.calibration.reference_values.{column}: unknown "
-                                 f"property {name!r}; allowed: {', '.join(PROPERTIES)}")
-            lo, hi = QUANTITIES[PROPERTIES[name].quantity].limits
-            _num(f"calibration.reference_values.{column}.{name}", v, lo, hi, lo_open=True,
-                 units=PROPERTIES[name].units)
-    return {c: dict(v) for c, v in value.items()}
 
 
 def validate_study(d, base_dir=None):
@@ -260,13 +207,15 @@ def validate_study(d, base_dir=None):
     check_jaws(jaws, "brazilian_jaws")
     boundary = d.get("lateral_boundary", default_boundary("triaxial"))
     check_boundary(boundary, "lateral_boundary")
-    calibration = _calibration(d.get("calibration"), base_dir)
+    layout = check_layout(d.get("packing_layout", "shared"))
+    calibration = calibration_block(d.get("calibration"), base_dir)
     if calibration:
         scaled_material(d["material"], calibration["start"])   # names the bad knob
     return Study(name, d["material"], tuple(sorted(angles)), tuple(sorted(conf)), packings,
                  tuple(t for t in TESTS if t in tests), resolution, (rmin, rmax), hm, hq,
                  speed, seed, d.get("description", ""), calibration, effects, jaws,
-                 boundary, d.get("institution", ""), d.get("references", ""))
+                 boundary, d.get("institution", ""), d.get("references", ""),
+                 packing_layout=layout)
 
 
 def _speeds(value):

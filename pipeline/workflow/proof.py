@@ -46,7 +46,7 @@ def hidden_value(effect):
 
 
 def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effects=None,
-          specimens=None, name="diagnosis_proof", log=print):
+          specimens=None, name="diagnosis_proof", packing_layout="per_point", log=print):
     """Run the proof on ``design`` (a study, usually a subset of the grid a lab
     would measure) whose calibration and task cache live in the results folder
     ``base``; ``client`` and its scheduler ``address`` serve every run. The
@@ -64,6 +64,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
         if design.calibration else design
     # synthesized on the calibrated material as it is, never recalibrated
     as_is = replace(calibrated, calibration=None)
+    calibrated = calibrated.with_packing_layout(packing_layout)
     names = list(EFFECTS if effects is None else effects)
     cases = []
     for name in names:
@@ -126,6 +127,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                uniform_p=(null_uniformity(null) > UNIFORM_P) if len(null) >= UNIFORM_SEEDS
                else None)
     return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
+                packing_layout=packing_layout,
                 null_uniformity=null_uniformity(null), specimens=specimens,
                 noise=noise, points=(cases or null)[0]["points"],
                 packings=design.packings, resolution=design.resolution,

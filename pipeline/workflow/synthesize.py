@@ -19,9 +19,11 @@ UNSEEN = 1000
 
 
 def unseen(study, specimens, offset=0):
-    """``study`` on ``specimens`` packings its model has never run: seeds from
-    UNSEEN + ``offset`` on, as a lab's specimens are not the model's."""
-    return replace(study, seed=study.seed + UNSEEN + offset, packings=specimens)
+    """``study`` on ``specimens`` packings its model has never run at every
+    point, each point's its own (seeds from UNSEEN + ``offset`` on), as a
+    lab's specimens are not the model's and its cores are independent."""
+    return replace(study, seed=study.seed + UNSEEN + offset, packings=specimens,
+                   packing_layout="per_point")
 
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
