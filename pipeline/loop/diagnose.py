@@ -21,7 +21,7 @@ from pipeline.loop.plan import (candidates as planned_tests, leading, next_tests
 from pipeline.loop.ranking import ALPHA, rank
 from pipeline.loop.scatter import implied_size, scatter_test, with_scatter
 from pipeline.run.evaluator import Evaluator, packing_values
-from pipeline.spec.knobs import scaled_material
+from pipeline.spec.knobs import knob_range, scaled_material
 from pipeline.spec.measurements import Measurement, load_measurements
 from pipeline.spec.microparameters import to_model
 from pipeline.spec.quantities import record_key
@@ -31,6 +31,13 @@ LOG_STEP = 0.1           # calibration knob step for the sensitivities (10 %)
 # bond friction angle, which tilts the envelope where it is not saturated
 REFIT_KNOBS = ("emod_scale", "strength_scale", "friction_scale", "friction_angle_scale",
                "cohesion_scale")
+
+
+def knob_step(name, material):
+    """The log step of knob ``name``'s sensitivity on ``material``: up by
+    LOG_STEP, or down where up would leave the materials the engine accepts
+    (a bond friction angle past 89 deg on a steep material)."""
+    return LOG_STEP if math.exp(LOG_STEP) <= knob_range(name, material)[1] else -LOG_STEP
 
 
 def direct_rows(measurements):
@@ -135,9 +142,10 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     base_effects = dict(study.effects or {})
     ev = Evaluator(study, lambda: client, cache_dir, progress=progress)
     variants = {"base": to_model(study.material, base_effects)}
+    steps = {k: knob_step(k, study.material) for k in knobs}
     for k in knobs:
         variants[f"knob:{k}"] = to_model(
-            scaled_material(study.material, {k: math.exp(LOG_STEP)}), base_effects)
+            scaled_material(study.material, {k: math.exp(steps[k])}), base_effects)
     trials = {n: trial_settings(e) for n, e in effects.items()}
     for n, settings in trials.items():
         for k, (p, values) in enumerate(settings):
@@ -151,7 +159,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     noise = residual_sigma(keys, base, packing_std, packings, measured, [m.std for m in rows],
                            [m.n for m in rows], [m.scatter for m in rows], default_rel_std, rho)
     sigma = noise.sigma
-    cal = np.column_stack([(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs])
+    cal = np.column_stack([(out[f"knob:{k}"][0] - base) / steps[k] for k in knobs])
     sens = {n: signatures(out, base, n, settings) for n, settings in trials.items()}
     bounds = {n: [(p.lo - p.default, p.hi - p.default) for p, _ in settings]
               for n, settings in trials.items()}
@@ -218,7 +226,7 @@ def planned(study, result, ev, variants, trials, knobs):
     ev.computed += one.computed
     ev.cached += one.cached
     base = out["base"][0]
-    parts = [(out[f"knob:{k}"][0] - base) / LOG_STEP for k in knobs]
+    parts = [(out[f"knob:{k}"][0] - base) / knob_step(k, study.material) for k in knobs]
     for n, js in cols.items():
         sig = signatures(out, base, n, [trials[n][j] for j in range(max(js) + 1)])
         parts += [sig[:, j] for j in js]

@@ -1,5 +1,6 @@
 """Calibration: the knobs, the lab file checks, and recovery of known knobs
 from data the model itself produced (tiny resolution)."""
+import copy
 import json
 import math
 from pathlib import Path
@@ -11,6 +12,7 @@ import pytest
 from pipeline.calibrate import evaluation, saved, stages
 from pipeline.calibrate.saved import calibration_table
 from pipeline.calibrate.stages import TOLERANCE, calibrate
+from pipeline.loop.diagnose import LOG_STEP, knob_step
 from pipeline.spec.knobs import KNOBS, knob_range, scaled_material
 from pipeline.spec.measurements import calibration_targets
 from pipeline.spec.points import TESTS, Point
@@ -94,6 +96,21 @@ def test_a_knob_range_keeps_the_scaled_material_valid(tiny_study):
     with pytest.raises(ValueError, match="above the allowed 89"):
         scaled_material(tiny_study.material, dict(friction_angle_scale=hi * 1.001))
     assert knob_range("emod_scale", tiny_study.material) == (0.01, 1000.0)
+
+
+def test_a_knob_sensitivity_steps_down_where_up_would_leave_the_valid_materials(tiny_study):
+    """The diagnosis nudges each knob by 10 %; on a family steeper than 89 / 1.105
+    deg the friction angle scale steps down instead, and the nudged material is
+    one the engine accepts."""
+    steep = copy.deepcopy(tiny_study.material)
+    steep["quartz_quartz"]["friction_angle_deg"] = 85.0
+    assert knob_step("friction_angle_scale", tiny_study.material) == LOG_STEP
+    assert knob_step("friction_angle_scale", steep) == -LOG_STEP
+    assert knob_step("emod_scale", steep) == LOG_STEP
+    nudged = scaled_material(steep, dict(friction_angle_scale=math.exp(-LOG_STEP)))
+    assert nudged["quartz_quartz"]["friction_angle_deg"] == pytest.approx(85.0 / math.exp(0.1))
+    with pytest.raises(ValueError, match="above the allowed 89"):
+        scaled_material(steep, dict(friction_angle_scale=math.exp(LOG_STEP)))
 
 
 def test_calibration_targets_need_every_quantity(tmp_path):
