@@ -23,6 +23,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     return the points before and after with the weighted RMSE of each. The fit
     never ends worse than it started: when no point with the effect on beats
     the model without it, the model without it is returned (``kept_start``).
+    An effect the diagnosis found in the scatter between specimens keeps the
+    size that scatter implies, and only its other parameters and the knobs are
+    fitted to the means: a scatter moves the means as a strength knob does, so
+    the means cannot size it (``sized_by`` says which).
     ``progress`` draws a progress line while virtual tests run; with a
     ``diagnosis`` its own rows are compared (``calibration_data`` applies to
     the diagnosis made here without one)."""
@@ -66,24 +70,45 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
     jac = np.column_stack([np.array(c) for c in diagnosis["effect_sensitivity"][effect]]
                           + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
-    # a parameter the data do not determine starts at its off-value
-    implied = [r["implied_value"] if r.get("determined", True) else p.default
-               for r, p in zip(row["parameters"], params)]
-    first = trial_settings(get(effect))[0][1]
-    # the first trial setting's runs are the diagnosis' own (the task cache has them)
-    tries = [[first.get(p.name, p.default) for p in params]]
-    if math.isfinite(implied[0]):
-        tries.insert(0, [x if math.isfinite(x) else p.default for x, p in zip(implied, params)])
+    by_scatter = row.get("verdict", "").startswith("explains the scatter")
+    free = np.ones(len(lo), bool)
+    free[0] = not by_scatter
+    if by_scatter:
+        tries = [[float(np.clip(row["scatter_value"], params[0].lo, params[0].hi))]
+                 + [p.default for p in params[1:]]]
+    else:
+        # a parameter the data do not determine starts at its off-value
+        implied = [r["implied_value"] if r.get("determined", True) else p.default
+                   for r, p in zip(row["parameters"], params)]
+        first = trial_settings(get(effect))[0][1]
+        # the first trial setting's runs are the diagnosis' own (the task cache has them)
+        tries = [[first.get(p.name, p.default) for p in params]]
+        if math.isfinite(implied[0]):
+            tries.insert(0, [x if math.isfinite(x) else p.default
+                             for x, p in zip(implied, params)])
     starts = [np.clip(np.concatenate([v, np.zeros(len(knobs))]), lo, hi) for v in tries]
     x0 = min(starts, key=lambda x: float(fun(x) @ fun(x)))
-    optimize.least_squares(fun, x0, jac=lambda x: jac, bounds=(lo, hi),
-                           max_nfev=max_evals, xtol=1e-3, ftol=1e-3)
+
+    def with_free(z):
+        x = x0.copy()
+        x[free] = z
+        return x
+
+    optimize.least_squares(lambda z: fun(with_free(z)), x0[free], jac=lambda z: jac[:, free],
+                           bounds=(lo[free], hi[free]), max_nfev=max_evals, xtol=1e-3,
+                           ftol=1e-3)
     best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
     before = np.array(diagnosis["residual"]) / sigma
     kept_start = float(before @ before) <= float(best_r @ best_r)
     if kept_start:
         best_x, best_r = np.array([p.default for p in params] + [0.0] * len(knobs)), before
-    se, corr = parameter_errors(jac, q)
+    if by_scatter:
+        # the first parameter's error is the scatter's; the rest are fitted with the knobs
+        se, corr = np.full(q, row["scatter_se"]), np.eye(q)
+        if q > 1:
+            se[1:], corr[1:, 1:] = parameter_errors(jac[:, 1:], q - 1)
+    else:
+        se, corr = parameter_errors(jac, q)
     values = np.clip(best_x[:q], lo[:q], hi[:q])
     return dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
                 value_se={p.name: float(e) for p, e in zip(params, se)},
@@ -95,7 +120,8 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                 rel_error_after=(best_r * sigma / measured).tolist(),
                 z_after=best_r.tolist(),
                 evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
-                kept_start=kept_start)
+                kept_start=kept_start,
+                sized_by="the scatter between specimens" if by_scatter else "the means")
 
 
 def parameter_errors(jac, q):

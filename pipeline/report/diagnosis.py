@@ -194,8 +194,11 @@ def write_improve_report(res, folder):
                   "(" + ", ".join(f"{n} at its off-value {v:.3g}"
                                   for n, v in res["values"].items()) + ").")
     else:
-        fitted = (f"{effect} switched on and fitted with the calibration knobs: "
-                  f"{fitted_text(res)} (standard errors); knobs "
+        how = ("switched on at the size the scatter between specimens implies, the "
+               "calibration knobs fitted to the means"
+               if res.get("sized_by") == "the scatter between specimens" else
+               "switched on and fitted with the calibration knobs")
+        fitted = (f"{effect} {how}: {fitted_text(res)} (standard errors); knobs "
                   + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".")
     lines = ["", f"## What was added: {effect}", "", fitted,
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "

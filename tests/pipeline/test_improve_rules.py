@@ -131,3 +131,23 @@ def test_the_fit_stays_inside_the_materials_the_engine_accepts(tiny_study, measu
                                  knobs=["friction_angle_scale"], diagnosis=diagnosis)
     assert max(seen) <= 89.0 and max(seen) > 0.99 * 89.0, seen
     assert res["knobs"]["friction_angle_scale"] == pytest.approx(89.0 / steepest, rel=1e-6)
+
+
+def test_an_effect_found_in_the_scatter_keeps_the_size_the_scatter_implies(
+        tiny_study, measurements, monkeypatch):
+    """The means alone would size the friction at 0.4, but as a scatter moves
+    the means as a knob does they cannot size such an effect: it stays at the
+    scatter's 0.3 (with its error) and only the knob is fitted to the means,
+    here taking up E's part of what is left."""
+    helps = -BEFORE / 0.4
+    calls = _written_model(monkeypatch, tiny_study, lambda f: f * helps)
+    diagnosis = _diagnosis(0.9, helps)
+    diagnosis["ranking"][0].update(verdict="explains the scatter between specimens",
+                                   scatter_value=0.3, scatter_se=0.05)
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=diagnosis)
+    assert set(calls) == {0.3} and res["values"] == {"friction": 0.3}
+    assert res["value_se"] == {"friction": 0.05}
+    assert res["sized_by"] == "the scatter between specimens" and not res["kept_start"]
+    # E's residual with the friction at 0.3 is -1.5 x 0.25, which log(emod_scale) x 30 cancels
+    assert res["knobs"]["emod_scale"] == pytest.approx(np.exp(1.5 * 0.25 / 30.0), rel=1e-3)
