@@ -93,7 +93,7 @@ def main():
     try:
         calibrated = design.with_material(
             ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
-            args.packing_layout)
+            args.packing_layout or "per_point")
         cases = []
         for s in continuum_sets(lab_values(study), args.noise, args.seed):
             cases.append(run_set(s, calibrated, client, folder, args.noise, args.seed))

@@ -76,7 +76,7 @@ def main():
     try:
         calibrated = design.with_material(
             ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
-            args.packing_layout)
+            args.packing_layout or "per_point")
         as_is = replace(calibrated, calibration=None)
         for text in args.case or CASES:
             hidden, values = _case(text)

@@ -24,9 +24,10 @@ def parser(doc, angles, confinements, tests, packings, design=True):
     ap.add_argument("--noise", type=float, default=0.03)
     ap.add_argument("--out", help="results folder (default results/)")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
-                    help="the model's packings at the measured points (default per_point: "
-                    "each point its own, as a lab's cores are)")
+    ap.add_argument("--packing-layout", choices=PACKING_LAYOUTS,
+                    help="the model's packings at the measured points (default per_point, "
+                    "each point its own as a lab's cores are; shared where the measurements "
+                    "are the model's own packing means)")
     return ap
 
 

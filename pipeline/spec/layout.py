@@ -27,5 +27,5 @@ def point_seed_offset(test, angle, confinement):
 
 def check_layout(layout, field="packing_layout"):
     if layout not in PACKING_LAYOUTS:
-        raise ValueError(f"{field} = {layout!r}; allowed: {', '.join(PACKING_LAYOUTS)}")
+        raise ValueError(f"{field} = {layout!r} is not one of {', '.join(PACKING_LAYOUTS)}")
     return layout

@@ -46,14 +46,18 @@ def hidden_value(effect):
 
 
 def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effects=None,
-          specimens=None, name="diagnosis_proof", packing_layout="per_point", log=print):
+          specimens=None, name="diagnosis_proof", packing_layout=None, log=print):
     """Run the proof on ``design`` (a study, usually a subset of the grid a lab
     would measure) whose calibration and task cache live in the results folder
     ``base``; ``client`` and its scheduler ``address`` serve every run. The
     hidden-effect data are the model's packing means on its own packings, or
     with ``specimens``, that many replicate specimens per point on packings it
     has never seen; the null cases always are (``specimens`` or the design's
-    packings per point). Its files go to ``base`` / ``name``. Returns a dict:
+    packings per point). The model runs its packings in ``packing_layout`` at
+    the measured points (default: as the measurements were made, per point
+    for unseen specimens and the null cases, else on the shared packings the
+    hidden-effect data were made on). Its files go to ``base`` / ``name``.
+    Returns a dict:
     cases, null cases, totals and the criteria met."""
     base = Path(base)
     folder = base / name
@@ -64,7 +68,8 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
         if design.calibration else design
     # synthesized on the calibrated material as it is, never recalibrated
     as_is = replace(calibrated, calibration=None)
-    calibrated = calibrated.with_packing_layout(packing_layout)
+    layout = packing_layout or ("per_point" if specimens else "shared")
+    calibrated = calibrated.with_packing_layout(layout)
     names = list(EFFECTS if effects is None else effects)
     cases = []
     for name in names:
@@ -111,7 +116,8 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
             f"weighted RMSE {case['rmse_before']:.2f} -> "
             f"{case['rmse_after']:.2f}; left out: {case['left_out_verdict']!r}; "
             f"{case['runs']} runs, loop {case['loop_wall_s']:.0f} s")
-    null = null_cases(as_is, calibrated, folder, base, client, address, noise, null_seeds,
+    null = null_cases(as_is, calibrated.with_packing_layout(packing_layout or "per_point"),
+                      folder, base, client, address, noise, null_seeds,
                       specimens or design.packings, log)
     first = sum(c["ranked_first"] for c in cases)
     # a criterion with nothing to judge it on is None, not met
@@ -127,7 +133,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                uniform_p=(null_uniformity(null) > UNIFORM_P) if len(null) >= UNIFORM_SEEDS
                else None)
     return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
-                packing_layout=packing_layout,
+                packing_layout=layout,
                 null_uniformity=null_uniformity(null), specimens=specimens,
                 noise=noise, points=(cases or null)[0]["points"],
                 packings=design.packings, resolution=design.resolution,

@@ -48,6 +48,7 @@ CASES = [
     (dict(brazilian_jaws="round"), "brazilian_jaws = 'round' is not one of flat, curved"),
     (dict(lateral_boundary="latex"),
      "lateral_boundary = 'latex' is not one of walls, membrane"),
+    (dict(packing_layout="random"), "packing_layout = 'random' is not one of shared, per_point"),
 ]
 
 

@@ -78,11 +78,13 @@ def test_the_diagnosis_sees_a_misfit_and_sizes_the_hidden_effect(hidden_friction
 
 
 def _command_json(command, work, *options):
-    """The JSON result of a loop command on the hidden-friction measurements."""
+    """The JSON result of a loop command on the hidden-friction measurements.
+    They are the model's own packing means, so the model runs those shared
+    packings (and the fixture's runs serve the commands' base and knobs)."""
     import json
     res = subprocess.run([sys.executable, "-m", "pipeline", command, str(STUDY),
                           "--measurements", str(work / "hidden.csv"), *options,
-                          "--out", str(work), "--json"],
+                          "--packing-layout", "shared", "--out", str(work), "--json"],
                          capture_output=True, text=True, check=True)
     return json.loads(res.stdout)
 
@@ -165,10 +167,13 @@ def test_a_screening_on_the_same_model_holds_and_agrees(hidden_friction, work):
     assert res["runs_computed"] == 0 and res["runs_cached"] > 0
 
 
-def test_screen_must_be_coarser_than_the_study(hidden_friction, work):
+def test_bad_diagnose_options_are_one_line_errors(hidden_friction, work):
     for options, says in ((["--screen", "quick"], "coarser than the study's 'tiny' (there is "
                                                   "none)"),
-                          (["--screen", "tiny", "--screen-keep", "0"], "--screen-keep")):
+                          (["--screen", "tiny", "--screen-keep", "0"], "--screen-keep"),
+                          (["--packing-layout", "random"], "--packing-layout: invalid choice: "
+                                                           "'random' (choose from 'shared', "
+                                                           "'per_point')")):
         bad = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
                               "--measurements", str(work / "hidden.csv"), *options,
                               "--out", str(work / "bad")],

@@ -87,5 +87,7 @@ def test_accept_misfit_goes_on_and_says_so(missed_study, tmp_path):
     assert p.returncode == 0, p.stderr
     result = json.loads(p.stdout)
     assert result["calibration_misfits_pct"]["ucs"] == -42.0
+    # the loop's model runs packings of its own at each point unless told otherwise
+    assert result["packing_layout"] == "per_point"
     report = (out / "tiny_study" / "diagnosis" / "report.md").read_text()
     assert "**The calibration missed the lab**" in report and "ucs -42.0 %" in report

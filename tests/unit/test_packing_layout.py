@@ -66,8 +66,8 @@ def test_the_layout_is_part_of_a_calibrations_identity_only_when_not_the_default
 
 
 def test_an_unknown_layout_is_refused_naming_the_field_and_the_choices(study):
-    with pytest.raises(ValueError, match=r"packing_layout = 'random'; allowed: shared, "
-                                         r"per_point"):
+    with pytest.raises(ValueError, match="packing_layout = 'random' is not one of shared, "
+                                         "per_point"):
         study.with_packing_layout("random")
     d = dict(name="x", material=study.material, angles_deg=[0], packing_layout="each")
     with pytest.raises(ValueError, match="packing_layout = 'each'"):
