@@ -10,11 +10,15 @@ packings m (on sum(N - 1)) plus the specimens' own measurement error e
 ratio r / (m + e) has its null distribution by simulation, each variance a
 chi-square over its dof about the model variance both samples estimate
 (pooled); with e > 0 an F on Satterthwaite's dof alarmed at 3 % for a
-level of 1 %. The quantities' one-sided p-values are combined by Fisher's
-method. Each candidate effect's trial run gives its packing
-variance t at the trial value: an effect whose variance grows, t > m,
-explains an excess by the size c with m + (t - m)(c / c_trial)^2 = r - e
-(variance growing with the square of the size, as a coefficient of
+level of 1 %. The test is two-sided: specimens scattering less than the
+model predicts are as much a misfit as more (a strength scatter of cov 0.5
+makes the quick quartz schist's UCS and E scatter less between specimens:
+its failure spreads over the weak bonds instead of bursting through a
+uniform assembly). The quantities' p-values are combined by Fisher's
+method. Each candidate effect's trial run gives its packing variance t at
+the trial value: an effect whose variance changes explains a difference of
+the same sign by the size c with m + (t - m)(c / c_trial)^2 = r - e
+(variance changing with the square of the size, as a coefficient of
 variation's does).
 """
 import math
@@ -59,9 +63,13 @@ def scatter_test(keys, rock, model, own_std, model_rho=None):
                  0.0)
         r_sim = (m0 + e) * rng.chisquare(r_dof[k], DRAWS) / r_dof[k]
         m_sim = m0 * rng.chisquare(m_dof[k], DRAWS) / m_dof[k]
-        p = (1 + int((r_sim / np.maximum(m_sim + e, 1e-300) >= ratio).sum())) / (DRAWS + 1)
+        sim = r_sim / np.maximum(m_sim + e, 1e-300)
+        above = (1 + int((sim >= ratio).sum())) / (DRAWS + 1)
+        below = (1 + int((sim <= ratio).sum())) / (DRAWS + 1)
+        p = min(1.0, 2 * min(above, below))
         per[" ".join(k)] = dict(specimen_rel_var=r_var[k], packing_rel_var=m_var[k],
                                 measurement_rel_var=e, ratio=ratio, p_value=p,
+                                direction="more" if above < below else "less",
                                 dof=(r_dof[k], m_dof[k]))
         logs.append(math.log(max(p, 1e-300)))
     p_all = float(stats.chi2.sf(-2 * sum(logs), 2 * len(logs))) if logs else None
@@ -71,12 +79,13 @@ def scatter_test(keys, rock, model, own_std, model_rho=None):
 
 def implied_size(test, keys, trial, trial_change):
     """(size change, its standard error) of an effect whose trial (means,
-    stds, packings) at ``trial_change`` from its off-value grows the packing
-    variance, from the excess of the rock's; (nan, inf) when it does not."""
+    stds, packings) at ``trial_change`` from its off-value changes the packing
+    variance, from the rock's difference from the model's; (nan, inf) when
+    it changes none."""
     t_var, _ = pooled(keys, *trial)
     num = den = var = 0.0
     for k in test["keys"]:
-        if k not in t_var or t_var[k] <= test["model"][k]:
+        if k not in t_var or t_var[k] == test["model"][k]:
             continue
         gain = t_var[k] - test["model"][k]
         excess = test["rock"][k] - test["measurement"].get(k, 0.0) - test["model"][k]
@@ -98,7 +107,7 @@ def with_scatter(verdict, ranking, test, sizes, bounds, alpha):
     """The verdict and ranking with the scatter test beside the lack of fit
     of the means, one rule for both: each at alpha / 2 (so the two together
     alarm at alpha), the means first. When only the scatter between specimens
-    is in excess, the candidate whose trial explains it most significantly
+    misfits, the candidate whose trial explains it most significantly
     (its implied size within its range) is the missing effect. ``sizes``:
     {effect: (change, se)}; ``bounds``: {effect: (lo, hi)} of the change."""
     verdict = dict(verdict, p_scatter=test["p_value"])

@@ -23,9 +23,23 @@ def test_the_rock_scattering_as_the_model_does_is_an_f_ratio_of_one():
     t = scatter_test(keys, rock, model, [math.nan] * 4)
     q = t["per_quantity"]["ucs peak_stress"]
     assert q["ratio"] == pytest.approx(1.0, rel=1e-12)
-    # without measurement error the null is F(8, 8) exactly; the simulated p is
-    # within its 4,000 draws' error of it
-    assert q["p_value"] == pytest.approx(stats.f.sf(1.0, 8, 8), abs=0.03)
+    # the median of F(8, 8): no evidence either way
+    assert q["p_value"] == pytest.approx(1.0, abs=0.03)
+
+
+@pytest.mark.parametrize("rock_pct, direction", [(7.5, "more"), (3.0, "less")])
+def test_the_scatter_test_is_two_sided_f(rock_pct, direction):
+    """Without measurement error the null is F(8, 8) exactly: p is twice its
+    tail beyond the ratio, on the side the ratio lies (the simulated p within
+    its 4,000 draws' error); a rock scattering less than the model misfits too."""
+    keys, v = _points()
+    t = scatter_test(keys, (v, np.full(4, rock_pct), [3] * 4), (v, np.full(4, 5.0), [3] * 4),
+                     [math.nan] * 4)
+    q = t["per_quantity"]["ucs peak_stress"]
+    ratio = (rock_pct / 5.0) ** 2
+    tail = stats.f.sf(ratio, 8, 8) if direction == "more" else stats.f.cdf(ratio, 8, 8)
+    assert q["ratio"] == pytest.approx(ratio, rel=1e-12) and q["direction"] == direction
+    assert q["p_value"] == pytest.approx(2 * tail, abs=0.03) and q["p_value"] < 0.3
 
 
 def test_the_specimens_own_measurement_error_is_expected_in_their_scatter():
@@ -46,8 +60,22 @@ def test_an_effect_that_adds_scatter_is_sized_by_the_excess():
     change, se = implied_size(t, keys, (v, np.full(4, 8.0), [3] * 4), 0.5)
     assert change == pytest.approx(0.5 * math.sqrt(20 / 48), rel=1e-9)
     assert 0 < se < change
-    # a trial that adds no scatter sizes nothing
+    # a trial that changes no scatter sizes nothing
     assert implied_size(t, keys, (v, np.full(4, 4.0), [3] * 4), 0.5) == (math.nan, math.inf)
+
+
+def test_an_effect_that_removes_scatter_is_sized_by_the_shortfall():
+    """Model 8 %, its trial at cov 0.5 gives 4 %; the rock 6 %: the variance
+    shortfall is (64 - 36) / (64 - 16) of the trial's, so cov = 0.5 sqrt(7/12);
+    a trial that adds scatter cannot explain a rock that scatters less."""
+    keys, v = _points()
+    t = scatter_test(keys, (v, np.full(4, 6.0), [3] * 4), (v, np.full(4, 8.0), [3] * 4),
+                     [math.nan] * 4)
+    change, se = implied_size(t, keys, (v, np.full(4, 4.0), [3] * 4), 0.5)
+    assert change == pytest.approx(0.5 * math.sqrt(28 / 48), rel=1e-9)
+    assert 0 < se < change
+    change, se = implied_size(t, keys, (v, np.full(4, 10.0), [3] * 4), 0.5)
+    assert change == 0.0 and se == math.inf
 
 
 def test_excess_scatter_alone_names_the_effect_that_explains_it():
