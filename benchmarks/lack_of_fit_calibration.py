@@ -14,8 +14,9 @@ beside them the test of the scatter between
 specimens (pipeline.loop.scatter) and the diagnosis' decision, either test
 at half the level. A calibrated test has uniform p: a Kolmogorov-Smirnov p
 well above 0.05 and 1 % of p below 1 %. With --scatter-factor F the rock's
-specimens scatter F times as much as the model's packings (a strength
-scatter the model lacks), and the share of p below a level is the power.
+specimens scatter F times as much as the model's packings (an effect the
+model lacks that changes the scatter, more with F > 1, less with F < 1),
+and the share of p below a level is the power.
 
 Usage: python benchmarks/lack_of_fit_calibration.py [--sets 1000] [--seed 7] [--rho 0.7]
        [--scatter-factor 1]
@@ -82,10 +83,11 @@ def main():
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--rho", type=float, default=0.7)
     ap.add_argument("--scatter-factor", type=float, default=1.0,
-                    help="the rock's specimens scatter this many times the model's packings")
+                    help="the rock's specimens scatter this many times the model's packings "
+                    "(below 1: less than they)")
     args = ap.parse_args()
     for name, value, lo, hi in (("--rho", args.rho, 0.0, 1.0),
-                                ("--scatter-factor", args.scatter_factor, 1.0, 100.0)):
+                                ("--scatter-factor", args.scatter_factor, 0.05, 100.0)):
         if not lo <= value <= hi:
             ap.error(f"{name} {value:g} is outside [{lo:g}, {hi:g}]")
     rng = np.random.default_rng(args.seed)

@@ -40,16 +40,17 @@ def scatter_lines(result):
         return []
     lines = ["## Scatter between specimens", "",
              "The replicate specimens' scatter against the model's between packings plus "
-             "the specimens' own measurement error (relative stds); an F test per quantity, "
-             f"combined p = {v['p_scatter']:.2g}. The means and the scatter are each tested "
-             "at half the level, so that together they alarm at it.", "",
-             "| quantity | specimens | packings | measurement | ratio of variances | p |",
-             "|---|---|---|---|---|---|"]
+             "the specimens' own measurement error (relative stds); a two-sided F test per "
+             f"quantity, combined p = {v['p_scatter']:.2g}. The means and the scatter are "
+             "each tested at half the level, so that together they alarm at it.", "",
+             "| quantity | specimens | packings | measurement | ratio of variances | "
+             "the specimens scatter | p |", "|---|---|---|---|---|---|---|"]
     for name, q in v["scatter"].items():
         lines.append(f"| {name} | {100 * math.sqrt(q['specimen_rel_var']):.1f} % | "
                      f"{100 * math.sqrt(q['packing_rel_var']):.1f} % | "
                      f"{100 * math.sqrt(q['measurement_rel_var']):.1f} % | "
-                     f"{q['ratio']:.2f} | {q['p_value']:.2g} |")
+                     f"{q['ratio']:.2f} | {q['direction']} than the model's | "
+                     f"{q['p_value']:.2g} |")
     sized = [r for r in result["ranking"] if math.isfinite(r.get("scatter_value", math.nan))]
     if sized:
         lines += ["", "Sizes that would explain the excess, from each candidate's trial: "
