@@ -11,9 +11,8 @@ ratio r / (m + e) has its null distribution by simulation, each variance a
 chi-square over its dof about the model variance both samples estimate
 (pooled); with e > 0 an F on Satterthwaite's dof alarmed at 3 % for a
 level of 1 %. The test is two-sided: specimens scattering less than the
-model predicts are as much a misfit as more (a strength scatter of cov 0.5
-makes the quick quartz schist's UCS and E scatter less between
-specimens). The quantities' p-values are combined by Fisher's method. Each
+model predicts are as much a misfit of its scatter as more. The
+quantities' p-values are combined by Fisher's method. Each
 candidate effect's trial run gives its packing variance t at the trial
 value: an effect whose variance changes explains a difference of
 the same sign by the size c with m + (t - m)(c / c_trial)^2 = r - e
