@@ -115,8 +115,10 @@ def with_scatter(verdict, ranking, test, sizes, bounds, alpha):
     if (test["p_value"] is None or test["p_value"] > alpha / 2
             or not verdict["verdict"].startswith("nothing is missing")):
         return verdict, ranking
+    # a size of 0 +- inf (a trial that moves the scatter the other way) explains nothing
     fits = [n for n, (c, se) in sizes.items()
-            if math.isfinite(c) and se > 0 and bounds[n][0] <= c <= bounds[n][1]]
+            if c != 0 and math.isfinite(c) and 0 < se < math.inf
+            and bounds[n][0] <= c <= bounds[n][1]]
     if not fits:
         verdict.update(verdict="structure remains that no candidate explains", effect=None)
         return verdict, ranking

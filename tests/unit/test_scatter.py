@@ -92,3 +92,16 @@ def test_excess_scatter_alone_names_the_effect_that_explains_it():
     v, _ = with_scatter(verdict, ranking, dict(p_value=0.008), sizes,
                         {"weak_bedding": (-0.95, 0), "strength_scatter": (0, 1)}, 0.01)
     assert v["verdict"].startswith("nothing is missing")
+
+
+def test_a_scatter_no_trial_moves_the_right_way_is_structure_remains():
+    """Specimens scattering less than the model, and every candidate's trial
+    adding scatter: each size is 0 +- inf, none explains it, and no effect is
+    named."""
+    verdict = dict(verdict="nothing is missing at this noise level", effect=None)
+    ranking = [dict(effect="strength_scatter", verdict="not supported")]
+    v, r = with_scatter(verdict, ranking, dict(p_value=1e-4),
+                        {"strength_scatter": (0.0, math.inf)},
+                        {"strength_scatter": (0, 1)}, 0.01)
+    assert v["verdict"] == "structure remains that no candidate explains"
+    assert v["effect"] is None and r[0]["verdict"] == "not supported"
