@@ -13,9 +13,8 @@ import json
 import sys
 import time
 
-from proof_args import parser
+from proof_args import calibrated_model, parser
 
-from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
@@ -91,9 +90,7 @@ def main():
     folder = base / "continuum_proof"
     client, cluster = open_client(args.workers)
     try:
-        calibrated = design.with_material(
-            ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
-            args.packing_layout or "per_point")
+        calibrated = calibrated_model(args, design, base, client)
         cases = []
         for s in continuum_sets(lab_values(study), args.noise, args.seed):
             cases.append(run_set(s, calibrated, client, folder, args.noise, args.seed))

@@ -17,9 +17,8 @@ import sys
 import time
 from dataclasses import replace
 
-from proof_args import design_of, parser
+from proof_args import calibrated_model, design_of, parser
 
-from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.report.diagnosis_text import test_text
 from pipeline.run.scheduler import open_client
 from pipeline.workflow.plan_proof import planned_case
@@ -74,9 +73,7 @@ def main():
     client, cluster = open_client(args.workers)
     cases = []
     try:
-        calibrated = design.with_material(
-            ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
-            args.packing_layout or "per_point")
+        calibrated = calibrated_model(args, design, base, client)
         as_is = replace(calibrated, calibration=None)
         for text in args.case or CASES:
             hidden, values = _case(text)

@@ -2,6 +2,7 @@
 measured design (a subset of its grid) and where results go."""
 import argparse
 
+from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.spec.layout import PACKING_LAYOUTS
 from pipeline.spec.study import load_study
 from pipeline.workflow.study import output_dir
@@ -29,6 +30,14 @@ def parser(doc, angles, confinements, tests, packings, design=True):
                     "each point its own as a lab's cores are; shared where the measurements "
                     "are the model's own packing means)")
     return ap
+
+
+def calibrated_model(args, design, base, client):
+    """The design on its calibrated material (loaded, or run on ``client``),
+    its packings in the layout asked for (default: per point)."""
+    return design.with_material(
+        ensure_calibrated(design, base, lambda: client)["material"]).with_packing_layout(
+        args.packing_layout or "per_point")
 
 
 def design_of(args):

@@ -204,21 +204,22 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                   knob_sensitivity=[cal[:, i].tolist() for i in range(cal.shape[1])],
                   effect_sensitivity={n: v.T.tolist() for n, v in sens.items()})
     result["next_tests"] = next_tests(result, study.confinements_mpa, computed=(
-        planned(study, result, ev, variants, trials, knobs) if plan_runs else None))
+        planned(study, result, ev, variants, trials, steps) if plan_runs else None))
     result["runs_computed"], result["runs_cached"] = ev.computed, ev.cached
     return result
 
 
-def planned(study, result, ev, variants, trials, knobs):
+def planned(study, result, ev, variants, trials, steps):
     """{candidate test: [(quantity, vector)]} with the sensitivities run there,
-    on the study's first packing, for the model, its knobs and the three leading
-    candidates (the vectors pipeline.loop.plan.next_tests takes)."""
+    on the study's first packing, for the model, its knobs (``steps``: {knob:
+    the log step of its sensitivity}) and the three leading candidates (the
+    vectors pipeline.loop.plan.next_tests takes)."""
     cols = leading(result["ranking"])
     points = result["points"]
     tests = planned_tests(points, study.confinements_mpa)
     rows = [Measurement(t, a, c, q, math.nan, math.nan, 0)
             for t, a, c in tests for q in quantities_of(points, t)]
-    labels = ["base"] + [f"knob:{k}" for k in knobs] + list(dict.fromkeys(
+    labels = ["base"] + [f"knob:{k}" for k in steps] + list(dict.fromkeys(
         _label(n, j, trials[n][j][0]) for n, js in cols.items() for j in range(max(js) + 1)))
     one = Evaluator(study, ev.client, ev.cache, packings=lambda point: 1,
                     progress=ev.progress is not None)
@@ -226,7 +227,7 @@ def planned(study, result, ev, variants, trials, knobs):
     ev.computed += one.computed
     ev.cached += one.cached
     base = out["base"][0]
-    parts = [(out[f"knob:{k}"][0] - base) / knob_step(k, study.material) for k in knobs]
+    parts = [(out[f"knob:{k}"][0] - base) / step for k, step in steps.items()]
     for n, js in cols.items():
         sig = signatures(out, base, n, [trials[n][j] for j in range(max(js) + 1)])
         parts += [sig[:, j] for j in js]

@@ -9,6 +9,7 @@ from dem_core.effects import get
 from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evaluate,
                                     trial_settings)
 from pipeline.loop.ranking import errors, joint, projector
+from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import knob_range, scaled_material
 from pipeline.spec.microparameters import to_model
@@ -70,7 +71,7 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
     jac = np.column_stack([np.array(c) for c in diagnosis["effect_sensitivity"][effect]]
                           + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
-    by_scatter = row.get("verdict", "").startswith("explains the scatter")
+    by_scatter = row.get("verdict") == EXPLAINS_SCATTER
     free = np.ones(len(lo), bool)
     free[0] = not by_scatter
     if by_scatter:

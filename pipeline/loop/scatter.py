@@ -27,6 +27,9 @@ from scipy import stats
 from pipeline.loop.noise import effective_dof, pooled
 from pipeline.loop.ranking import DRAWS
 
+# a candidate's verdict when it is the missing effect through the scatter alone
+EXPLAINS_SCATTER = "explains the scatter between specimens"
+
 
 def measurement_variance(keys, measured, own_std, specimens):
     """{key: mean (own std / value)^2 over its replicated points}: the part of
@@ -125,5 +128,5 @@ def with_scatter(verdict, ranking, test, sizes, bounds, alpha):
     best = max(fits, key=lambda n: abs(sizes[n][0]) / sizes[n][1])
     verdict.update(verdict=f"missing effect: {best}", effect=best)
     row = next(r for r in ranking if r["effect"] == best)
-    row["verdict"] = "explains the scatter between specimens"
+    row["verdict"] = EXPLAINS_SCATTER
     return verdict, [row] + [r for r in ranking if r is not row]

@@ -196,7 +196,7 @@ def write_improve_report(res, folder):
     else:
         how = ("switched on at the size the scatter between specimens implies, the "
                "calibration knobs fitted to the means"
-               if res.get("sized_by") == "the scatter between specimens" else
+               if res["sized_by"] == "the scatter between specimens" else
                "switched on and fitted with the calibration knobs")
         fitted = (f"{effect} {how}: {fitted_text(res)} (standard errors); knobs "
                   + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".")

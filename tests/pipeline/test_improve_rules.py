@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from pipeline.loop import improve as improve_module
+from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.spec.measurements import load_measurements
 
 MEASURED = np.array([60.0, 33.0, 6.6])
@@ -142,7 +143,7 @@ def test_an_effect_found_in_the_scatter_keeps_the_size_the_scatter_implies(
     helps = -BEFORE / 0.4
     calls = _written_model(monkeypatch, tiny_study, lambda f: f * helps)
     diagnosis = _diagnosis(0.9, helps)
-    diagnosis["ranking"][0].update(verdict="explains the scatter between specimens",
+    diagnosis["ranking"][0].update(verdict=EXPLAINS_SCATTER,
                                    scatter_value=0.3, scatter_se=0.05)
     res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
                                  knobs=["emod_scale"], diagnosis=diagnosis)

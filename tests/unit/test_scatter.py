@@ -51,30 +51,32 @@ def test_the_specimens_own_measurement_error_is_expected_in_their_scatter():
     assert t["per_quantity"]["ucs peak_stress"]["ratio"] == pytest.approx(1.0, rel=1e-12)
 
 
-def test_an_effect_that_adds_scatter_is_sized_by_the_excess():
-    """Model 4 %, its trial at cov 0.5 gives 8 %; the rock 6 %: the variance
-    excess is (36 - 16) / (64 - 16) of the trial's, so cov = 0.5 sqrt(5/12)."""
+def _sized(rock_pct, model_pct, trial_pct):
+    """implied_size of a trial at cov 0.5 from the off-value, every point alike."""
     keys, v = _points()
-    t = scatter_test(keys, (v, np.full(4, 6.0), [3] * 4), (v, np.full(4, 4.0), [3] * 4),
-                     [math.nan] * 4)
-    change, se = implied_size(t, keys, (v, np.full(4, 8.0), [3] * 4), 0.5)
-    assert change == pytest.approx(0.5 * math.sqrt(20 / 48), rel=1e-9)
-    assert 0 < se < change
-    # a trial that changes no scatter sizes nothing
-    assert implied_size(t, keys, (v, np.full(4, 4.0), [3] * 4), 0.5) == (math.nan, math.inf)
+    t = scatter_test(keys, (v, np.full(4, rock_pct), [3] * 4),
+                     (v, np.full(4, model_pct), [3] * 4), [math.nan] * 4)
+    return implied_size(t, keys, (v, np.full(4, trial_pct), [3] * 4), 0.5)
 
 
-def test_an_effect_that_removes_scatter_is_sized_by_the_shortfall():
-    """Model 8 %, its trial at cov 0.5 gives 4 %; the rock 6 %: the variance
-    shortfall is (64 - 36) / (64 - 16) of the trial's, so cov = 0.5 sqrt(7/12);
-    a trial that adds scatter cannot explain a rock that scatters less."""
-    keys, v = _points()
-    t = scatter_test(keys, (v, np.full(4, 6.0), [3] * 4), (v, np.full(4, 8.0), [3] * 4),
-                     [math.nan] * 4)
-    change, se = implied_size(t, keys, (v, np.full(4, 4.0), [3] * 4), 0.5)
-    assert change == pytest.approx(0.5 * math.sqrt(28 / 48), rel=1e-9)
+@pytest.mark.parametrize("rock, model, trial, share", [
+    (6.0, 4.0, 8.0, (36 - 16) / (64 - 16)),    # an excess, from a trial that adds scatter
+    (6.0, 8.0, 4.0, (64 - 36) / (64 - 16)),    # a shortfall, from one that removes it
+])
+def test_an_effect_that_changes_scatter_is_sized_by_the_rocks_difference(rock, model, trial,
+                                                                         share):
+    """The rock's variance differs from the model's by ``share`` of what the
+    trial at cov 0.5 changes, so cov = 0.5 sqrt(share)."""
+    change, se = _sized(rock, model, trial)
+    assert change == pytest.approx(0.5 * math.sqrt(share), rel=1e-9)
     assert 0 < se < change
-    change, se = implied_size(t, keys, (v, np.full(4, 10.0), [3] * 4), 0.5)
+
+
+def test_a_trial_that_changes_no_scatter_or_the_wrong_way_sizes_nothing():
+    # no change at all: no size
+    assert _sized(6.0, 4.0, 4.0) == (math.nan, math.inf)
+    # a trial that adds scatter cannot explain a rock that scatters less
+    change, se = _sized(6.0, 8.0, 10.0)
     assert change == 0.0 and se == math.inf
 
 
