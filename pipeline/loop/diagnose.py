@@ -9,6 +9,7 @@ correlate between points and the statistics whiten with that correlation;
 with packings of their own at each point (``packing_layout`` "per_point", as
 a lab's cores are) the points are independent.
 """
+from dataclasses import replace
 import math
 
 import numpy as np
@@ -121,7 +122,8 @@ def evaluate(evaluator, rows, variants):
 
 
 def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None,
-             default_rel_std=0.05, progress=False, calibration_data=True, plan_runs=False):
+             default_rel_std=0.05, progress=False, calibration_data=True, plan_runs=False,
+             model_seed=None):
     """Rank the candidate effects (default: the whole library) as explanations
     of the misfit between the study's model and the measurements, with the
     calibration knobs (default: REFIT_KNOBS) allowed to re-adjust, held by the
@@ -130,7 +132,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     dict: verdict, ranking rows, the tests to measure next
     (pipeline.loop.plan; ``plan_runs``: from sensitivities run at every
     candidate test on one packing, else interpolated), the virtual tests run
-    and those taken from the task cache."""
+    and those taken from the task cache. ``model_seed``: the model's values
+    at the measured points (and their scatter) come from packings drawn from
+    this seed instead of the study's; the sensitivities stay differences on
+    the study's packings, where each variant's packing scatter cancels. A
+    p-value is conditional on the model's one draw of packings: a proof of
+    the statistics redraws it for each noise seed, as a repeated experiment
+    would."""
     if not direct_rows(measurements):
         raise ValueError("the measurements have no ucs, triaxial or brazilian rows to "
                          "diagnose (envelope rows are fits of the peak stresses)")
@@ -152,15 +160,17 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
             variants[_label(n, k, p)] = to_model(study.material,
                                                  dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
-    base, packing_std, packings, each = out["base"]
+    ref = out["base"]
+    base, packing_std, packings, each = ref if model_seed is None else redrawn(
+        ev, replace(study, seed=model_seed), rows, variants["base"])
     measured = np.array([m.value for m in rows])
     keys = [(m.test, m.quantity) for m in rows]
     rho = packing_correlation(keys, each) if study.packing_layout == "shared" else {}
     noise = residual_sigma(keys, base, packing_std, packings, measured, [m.std for m in rows],
                            [m.n for m in rows], [m.scatter for m in rows], default_rel_std, rho)
     sigma = noise.sigma
-    cal = np.column_stack([(out[f"knob:{k}"][0] - base) / steps[k] for k in knobs])
-    sens = {n: signatures(out, base, n, settings) for n, settings in trials.items()}
+    cal = np.column_stack([(out[f"knob:{k}"][0] - ref[0]) / steps[k] for k in knobs])
+    sens = {n: signatures(out, ref[0], n, settings) for n, settings in trials.items()}
     bounds = {n: [(p.lo - p.default, p.hi - p.default) for p, _ in settings]
               for n, settings in trials.items()}
     spread = scatter_test(keys, (measured, [m.scatter for m in rows], [m.n for m in rows]),
@@ -172,7 +182,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     if both:
         first = {n: settings[0] for n, settings in trials.items()}
         sizes = {n: implied_size(spread, keys, out[f"effect:{n}"][:3],
-                                 values[p.name] - p.default)
+                                 values[p.name] - p.default, ref[:3])
                  for n, (p, values) in first.items()}
         verdict, ranking = with_scatter(verdict, ranking, spread, sizes,
                                         {n: b[0] for n, b in bounds.items()}, ALPHA)
@@ -207,6 +217,16 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
         planned(study, result, ev, variants, trials, steps) if plan_runs else None))
     result["runs_computed"], result["runs_cached"] = ev.computed, ev.cached
     return result
+
+
+def redrawn(ev, study, rows, model):
+    """evaluate's tuple of ``model`` at ``rows`` on ``study``'s packings,
+    its runs counted in ``ev``'s."""
+    other = Evaluator(study, ev.client, ev.cache, progress=ev.progress is not None)
+    out = evaluate(other, rows, {"base": model})["base"]
+    ev.computed += other.computed
+    ev.cached += other.cached
+    return out
 
 
 def planned(study, result, ev, variants, trials, steps):

@@ -78,17 +78,19 @@ def scatter_test(keys, rock, model, own_std, model_rho=None):
                 rock=r_var, rock_dof=r_dof, model=m_var, measurement=e_var)
 
 
-def implied_size(test, keys, trial, trial_change):
+def implied_size(test, keys, trial, trial_change, reference=None):
     """(size change, its standard error) of an effect whose trial (means,
     stds, packings) at ``trial_change`` from its off-value changes the packing
     variance, from the rock's difference from the model's; (nan, inf) when
-    it changes none."""
+    it changes none. ``reference``: the model's (means, stds, packings) on
+    the packings the trial ran on, where they are not the test's model's."""
     t_var, _ = pooled(keys, *trial)
+    ref = test["model"] if reference is None else pooled(keys, *reference)[0]
     num = den = var = 0.0
     for k in test["keys"]:
-        if k not in t_var or t_var[k] == test["model"][k]:
+        if k not in t_var or k not in ref or t_var[k] == ref[k]:
             continue
-        gain = t_var[k] - test["model"][k]
+        gain = t_var[k] - ref[k]
         excess = test["rock"][k] - test["measurement"].get(k, 0.0) - test["model"][k]
         w = test["rock_dof"][k]
         num += w * excess * gain

@@ -5,9 +5,10 @@ parameter's range; the synthesized measurements (with noise) are diagnosed
 over the whole library, improved with the top-ranked effect, and diagnosed
 again with the hidden effect left out of the candidates. Measurements with no
 hidden effect are made as a lab makes them: replicate specimens, on packings
-the model has never seen, a new set for each of many noise seeds. Their
-lack-of-fit p-values must be uniform over [0, 1] (a Kolmogorov-Smirnov test)
-and none below the diagnosis' level. The criteria are the diagnosis loop's
+the model has never seen, a new set for each of many noise seeds, and the
+model redraws its own packings for each (repeated experiments, both sides
+drawn anew). Their lack-of-fit p-values must be uniform over [0, 1] (a
+Kolmogorov-Smirnov test) and none below the diagnosis' level. The criteria are the diagnosis loop's
 targets: the hidden effect ranks first in at least 4 of 5 cases, improve
 lowers the weighted RMSE by at least half and recovers the hidden value within
 25 %. The synthesized sets are a rock of their own, so the calibration's lab
@@ -35,8 +36,10 @@ RECOVERED_WITHIN = 0.25
 UNIFORM_P = 0.05          # Kolmogorov-Smirnov p of the null cases' p-values above this
 UNIFORM_SEEDS = 10        # fewer null seeds cannot show whether p is uniform
 # null seed k measures unseen packings from offset NULL_STRIDE (k + 1): its own,
-# and never the hidden-effect data's (offset 0)
+# and never the hidden-effect data's (offset 0); its model draws its packings
+# from MODEL_DRAW beyond that, so specimens and packings stay below MODEL_DRAW
 NULL_STRIDE = 100
+MODEL_DRAW = 50
 
 
 def hidden_value(effect):
@@ -143,24 +146,32 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
 
 def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, specimens, log):
     """Measurements with no hidden effect, each seed on its own unseen
-    packings with ``specimens`` replicates per point, diagnosed."""
+    packings with ``specimens`` replicates per point, diagnosed by the model
+    on packings of its own for that seed: a p-value is conditional on the
+    model's draw of packings, so p-values over seeds that shared one would
+    not be independent, nor uniform when the test is calibrated."""
+    if max(specimens, calibrated.packings) >= MODEL_DRAW:
+        raise ValueError(f"specimens and packings of a null proof must be below {MODEL_DRAW}")
     out = []
     for k in range(seeds):
         rock = unseen(as_is, specimens, NULL_STRIDE * (k + 1))
         csv = folder / f"none_seed{100 + k}.csv"
         syn = synthesize(rock, {}, noise, 100 + k, csv, base, scheduler=address,
                          progress=False, replicates=True)
+        model_seed = rock.seed + MODEL_DRAW
         diag = diagnose(calibrated, load_measurements(csv), client, base / "tasks",
-                        calibration_data=False)
+                        calibration_data=False, model_seed=model_seed)
         v = diag["verdict"]
-        out.append(dict(seed=100 + k, packing_seed=rock.seed, verdict=v["verdict"],
+        out.append(dict(seed=100 + k, packing_seed=rock.seed, model_seed=model_seed,
+                        verdict=v["verdict"],
                         p_lack_of_fit=v["p_lack_of_fit"], sigma_dof=v["sigma_dof"],
                         p_scatter=v.get("p_scatter"),
                         points=v["points"],
                         top=diag["ranking"][0]["effect"],
                         top_p=diag["ranking"][0]["p_value"],
                         runs=syn["computed"] + diag["runs_computed"]))
-        log(f"no hidden effect, seed {100 + k} (packings from {rock.seed}): "
+        log(f"no hidden effect, seed {100 + k} (packings from {rock.seed}, the model's "
+            f"from {model_seed}): "
             f"{out[-1]['verdict']!r} (p = {out[-1]['p_lack_of_fit']:.2g})")
     return out
 

@@ -32,13 +32,16 @@ def summary_markdown(result, design):
                      f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "
                      f"{c['loop_tests']} ({c['loop_runs']}) | {c['loop_wall_s']:.0f} |")
     lines += ["", "No hidden effect: each noise seed measures its own packings, never seen "
-              "by the model, with replicate specimens. Calibrated, the lack-of-fit p-values "
-              "are uniform over [0, 1].", "",
-              "| no hidden effect | packing seeds from | verdict | p (lack of fit) | "
+              "by the model, with replicate specimens, and the model draws packings of its "
+              "own for it (its knob and effect sensitivities stay on the design's). "
+              "Calibrated, the lack-of-fit p-values are uniform over [0, 1].", "",
+              "| no hidden effect | specimens' / model's packing seeds from | verdict | "
+              "p (lack of fit) | "
               "p (scatter) | sigma dof | top candidate (p) |", "|---|---|---|---|---|---|---|"]
     for n in result["null"]:
         scatter = "-" if n.get("p_scatter") is None else f"{n['p_scatter']:.2g}"
-        lines.append(f"| noise seed {n['seed']} | {n['packing_seed']} | {n['verdict']} | "
+        lines.append(f"| noise seed {n['seed']} | {n['packing_seed']} / "
+                     f"{n.get('model_seed', '-')} | {n['verdict']} | "
                      f"{n['p_lack_of_fit']:.2g} | {scatter} | {n['sigma_dof']:.0f} | "
                      f"{n['top']} ({n['top_p']:.2g}) |")
 

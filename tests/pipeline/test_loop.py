@@ -167,6 +167,36 @@ def test_a_screening_on_the_same_model_holds_and_agrees(hidden_friction, work):
     assert res["runs_computed"] == 0 and res["runs_cached"] > 0
 
 
+def test_a_redrawn_model_keeps_the_sensitivities_of_the_study_packings(hidden_friction, work):
+    """With model_seed the model's values and their scatter come from packings
+    of their own (the null proof redraws them per noise seed); the knob and
+    effect sensitivities stay differences on the study's packings, so they are
+    the same numbers; with the study's own seed nothing changes."""
+    study = load_study(STUDY)
+    options = dict(knobs=["emod_scale", "strength_scale"])
+    client, cluster = open_client(2)
+    try:
+        same = diagnose(study, load_measurements(work / "hidden.csv"), client,
+                        work / "diag_tiny" / "tasks", model_seed=study.seed, **options)
+        other = diagnose(study, load_measurements(work / "hidden.csv"), client,
+                         work / "diag_tiny" / "tasks", model_seed=study.seed + 77, **options)
+    finally:
+        client.close()
+        cluster.close()
+    assert same["residual"] == hidden_friction["residual"]
+    assert same["verdict"] == hidden_friction["verdict"] and same["runs_computed"] == 0
+    for key in ("knob_sensitivity", "effect_sensitivity"):
+        assert other[key] == hidden_friction[key]
+    # only the base model ran anew: 9 tests of 12 quantities on 2 packings
+    assert other["runs_computed"] == 9 * study.packings
+    before = [p["model"] for p in hidden_friction["points"]]
+    after = [p["model"] for p in other["points"]]
+    assert all(a != b for a, b in zip(after, before))
+    # another draw of packings, the same rock: within a few packing scatters
+    for p, b, sg in zip(other["points"], before, other["sigma"]):
+        assert abs(p["model"] - b) < 5 * sg, p
+
+
 def test_bad_diagnose_options_are_one_line_errors(hidden_friction, work):
     for options, says in ((["--screen", "quick"], "coarser than the study's 'tiny' (there is "
                                                   "none)"),

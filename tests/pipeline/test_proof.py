@@ -46,10 +46,14 @@ def test_each_hidden_effect_is_found_sized_and_fitted(proof):
 
 
 def test_no_hidden_effect_is_no_false_alarm_on_unseen_packings(proof):
-    """Each null seed measures packings of its own, none the model's."""
+    """Each null seed measures packings of its own, none the model's, and the
+    model draws its own for each seed, none the study's or a specimen's."""
     design, _, res = proof
     seeds = [n["packing_seed"] for n in res["null"]]
+    models = [n["model_seed"] for n in res["null"]]
     assert len(set(seeds)) == 2 and min(seeds) >= design.seed + UNSEEN
+    assert len(set(models)) == 2 and min(models) >= design.seed + UNSEEN
+    assert all(m - s >= design.packings for m, s in zip(models, seeds))
     assert all(n["verdict"] == "nothing is missing at this noise level" for n in res["null"])
     # two seeds cannot show uniform p-values: not assessed rather than passed
     assert res["criteria_met"]["uniform_p"] is None

@@ -72,6 +72,19 @@ def test_an_effect_that_changes_scatter_is_sized_by_the_rocks_difference(rock, m
     assert 0 < se < change
 
 
+def test_a_trial_on_other_packings_gains_from_its_own_reference():
+    """The rock (6 %) against a model drawn on packings of its own (4 %); the
+    trial (8 %) ran on the study's packings, whose base scatters 5 %. Its
+    gain is 64 - 25 against the same packings, so the share is
+    (36 - 16) / (64 - 25), not the (36 - 16) / (64 - 16) of the test's model."""
+    keys, v = _points()
+    t = scatter_test(keys, (v, np.full(4, 6.0), [3] * 4), (v, np.full(4, 4.0), [3] * 4),
+                     [math.nan] * 4)
+    change, _ = implied_size(t, keys, (v, np.full(4, 8.0), [3] * 4), 0.5,
+                             reference=(v, np.full(4, 5.0), [3] * 4))
+    assert change == pytest.approx(0.5 * math.sqrt((36 - 16) / (64 - 25)), rel=1e-9)
+
+
 def test_a_trial_that_changes_no_scatter_or_the_wrong_way_sizes_nothing():
     # no change at all: no size
     assert _sized(6.0, 4.0, 4.0) == (math.nan, math.inf)
