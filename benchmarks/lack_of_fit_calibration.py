@@ -18,8 +18,13 @@ specimens scatter F times as much as the model's packings (an effect the
 model lacks that changes the scatter, more with F > 1, less with F < 1),
 and the share of p below a level is the power.
 
+With --model-draws K the model's packings are drawn K times, each draw
+shared by an equal share of the sets, as a proof whose noise seeds all
+meet one model would (K = 1): a p-value is conditional on the model's draw,
+so p over sets that share one is not uniform even for a calibrated test.
+
 Usage: python benchmarks/lack_of_fit_calibration.py [--sets 1000] [--seed 7] [--rho 0.7]
-       [--scatter-factor 1]
+       [--scatter-factor 1] [--model-draws K]
 """
 import argparse
 from dataclasses import replace
@@ -36,15 +41,18 @@ KINDS = [("ucs", "peak_stress"), ("ucs", "youngs_modulus"), ("triaxial", "peak_s
 VALUES = [80.0, 35.0, 120.0, 8.0]
 
 
-def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03, factor=1.0):
-    """{rule: p} of one simulated lab set."""
+def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03, factor=1.0,
+            model_rng=None):
+    """{rule: p} of one simulated lab set; the model's packings drawn from
+    ``model_rng`` (default: ``rng``)."""
+    model_rng = model_rng or rng
     n = len(knobs)
     keys = KINDS * (n // len(KINDS))
     truth = np.array(VALUES * (n // len(KINDS))) * rng.uniform(0.8, 1.2, n)
     # a packing's error shared by the points of a kind, and its own at each point
-    shared = rng.standard_normal((len(KINDS), packings))[[KINDS.index(k) for k in keys]]
+    shared = model_rng.standard_normal((len(KINDS), packings))[[KINDS.index(k) for k in keys]]
     model = truth[:, None] * (1 + scatter * (np.sqrt(rho) * shared + np.sqrt(1 - rho)
-                                             * rng.standard_normal((n, packings))))
+                                             * model_rng.standard_normal((n, packings))))
     rock = truth[:, None] * (1 + np.hypot(factor * scatter, noise)
                              * rng.standard_normal((n, specimens)))
     m_mean, m_std = model.mean(1), model.std(1, ddof=1)
@@ -82,6 +90,9 @@ def main():
     ap.add_argument("--sets", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--rho", type=float, default=0.7)
+    ap.add_argument("--model-draws", type=int, help="draw the model's packings this many "
+                    "times in all, each draw shared by an equal share of the sets (default: "
+                    "anew for every set); a p-value is conditional on the model's draw")
     ap.add_argument("--scatter-factor", type=float, default=1.0,
                     help="the rock's specimens scatter this many times the model's packings "
                     "(below 1: less than they)")
@@ -90,6 +101,9 @@ def main():
                                 ("--scatter-factor", args.scatter_factor, 0.05, 100.0)):
         if not lo <= value <= hi:
             ap.error(f"{name} {value:g} is outside [{lo:g}, {hi:g}]")
+    draws = args.model_draws or args.sets
+    if not 1 <= draws <= args.sets:
+        ap.error(f"--model-draws {draws} is outside [1, --sets {args.sets}]")
     rng = np.random.default_rng(args.seed)
     # as the calibration knobs do: four that shift each kind of point together
     # (a strength or stiffness scale) and one of no particular shape
@@ -97,12 +111,16 @@ def main():
     knobs = np.column_stack([[[1.0 if k == kind else 0.0 for kind in KINDS] for k in kinds],
                              0.3 * rng.standard_normal(len(kinds))])
     ps = {}
-    for _ in range(args.sets):
-        for rule, p in one_set(rng, knobs, args.rho, factor=args.scatter_factor).items():
+    for i in range(args.sets):
+        model_rng = None if draws == args.sets else np.random.default_rng(
+            [args.seed, i * draws // args.sets])
+        for rule, p in one_set(rng, knobs, args.rho, factor=args.scatter_factor,
+                               model_rng=model_rng).items():
             ps.setdefault(rule, []).append(p)
     missing = ("nothing missing" if args.scatter_factor == 1 else
                f"specimens scattering {args.scatter_factor:g} x the model's packings")
-    print(f"{args.sets} lab sets with {missing}, model errors correlated by "
+    model = "its own model draw each" if draws == args.sets else f"{draws} model draw(s)"
+    print(f"{args.sets} lab sets with {missing} ({model}), model errors correlated by "
           f"{args.rho:g} within a kind\n")
     print("| rule | Kolmogorov-Smirnov p | p < 1 % | p < 5 % | median p |\n|---|---|---|---|---|")
     for rule, p in ps.items():
