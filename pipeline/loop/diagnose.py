@@ -208,6 +208,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
               for m, src, b, sg in zip(rows, sources, base, sigma)]
     result = dict(verdict=verdict, ranking=ranking, knobs=knobs,
                   calibration_data=calibration_data, packing_layout=study.packing_layout,
+                  model_seed=model_seed,
                   trials={n: trial_values(e) for n, e in effects.items()},
                   points=points,
                   residual=(base - measured).tolist(), sigma=sigma.tolist(),

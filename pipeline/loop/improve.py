@@ -41,6 +41,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         # its sensitivities and sigmas belong to the other packings
         raise ValueError(f"the diagnosis ran the model's packings {layout}, this study runs "
                          f"them {study.packing_layout}")
+    if diagnosis.get("model_seed") not in (None, study.seed):
+        raise ValueError(f"the diagnosis drew the model's packings from seed "
+                         f"{diagnosis['model_seed']}, this study runs seed {study.seed}")
     # the rows the diagnosis compared, its sensitivities' rows
     rows = [r["m"] for r in diagnosis_rows(study, measurements,
                                            diagnosis.get("calibration_data", True))]

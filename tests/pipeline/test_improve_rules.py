@@ -152,3 +152,19 @@ def test_an_effect_found_in_the_scatter_keeps_the_size_the_scatter_implies(
     assert res["sized_by"] == "the scatter between specimens" and not res["kept_start"]
     # E's residual with the friction at 0.3 is -1.5 x 0.25, which log(emod_scale) x 30 cancels
     assert res["knobs"]["emod_scale"] == pytest.approx(np.exp(1.5 * 0.25 / 30.0), rel=1e-3)
+
+
+@pytest.mark.parametrize("field, value, says", [
+    ("packing_layout", "per_point", "the diagnosis ran the model's packings per_point, this "
+                                    "study runs them shared"),
+    ("model_seed", 977, "the diagnosis drew the model's packings from seed 977, this study "
+                        "runs seed"),
+])
+def test_a_diagnosis_of_other_packings_is_refused(tiny_study, measurements, field, value,
+                                                  says):
+    """Its sensitivities and sigmas belong to packings this study does not run:
+    refused before anything runs."""
+    diagnosis = dict(_diagnosis(0.5, -BEFORE / 0.4), **{field: value})
+    with pytest.raises(ValueError, match=says):
+        improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                               knobs=["emod_scale"], diagnosis=diagnosis)
