@@ -161,8 +161,8 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                                                  dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
     ref = out["base"]
-    base, packing_std, packings, each = ref if model_seed is None else redrawn(
-        ev, replace(study, seed=model_seed), rows, variants["base"])
+    base, packing_std, packings, each = ref if model_seed is None else evaluate_beside(
+        ev, replace(study, seed=model_seed), rows, {"base": variants["base"]})["base"]
     measured = np.array([m.value for m in rows])
     keys = [(m.test, m.quantity) for m in rows]
     rho = packing_correlation(keys, each) if study.packing_layout == "shared" else {}
@@ -220,11 +220,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     return result
 
 
-def redrawn(ev, study, rows, model):
-    """evaluate's tuple of ``model`` at ``rows`` on ``study``'s packings,
-    its runs counted in ``ev``'s."""
-    other = Evaluator(study, ev.client, ev.cache, progress=ev.progress is not None)
-    out = evaluate(other, rows, {"base": model})["base"]
+def evaluate_beside(ev, study, rows, variants, packings=None):
+    """evaluate on ``study``'s packings (``packings(point)`` of them, default
+    the study's) through ``ev``'s client and cache, its runs counted in
+    ``ev``'s."""
+    other = Evaluator(study, ev.client, ev.cache, packings=packings,
+                      progress=ev.progress is not None)
+    out = evaluate(other, rows, variants)
     ev.computed += other.computed
     ev.cached += other.cached
     return out
@@ -242,11 +244,8 @@ def planned(study, result, ev, variants, trials, steps):
             for t, a, c in tests for q in quantities_of(points, t)]
     labels = ["base"] + [f"knob:{k}" for k in steps] + list(dict.fromkeys(
         _label(n, j, trials[n][j][0]) for n, js in cols.items() for j in range(max(js) + 1)))
-    one = Evaluator(study, ev.client, ev.cache, packings=lambda point: 1,
-                    progress=ev.progress is not None)
-    out = evaluate(one, rows, {label: variants[label] for label in labels})
-    ev.computed += one.computed
-    ev.cached += one.cached
+    out = evaluate_beside(ev, study, rows, {label: variants[label] for label in labels},
+                          packings=lambda point: 1)
     base = out["base"][0]
     parts = [(out[f"knob:{k}"][0] - base) / step for k, step in steps.items()]
     for n, js in cols.items():

@@ -41,7 +41,7 @@ def summary_markdown(result, design):
     for n in result["null"]:
         scatter = "-" if n.get("p_scatter") is None else f"{n['p_scatter']:.2g}"
         lines.append(f"| noise seed {n['seed']} | {n['packing_seed']} / "
-                     f"{n.get('model_seed', '-')} | {n['verdict']} | "
+                     f"{n['model_seed']} | {n['verdict']} | "
                      f"{n['p_lack_of_fit']:.2g} | {scatter} | {n['sigma_dof']:.0f} | "
                      f"{n['top']} ({n['top_p']:.2g}) |")
 
