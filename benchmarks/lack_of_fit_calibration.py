@@ -23,8 +23,16 @@ shared by an equal share of the sets, as a proof whose noise seeds all
 meet one model would (K = 1): a p-value is conditional on the model's draw,
 so p over sets that share one is not uniform even for a calibrated test.
 
+--layout per_point gives the model packings of its own at every point, as the
+loop's default does: no shared packing error, and no correlation estimated.
+--scatter quick replaces the 6 % Gaussian scatter by each kind's scatter and
+skewness as the quick resolution's specimens show them (the null proof's 60
+specimens per angle): UCS peak 10 %, E 5 %, biaxial peak 7 %, Brazilian 47 %
+with skewness 1.2, drawn from gamma distributions of that skewness.
+
 Usage: python benchmarks/lack_of_fit_calibration.py [--sets 1000] [--seed 7] [--rho 0.7]
-       [--scatter-factor 1] [--model-draws K]
+       [--scatter-factor 1] [--model-draws K] [--layout shared|per_point]
+       [--scatter gaussian|quick]
 """
 import argparse
 from dataclasses import replace
@@ -39,25 +47,49 @@ from pipeline.loop.scatter import scatter_test
 KINDS = [("ucs", "peak_stress"), ("ucs", "youngs_modulus"), ("triaxial", "peak_stress"),
          ("brazilian", "tensile_strength")]
 VALUES = [80.0, 35.0, 120.0, 8.0]
+# (relative scatter, skewness) of each kind, from the quick null proof's specimens
+SCATTERS = {"gaussian": [(0.06, 0.0)] * len(KINDS),
+            "quick": [(0.10, 0.0), (0.05, 0.0), (0.07, 0.35), (0.47, 1.2)]}
 
 
-def one_set(rng, knobs, rho, packings=3, specimens=3, scatter=0.06, noise=0.03, factor=1.0,
-            model_rng=None):
+def deviates(rng, shape, skews):
+    """Standardised deviates (zero mean, unit variance), row i with skewness
+    ``skews[i]``: gamma distributed where it is positive, else Gaussian."""
+    if not any(skews):
+        return rng.standard_normal(shape)
+    out = np.empty(shape)
+    for i, g in enumerate(skews):
+        if g > 0:
+            k = 4.0 / g ** 2
+            out[i] = (rng.gamma(k, size=shape[1]) - k) / np.sqrt(k)
+        else:
+            out[i] = rng.standard_normal(shape[1])
+    return out
+
+
+def one_set(rng, knobs, rho, packings=3, specimens=3, scatter="gaussian", noise=0.03,
+            factor=1.0, model_rng=None, per_point=False):
     """{rule: p} of one simulated lab set; the model's packings drawn from
-    ``model_rng`` (default: ``rng``)."""
+    ``model_rng`` (default: ``rng``), with no error shared between points
+    when ``per_point``."""
     model_rng = model_rng or rng
     n = len(knobs)
     keys = KINDS * (n // len(KINDS))
+    kind = [KINDS.index(k) for k in keys]
+    rel = np.array([SCATTERS[scatter][i][0] for i in kind])[:, None]
+    skews = [SCATTERS[scatter][i][1] for i in kind]
     truth = np.array(VALUES * (n // len(KINDS))) * rng.uniform(0.8, 1.2, n)
+    rho = 0.0 if per_point else rho
     # a packing's error shared by the points of a kind, and its own at each point
-    shared = model_rng.standard_normal((len(KINDS), packings))[[KINDS.index(k) for k in keys]]
-    model = truth[:, None] * (1 + scatter * (np.sqrt(rho) * shared + np.sqrt(1 - rho)
-                                             * model_rng.standard_normal((n, packings))))
-    rock = truth[:, None] * (1 + np.hypot(factor * scatter, noise)
-                             * rng.standard_normal((n, specimens)))
+    shared = deviates(model_rng, (len(KINDS), packings),
+                      [SCATTERS[scatter][i][1] for i in range(len(KINDS))])[kind]
+    model = truth[:, None] * (1 + rel * (np.sqrt(rho) * shared + np.sqrt(1 - rho)
+                                         * deviates(model_rng, (n, packings), skews)))
+    rock = truth[:, None] * (1 + np.hypot(factor * rel, noise)
+                             * deviates(rng, (n, specimens), skews))
     m_mean, m_std = model.mean(1), model.std(1, ddof=1)
     r_mean, r_std = rock.mean(1), rock.std(1, ddof=1)
-    rho = packing_correlation(keys, model)
+    rho = {} if per_point else packing_correlation(keys, model)
     s = residual_sigma(keys, m_mean, m_std, [packings] * n, r_mean, [noise] * n,
                        [specimens] * n, r_std, 0.05, rho)
     cal = knobs * truth[:, None]
@@ -96,6 +128,12 @@ def main():
     ap.add_argument("--scatter-factor", type=float, default=1.0,
                     help="the rock's specimens scatter this many times the model's packings "
                     "(below 1: less than they)")
+    ap.add_argument("--layout", choices=("shared", "per_point"), default="shared",
+                    help="the model's packings: the same at every point (default) or "
+                    "its own at each")
+    ap.add_argument("--scatter", choices=sorted(SCATTERS), default="gaussian",
+                    help="6 %% Gaussian scatter for every kind (default), or each kind's "
+                    "scatter and skewness as at the quick resolution")
     args = ap.parse_args()
     for name, value, lo, hi in (("--rho", args.rho, 0.0, 1.0),
                                 ("--scatter-factor", args.scatter_factor, 0.05, 100.0)):
@@ -114,14 +152,17 @@ def main():
     for i in range(args.sets):
         model_rng = None if draws == args.sets else np.random.default_rng(
             [args.seed, i * draws // args.sets])
-        for rule, p in one_set(rng, knobs, args.rho, factor=args.scatter_factor,
-                               model_rng=model_rng).items():
+        for rule, p in one_set(rng, knobs, args.rho, scatter=args.scatter,
+                               factor=args.scatter_factor, model_rng=model_rng,
+                               per_point=args.layout == "per_point").items():
             ps.setdefault(rule, []).append(p)
     missing = ("nothing missing" if args.scatter_factor == 1 else
                f"specimens scattering {args.scatter_factor:g} x the model's packings")
     model = "its own model draw each" if draws == args.sets else f"{draws} model draw(s)"
-    print(f"{args.sets} lab sets with {missing} ({model}), model errors correlated by "
-          f"{args.rho:g} within a kind\n")
+    packings = ("packings of its own at each point" if args.layout == "per_point" else
+                f"model errors correlated by {args.rho:g} within a kind")
+    print(f"{args.sets} lab sets with {missing} ({model}), {packings}, {args.scatter} "
+          "scatter\n")
     print("| rule | Kolmogorov-Smirnov p | p < 1 % | p < 5 % | median p |\n|---|---|---|---|---|")
     for rule, p in ps.items():
         p = np.array(p)
