@@ -3,6 +3,7 @@ the scatter between specimens and the tests to measure next, for the reports
 and the command line."""
 import math
 
+from dem_core.effects import get
 from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.screen import DISAGREE_Z
 
@@ -51,7 +52,9 @@ def scatter_lines(result):
                      f"{100 * math.sqrt(q['measurement_rel_var']):.1f} % | "
                      f"{q['ratio']:.2f} | {q['direction']} than the model's | "
                      f"{q['p_value']:.2g} |")
-    sized = [r for r in result["ranking"] if math.isfinite(r.get("scatter_value", math.nan))]
+    # a candidate whose trial does not move the scatter has no size for it
+    sized = [r for r in result["ranking"] if math.isfinite(r.get("scatter_value", math.nan))
+             and math.isfinite(r.get("scatter_se", math.nan))]
     if sized:
         lines += ["", "Sizes that would explain the excess, from each candidate's trial: "
                   + "; ".join(f"{r['effect']} {r['parameters'][0]['name']} = "
@@ -85,10 +88,14 @@ def sizes_text(row):
     """An effect's implied values with their standard errors (and the
     correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
     = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
-    be so (it has its joint-fit value, but the effect is not scored on it)."""
+    be so (it has its joint-fit value, but the effect is not scored on it), and
+    so is a size the effect cannot take (a linear extrapolation past its
+    parameter's range)."""
     params = row["parameters"]
+    ranges = {q.name: (q.lo, q.hi) for q in get(row["effect"]).parameters}
     parts = [f"{p['name']}: no size from these data" if not math.isfinite(p["implied_se"])
              else _value(p["name"], p["implied_value"], p["implied_se"])
+             + _outside(p["implied_value"], *ranges[p["name"]])
              + ("" if p.get("determined", True) else " (not determined by these data)")
              for p in params]
     return _values(parts, [p["implied_se"] for p in params],
@@ -100,6 +107,10 @@ def fitted_text(res):
     names = list(res["values"])
     return _values([_value(n, res["values"][n], res["value_se"][n]) for n in names],
                    [res["value_se"][n] for n in names], res["correlation"])
+
+
+def _outside(value, lo, hi):
+    return "" if lo <= value <= hi else f" (outside its range {lo:g}-{hi:g})"
 
 
 def _value(name, value, se):

@@ -1,0 +1,36 @@
+"""The diagnosis' sizes as the report and the command line write them."""
+import math
+
+from pipeline.report.diagnosis_text import scatter_lines, sizes_text
+
+
+def weak_bedding_row(strength_ratio):
+    return dict(effect="weak_bedding", correlation=[[1.0, 0.1], [0.1, 1.0]], parameters=[
+        dict(name="strength_ratio", implied_value=strength_ratio, implied_se=0.03,
+             determined=True),
+        dict(name="joint_friction", implied_value=0.31, implied_se=0.09, determined=False)])
+
+
+def test_a_size_the_effect_cannot_take_is_said_to_be_outside_its_range():
+    # a linear extrapolation past the off-value: a bedding plane stronger than the rock
+    text = sizes_text(weak_bedding_row(1.15))
+    assert "strength_ratio = 1.15 +- 0.03 (outside its range 0.05-1)" in text
+    assert "joint_friction = 0.31 +- 0.09 (not determined by these data)" in text
+
+
+def test_a_size_within_the_range_carries_no_warning():
+    assert "outside" not in sizes_text(weak_bedding_row(0.6))
+
+
+def test_a_candidate_that_cannot_move_the_scatter_gets_no_size_for_it():
+    scatter = {"ucs peak_stress": dict(specimen_rel_var=0.01, packing_rel_var=0.004,
+                                       measurement_rel_var=0.0009, ratio=2.3,
+                                       direction="more", p_value=0.02)}
+    ranking = [dict(effect="strength_scatter", parameters=[dict(name="cov")],
+                    scatter_value=0.45, scatter_se=0.2),
+               dict(effect="platen_friction", parameters=[dict(name="friction")],
+                    scatter_value=0.0, scatter_se=math.inf)]
+    text = "\n".join(scatter_lines(dict(verdict=dict(p_scatter=0.02, scatter=scatter),
+                                        ranking=ranking)))
+    assert "strength_scatter cov = 0.45 +- 0.2" in text
+    assert "platen_friction" not in text
