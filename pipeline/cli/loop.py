@@ -139,7 +139,8 @@ def diagnose_cmd(args):
     from pipeline.loop.diagnose import diagnose
     from pipeline.loop.screen import screen_and_confirm
     from pipeline.report.diagnosis import write_diagnosis_report
-    from pipeline.report.diagnosis_text import screening_summary, sizes_text, test_text
+    from pipeline.report.diagnosis_text import (screening_summary, sizes_text, test_text,
+                                                verdict_text)
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     coarse = _screen_study(args, study)
@@ -163,7 +164,7 @@ def diagnose_cmd(args):
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
-    lines = _misfit_warning(result) + [f"verdict: {result['verdict']['verdict']}"]
+    lines = _misfit_warning(result) + [f"verdict: {verdict_text(result['verdict'])}"]
     if "screening" in result:
         lines = screening_summary(result["screening"]) + lines
     for r in result["ranking"]:

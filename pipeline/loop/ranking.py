@@ -35,6 +35,12 @@ residuals' covariance, so a residual at the noise level has size 1:
 - after the best candidate the lack-of-fit test is repeated: if structure
   remains, no candidate explains the data, and one that explains a significant
   part of it is named as such.
+
+One rule decides: an effect is named only when the lack of fit says that
+something is missing. A candidate that passes its own test while the misfit
+left by re-calibration is within the noise (a focused test has more power in
+its one direction than the lack of fit over all of them) is reported as
+undecided, in the verdict and in its row: what to measure next decides it.
 """
 import math
 
@@ -48,6 +54,7 @@ ALIASED = 0.9           # aliasing index above which an effect is flagged as mim
 INDISTINCT = 0.95
 DRAWS = 4000            # null draws of a lack-of-fit test with estimated sigmas
 RESOLVED = 20           # below RESOLVED / DRAWS the draws cannot resolve p: F instead
+UNDECIDED = "significant on its own, undecided: the misfit after re-calibration is within the noise"
 
 
 def projector(a):
@@ -148,6 +155,16 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=A
     if p_lof > alpha:
         verdict["verdict"] = "nothing is missing at this noise level"
         verdict["effect"] = None
+        # the verdict decides: a candidate that passes its own test while the
+        # misfit left by re-calibration is within the noise is not named, and
+        # the ranking says so rather than that it explains the misfit
+        lead = next((r for r in rows if r["verdict"].startswith("explains")), None)
+        for r in rows:
+            if r["verdict"].startswith("explains"):
+                r["verdict"] = UNDECIDED + ("; largely mimicked by re-calibration"
+                                            if r["aliased"] else "")
+        if lead is not None:
+            verdict.update(leading=lead["effect"], leading_p=lead["p_value"])
     else:
         best = next((r for r in rows if r["verdict"].startswith("explains the misfit")),
                     None)

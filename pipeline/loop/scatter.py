@@ -124,6 +124,9 @@ def with_scatter(verdict, ranking, test, sizes, bounds, alpha):
     fits = [n for n, (c, se) in sizes.items()
             if c != 0 and math.isfinite(c) and 0 < se < math.inf
             and bounds[n][0] <= c <= bounds[n][1]]
+    # the scatter decides now, whichever candidate led on the means
+    verdict.pop("leading", None)
+    verdict.pop("leading_p", None)
     if not fits:
         verdict.update(verdict="structure remains that no candidate explains", effect=None)
         return verdict, ranking

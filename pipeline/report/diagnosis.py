@@ -11,7 +11,7 @@ from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
                                             scatter_lines, screening_lines, sigma_text,
-                                            sizes_text)
+                                            sizes_text, verdict_text)
 from pipeline.spec.quantities import QUANTITIES
 
 
@@ -110,7 +110,7 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"Compared: {len(result['points'])} measured points{held_text(result)}; "
              f"{len(failing)} fail (|z| > {FAIL_Z:g}).", "",
              *_misfit_lines(result),
-             f"**Verdict: {v['verdict']}** (lack of fit after re-calibration: weighted "
+             f"**Verdict: {verdict_text(v)}** (lack of fit after re-calibration: weighted "
              f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
              f"{sigma_text(v)}, p = {v['p_lack_of_fit']:.2g})",
              "", *screening_lines(result),

@@ -17,6 +17,15 @@ def held_text(result):
             "the measurements do not measure those points") if n else ""
 
 
+def verdict_text(verdict):
+    """The overall verdict, with the candidate that passed its own test where
+    the lack of fit left it undecided."""
+    if not verdict.get("leading"):
+        return verdict["verdict"]
+    return (f"{verdict['verdict']}; {verdict['leading']} is significant on its own "
+            f"(p {verdict['leading_p']:.2g}): undecided, measure next")
+
+
 def sigma_text(verdict):
     """How the lack-of-fit test treats its sigmas."""
     dof = verdict.get("sigma_dof", math.inf)

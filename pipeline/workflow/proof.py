@@ -26,7 +26,7 @@ from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
-from pipeline.report.diagnosis_text import fitted_text
+from pipeline.report.diagnosis_text import fitted_text, verdict_text
 from pipeline.spec.measurements import load_measurements
 from pipeline.workflow.synthesize import synthesize, unseen
 
@@ -93,7 +93,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                             candidates=[n for n in EFFECTS if n != name],
                             calibration_data=False)
         case = dict(hidden=name, parameter=p.name, hidden_value=value,
-                    verdict=diag["verdict"]["verdict"], ranked_first=top == name,
+                    verdict=verdict_text(diag["verdict"]), ranked_first=top == name,
                     top=top, ranking=[(r["effect"], r["score"], r["verdict"])
                                       for r in diag["ranking"]],
                     points=len(diag["points"]),
@@ -104,7 +104,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                     rmse_recalibrated=math.sqrt(diag["verdict"]["misfit"]
                                                 / len(diag["points"])),
                     rmse_after=imp["weighted_rmse_after"],
-                    left_out_verdict=left_out["verdict"]["verdict"],
+                    left_out_verdict=verdict_text(left_out["verdict"]),
                     runs=syn["computed"] + diag["runs_computed"] + imp["runs_computed"]
                     + left_out["runs_computed"],
                     loop_runs=diag["runs_computed"] + imp["runs_computed"],
@@ -163,7 +163,7 @@ def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, s
                         calibration_data=False, model_seed=model_seed)
         v = diag["verdict"]
         out.append(dict(seed=100 + k, packing_seed=rock.seed, model_seed=model_seed,
-                        verdict=v["verdict"],
+                        verdict=verdict_text(v),
                         p_lack_of_fit=v["p_lack_of_fit"], sigma_dof=v["sigma_dof"],
                         p_scatter=v.get("p_scatter"),
                         points=v["points"],

@@ -5,7 +5,7 @@ remains'."""
 import numpy as np
 import pytest
 
-from pipeline.loop.ranking import projector, rank
+from pipeline.loop.ranking import UNDECIDED, projector, rank
 
 N = 35                      # e.g. 7 angles x 5 measured quantities
 
@@ -100,6 +100,22 @@ def test_an_effect_that_explains_part_is_named_beside_the_structure_left():
     assert verdict["verdict"] == ("structure remains that no candidate explains in full; "
                                   "effect_2 explains part of it")
     assert verdict["effect"] is None and verdict["partial_effect"] == "effect_2"
+
+
+def test_a_candidate_significant_alone_within_the_noise_is_undecided_in_verdict_and_row():
+    """A small hidden effect: its own one-parameter test passes (p ~ 1e-4),
+    the lack of fit over every direction does not. The verdict decides, and
+    the ranking tells the same story: the candidate is not named."""
+    rng, cal, cands = world(28)
+    sigma = np.full(N, 0.03)
+    residual = -0.55 * cands["effect_1"] * 0.03 + sigma * rng.normal(size=N)
+    verdict, rows = rank(residual, sigma, cal, cands)
+    assert verdict["p_lack_of_fit"] > 0.01 and rows[0]["p_value"] < 0.001
+    assert verdict["verdict"] == "nothing is missing at this noise level"
+    assert verdict["effect"] is None and verdict["leading"] == "effect_1"
+    assert verdict["leading_p"] == rows[0]["p_value"]
+    assert rows[0]["effect"] == "effect_1" and rows[0]["verdict"] == UNDECIDED
+    assert not any(r["verdict"].startswith("explains") for r in rows)
 
 
 def test_a_strongly_aliased_effect_the_data_demand_is_named_with_a_warning():

@@ -1,7 +1,7 @@
 """The diagnosis' sizes as the report and the command line write them."""
 import math
 
-from pipeline.report.diagnosis_text import scatter_lines, sizes_text
+from pipeline.report.diagnosis_text import scatter_lines, sizes_text, verdict_text
 
 
 def weak_bedding_row(strength_ratio):
@@ -34,3 +34,13 @@ def test_a_candidate_that_cannot_move_the_scatter_gets_no_size_for_it():
                                         ranking=ranking)))
     assert "strength_scatter cov = 0.45 +- 0.2" in text
     assert "platen_friction" not in text
+
+
+def test_an_undecided_verdict_names_the_candidate_that_passed_alone():
+    verdict = dict(verdict="nothing is missing at this noise level", leading="platen_friction",
+                   leading_p=3.8e-5)
+    assert verdict_text(verdict) == ("nothing is missing at this noise level; platen_friction "
+                                     "is significant on its own (p 3.8e-05): undecided, "
+                                     "measure next")
+    assert verdict_text(dict(verdict="missing effect: weak_bedding")) == \
+        "missing effect: weak_bedding"
