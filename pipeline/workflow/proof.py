@@ -30,7 +30,7 @@ from pipeline.report.diagnosis_text import fitted_text, verdict_text
 from pipeline.spec.measurements import load_measurements
 from pipeline.workflow.synthesize import synthesize, unseen
 
-RANKED_FIRST = 4          # of 5 hidden effects
+RANKED_FIRST = 5          # of 5 hidden effects: every one
 RMSE_FALL = 0.5
 RECOVERED_WITHIN = 0.25
 UNIFORM_P = 0.05          # Kolmogorov-Smirnov p of the null cases' p-values above this
