@@ -39,8 +39,9 @@ residuals' covariance, so a residual at the noise level has size 1:
 One rule decides: an effect is named only when the lack of fit says that
 something is missing. A candidate that passes its own test while the misfit
 left by re-calibration is within the noise (a focused test has more power in
-its one direction than the lack of fit over all of them) is reported as
-undecided, in the verdict and in its row: what to measure next decides it.
+its one direction than the lack of fit over all of them) at alpha divided by
+the number of candidates is reported as undecided, in the verdict and in its
+row: what to measure next decides it.
 """
 import math
 
@@ -157,12 +158,20 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=A
         verdict["effect"] = None
         # the verdict decides: a candidate that passes its own test while the
         # misfit left by re-calibration is within the noise is not named, and
-        # the ranking says so rather than that it explains the misfit
-        lead = next((r for r in rows if r["verdict"].startswith("explains")), None)
+        # the ranking says so rather than that it explains the misfit. With no
+        # lack of fit to open the gate, the candidates' tests are many chances:
+        # one counts only at the means' level shared among them (Bonferroni)
+        level = alpha / len(rows) if rows else alpha
         for r in rows:
-            if r["verdict"].startswith("explains"):
+            if not r["verdict"].startswith("explains"):
+                continue
+            if r["p_value"] <= level:
                 r["verdict"] = UNDECIDED + ("; largely mimicked by re-calibration"
                                             if r["aliased"] else "")
+            else:
+                r["verdict"] = ("not identifiable from these measurements" if r["aliased"]
+                                else "not supported")
+        lead = next((r for r in rows if r["verdict"].startswith(UNDECIDED)), None)
         if lead is not None:
             verdict.update(leading=lead["effect"], leading_p=lead["p_value"])
     else:

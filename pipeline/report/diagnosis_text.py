@@ -119,7 +119,8 @@ def fitted_text(res):
 
 
 def _outside(value, lo, hi):
-    return "" if lo <= value <= hi else f" (outside its range {lo:g}-{hi:g})"
+    # judged on the value as printed: 1.0004 on a range ending at 1 reads as 1
+    return "" if lo <= float(f"{value:.3g}") <= hi else f" (outside its range {lo:g}-{hi:g})"
 
 
 def _value(name, value, se):

@@ -118,6 +118,17 @@ def test_a_candidate_significant_alone_within_the_noise_is_undecided_in_verdict_
     assert not any(r["verdict"].startswith("explains") for r in rows)
 
 
+def test_within_the_noise_a_candidate_counts_alone_only_at_the_level_shared_by_all():
+    """Five candidates give five chances: with no lack of fit, p 0.008 from
+    one of them is not evidence (its level is 1 % / 5)."""
+    rng, cal, cands = world(27)
+    sigma = np.full(N, 0.03)
+    residual = -0.55 * cands["effect_1"] * 0.03 + sigma * rng.normal(size=N)
+    verdict, rows = rank(residual, sigma, cal, cands)
+    assert verdict["p_lack_of_fit"] > 0.01 and 0.002 < rows[0]["p_value"] < 0.01
+    assert rows[0]["verdict"] == "not supported" and "leading" not in verdict
+
+
 def test_a_strongly_aliased_effect_the_data_demand_is_named_with_a_warning():
     """Most of the signature is what re-calibration does, but what is left is
     far above the noise: the effect is named, flagged as aliased."""

@@ -20,6 +20,8 @@ def test_a_size_the_effect_cannot_take_is_said_to_be_outside_its_range():
 
 def test_a_size_within_the_range_carries_no_warning():
     assert "outside" not in sizes_text(weak_bedding_row(0.6))
+    # beyond the end only in a digit that is not printed
+    assert "outside" not in sizes_text(weak_bedding_row(1.0004))
 
 
 def test_a_candidate_that_cannot_move_the_scatter_gets_no_size_for_it():
