@@ -36,17 +36,14 @@ residuals' covariance, so a residual at the noise level has size 1:
   remains, no candidate explains the data, and one that explains a significant
   part of it is named as such.
 
-One rule decides: an effect is named only when the lack of fit says that
-something is missing. A candidate that passes its own test while the misfit
-left by re-calibration is within the noise (a focused test has more power in
-its one direction than the lack of fit over all of them) at alpha divided by
-the number of candidates is reported as undecided, in the verdict and in its
-row: what to measure next decides it.
+The verdict over all candidates follows one rule (pipeline.loop.verdict).
 """
 import math
 
 import numpy as np
 from scipy import stats
+
+from pipeline.loop.verdict import decide
 
 ALPHA = 0.01            # significance of "something is missing" / "this effect"
 ALIASED = 0.9           # aliasing index above which an effect is flagged as mimicked
@@ -55,7 +52,6 @@ ALIASED = 0.9           # aliasing index above which an effect is flagged as mim
 INDISTINCT = 0.95
 DRAWS = 4000            # null draws of a lack-of-fit test with estimated sigmas
 RESOLVED = 20           # below RESOLVED / DRAWS the draws cannot resolve p: F instead
-UNDECIDED = "significant on its own, undecided: the misfit after re-calibration is within the noise"
 
 
 def projector(a):
@@ -153,44 +149,7 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=A
     rows.sort(key=lambda r: log_tail(r["score"], r["dof"], nu) if r["score"] > 0 else 0.0)
     verdict = dict(points=len(y), calibration_parameters=int(p), misfit=ss0,
                    dof=dof0, sigma_dof=nu, p_lack_of_fit=p_lof)
-    if p_lof > alpha:
-        verdict["verdict"] = "nothing is missing at this noise level"
-        verdict["effect"] = None
-        # the verdict decides: a candidate that passes its own test while the
-        # misfit left by re-calibration is within the noise is not named, and
-        # the ranking says so rather than that it explains the misfit. With no
-        # lack of fit to open the gate, the candidates' tests are many chances:
-        # one counts only at the means' level shared among them (Bonferroni)
-        level = alpha / len(rows) if rows else alpha
-        for r in rows:
-            if not r["verdict"].startswith("explains"):
-                continue
-            if r["p_value"] <= level:
-                r["verdict"] = UNDECIDED + ("; largely mimicked by re-calibration"
-                                            if r["aliased"] else "")
-            else:
-                r["verdict"] = ("not identifiable from these measurements" if r["aliased"]
-                                else "not supported")
-        lead = next((r for r in rows if r["verdict"].startswith(UNDECIDED)), None)
-        if lead is not None:
-            verdict.update(leading=lead["effect"], leading_p=lead["p_value"])
-    else:
-        best = next((r for r in rows if r["verdict"].startswith("explains the misfit")),
-                    None)
-        # a candidate that explains a significant part is named beside the
-        # structure it leaves, so that verdict and ranking tell one story
-        part = next((r for r in rows if r["verdict"].startswith("explains part")), None)
-        if best is not None:
-            verdict["verdict"] = f"missing effect: {best['effect']}"
-            verdict["effect"] = best["effect"]
-        elif part is not None:
-            verdict["verdict"] = ("structure remains that no candidate explains in full; "
-                                  f"{part['effect']} explains part of it")
-            verdict["effect"] = None
-            verdict["partial_effect"] = part["effect"]
-        else:
-            verdict["verdict"] = "structure remains that no candidate explains"
-            verdict["effect"] = None
+    decide(verdict, rows, alpha)
     return verdict, rows
 
 

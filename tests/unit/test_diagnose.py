@@ -5,7 +5,8 @@ remains'."""
 import numpy as np
 import pytest
 
-from pipeline.loop.ranking import UNDECIDED, projector, rank
+from pipeline.loop.ranking import projector, rank
+from pipeline.loop.verdict import UNDECIDED
 
 N = 35                      # e.g. 7 angles x 5 measured quantities
 

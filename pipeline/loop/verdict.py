@@ -1,0 +1,52 @@
+"""The diagnosis' verdict from the lack of fit and the ranked candidates.
+
+One rule decides: an effect is named only when the lack of fit after
+re-calibration says that something is missing; then the best candidate that
+explains the misfit is named, or one that explains a significant part beside
+the structure it leaves. A candidate that passes its own test while that
+misfit is within the noise (a focused test has more power in its one
+direction than the lack of fit over all of them), at the means' level shared
+among the candidates, is undecided, in the verdict and in its row: what to
+measure next decides it.
+"""
+
+NOTHING = "nothing is missing at this noise level"
+UNDECIDED = ("significant on its own, undecided: the misfit after re-calibration is "
+             "within the noise")
+
+
+def decide(verdict, rows, alpha):
+    """Complete ``verdict`` (with its p_lack_of_fit) from the ranked ``rows``
+    (best first, each with its own verdict, p_value and aliased), rewording
+    the rows the verdict overrules; ``alpha``: the means' level."""
+    if verdict["p_lack_of_fit"] > alpha:
+        verdict.update(verdict=NOTHING, effect=None)
+        # with no lack of fit to open the gate the candidates' tests are many
+        # chances: one counts only at the level shared among them (Bonferroni)
+        level = alpha / len(rows) if rows else alpha
+        for r in rows:
+            if not r["verdict"].startswith("explains"):
+                continue
+            if r["p_value"] <= level:
+                r["verdict"] = UNDECIDED + ("; largely mimicked by re-calibration"
+                                            if r["aliased"] else "")
+            else:
+                r["verdict"] = ("not identifiable from these measurements" if r["aliased"]
+                                else "not supported")
+        lead = next((r for r in rows if r["verdict"].startswith(UNDECIDED)), None)
+        if lead is not None:
+            verdict.update(leading=lead["effect"], leading_p=lead["p_value"])
+        return verdict
+    best = next((r for r in rows if r["verdict"].startswith("explains the misfit")), None)
+    # a candidate that explains a significant part is named beside the
+    # structure it leaves, so that verdict and ranking tell one story
+    part = next((r for r in rows if r["verdict"].startswith("explains part")), None)
+    if best is not None:
+        verdict.update(verdict=f"missing effect: {best['effect']}", effect=best["effect"])
+    elif part is not None:
+        verdict.update(verdict="structure remains that no candidate explains in full; "
+                       f"{part['effect']} explains part of it", effect=None,
+                       partial_effect=part["effect"])
+    else:
+        verdict.update(verdict="structure remains that no candidate explains", effect=None)
+    return verdict
