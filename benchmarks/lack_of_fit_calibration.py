@@ -76,13 +76,12 @@ def one_set(rng, knobs, rho, packings=3, specimens=3, scatter="gaussian", noise=
     n = len(knobs)
     keys = KINDS * (n // len(KINDS))
     kind = [KINDS.index(k) for k in keys]
-    rel = np.array([SCATTERS[scatter][i][0] for i in kind])[:, None]
-    skews = [SCATTERS[scatter][i][1] for i in kind]
+    kind_rel, kind_skew = map(np.array, zip(*SCATTERS[scatter]))
+    rel, skews = kind_rel[kind][:, None], kind_skew[kind]
     truth = np.array(VALUES * (n // len(KINDS))) * rng.uniform(0.8, 1.2, n)
     rho = 0.0 if per_point else rho
     # a packing's error shared by the points of a kind, and its own at each point
-    shared = deviates(model_rng, (len(KINDS), packings),
-                      [SCATTERS[scatter][i][1] for i in range(len(KINDS))])[kind]
+    shared = deviates(model_rng, (len(KINDS), packings), kind_skew)[kind]
     model = truth[:, None] * (1 + rel * (np.sqrt(rho) * shared + np.sqrt(1 - rho)
                                          * deviates(model_rng, (n, packings), skews)))
     rock = truth[:, None] * (1 + np.hypot(factor * rel, noise)

@@ -9,8 +9,8 @@ the model has never seen, a new set for each of many noise seeds, and the
 model redraws its own packings for each (repeated experiments, both sides
 drawn anew). Their lack-of-fit p-values must be uniform over [0, 1] (a
 Kolmogorov-Smirnov test) and none below the diagnosis' level. The criteria
-are the diagnosis loop's targets: the hidden effect ranks first in at least 4
-of 5 cases, improve lowers the weighted RMSE by at least half and recovers
+are the diagnosis loop's targets: the hidden effect ranks first in every
+case, improve lowers the weighted RMSE by at least half and recovers
 the hidden value within 25 %. The synthesized sets are a rock of their own,
 so the calibration's lab rows (of the real rock) do not join them.
 """
