@@ -10,16 +10,17 @@ proof.json, proof.md and one diagnosis report per hidden effect to
 Usage: python benchmarks/diagnosis_proof.py [STUDY] [--resolution quick]
        [--angles 0,30,60,90] [--tests ucs,brazilian] [--confinements 0]
        [--packings 2] [--noise 0.03] [--null-seeds 20] [--effects a,b | --null-only]
-       [--specimens K] [--name diagnosis_proof] [--out results]
+       [--specimens K] [--ucs-slenderness 1] [--name diagnosis_proof] [--out results]
 
 --specimens K measures the hidden effects as a lab would: K replicate
 specimens per point on packings the model has never seen (the null cases
-always are, with K or the design's packings).
+always are, with K or the design's packings). --ucs-slenderness adds UCS
+tests on specimens of that height / width (the standard is 2) at every angle.
 """
 import json
 import sys
 
-from proof_args import design_of, parser
+from proof_args import design_of, floats, parser
 
 from pipeline.workflow.proof import prove
 from pipeline.workflow.proof_report import summary_markdown
@@ -34,6 +35,8 @@ def main():
                     "null cases")
     ap.add_argument("--specimens", type=int, help="replicate specimens per point on unseen "
                     "packings")
+    ap.add_argument("--ucs-slenderness", type=floats, default=[],
+                    help="also UCS tests on specimens of these height / width ratios")
     ap.add_argument("--name", default="diagnosis_proof", help="the results subfolder "
                     "(default diagnosis_proof)")
     args = ap.parse_args()
@@ -42,7 +45,7 @@ def main():
     try:
         result = prove(design, base, client, client.scheduler.address, noise=args.noise,
                        null_seeds=args.null_seeds, specimens=args.specimens, name=args.name,
-                       packing_layout=args.packing_layout,
+                       packing_layout=args.packing_layout, slenderness=args.ucs_slenderness,
                        effects=[] if args.null_only else
                        args.effects.split(",") if args.effects else None,
                        log=lambda m: print(m, file=sys.stderr, flush=True))

@@ -8,7 +8,7 @@ from pipeline.spec.study import load_study
 from pipeline.workflow.study import output_dir
 
 
-def _floats(text):
+def floats(text):
     return [float(v) for v in text.split(",")]
 
 
@@ -18,8 +18,8 @@ def parser(doc, angles, confinements, tests, packings, design=True):
     ap.add_argument("study", nargs="?", default="studies/quartz_schist.py")
     ap.add_argument("--resolution", default="quick")
     if design:
-        ap.add_argument("--angles", type=_floats, default=angles)
-        ap.add_argument("--confinements", type=_floats, default=confinements)
+        ap.add_argument("--angles", type=floats, default=angles)
+        ap.add_argument("--confinements", type=floats, default=confinements)
         ap.add_argument("--tests", default=tests)
     ap.add_argument("--packings", type=int, default=packings)
     ap.add_argument("--noise", type=float, default=0.03)

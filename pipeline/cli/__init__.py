@@ -14,11 +14,12 @@ from pipeline.cli.common import InputError, Parser
 from pipeline.cli.loop import compare_cmd, diagnose_cmd, improve_cmd, plot_cmd, synthesize_cmd
 from pipeline.cli.study import calibrate_cmd, effects_cmd, run_cmd, test_one_cmd
 from pipeline.spec.layout import PACKING_LAYOUTS
+from pipeline.spec.points import SLENDERNESS, SLENDERNESS_RANGE
 
 STUDY_HELP = "study script: a Python file that defines STUDY (docs/study-format.md)"
 JSON_HELP = "print the result as one JSON object on stdout, and nothing else there"
 MEASUREMENTS_HELP = ("measurements CSV: test, angle_deg, confinement_mpa, quantity, value, "
-                     "std (docs/study-format.md)")
+                     "std, slenderness (docs/study-format.md)")
 ACCEPT_MISFIT_HELP = ("go on with a calibration that missed the lab by more than its "
                       "tolerance (its misfit is then part of what the diagnosis sees)")
 NO_CALIBRATION_HELP = ("compare the measurements alone; by default the calibration's own lab "
@@ -86,6 +87,9 @@ def build_parser():
     syn.add_argument("--specimens", type=int, help="one row per specimen, this many per "
                      "point, on packings the model has never seen, as a lab measures "
                      "(default: the packing means of the study's own packings)")
+    syn.add_argument("--ucs-slenderness", help="also UCS tests on specimens of these height / "
+                     f"width ratios at every angle, e.g. 1 (in [{SLENDERNESS_RANGE[0]:g}, "
+                     f"{SLENDERNESS_RANGE[1]:g}]; the standard specimen is {SLENDERNESS:g})")
     syn.add_argument("--workdir", help=RESULTS_HELP)
     syn.add_argument("--no-progress", action="store_true", help="no progress line")
     syn.set_defaults(func=synthesize_cmd)
@@ -143,6 +147,10 @@ def build_parser():
     one.add_argument("--angle", required=True, type=float, help="layering angle [deg], 0-90")
     one.add_argument("--confinement", type=float, default=0.0, help="sigma_3 [MPa]")
     one.add_argument("--packing", type=int, default=0, help="packing (arrangement) index")
+    one.add_argument("--slenderness", type=float, default=SLENDERNESS,
+                     help=f"height / width of a ucs or triaxial specimen, "
+                     f"{SLENDERNESS_RANGE[0]:g}-{SLENDERNESS_RANGE[1]:g} "
+                     f"(default {SLENDERNESS:g}, 108 x 54 mm)")
     one.add_argument("--resolution", help="tiny, quick or paper (default: the study's, "
                      "else quick)")
     one.add_argument("--boundary", help="what holds sigma_3 in a triaxial test: walls or "

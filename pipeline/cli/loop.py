@@ -53,6 +53,7 @@ def compare_cmd(args):
 
 def synthesize_cmd(args):
     from dem_core.effects import check_effects
+    from pipeline.spec.points import Point, check_slenderness
     from pipeline.spec.study import load_study
     from pipeline.workflow.study import output_dir
     from pipeline.workflow.synthesize import synthesize, unseen
@@ -61,6 +62,9 @@ def synthesize_cmd(args):
             numbers("--angles", args.angles), numbers("--confinements", args.confinements),
             args.tests.split(",") if args.tests else None)
         effects = check_effects({args.effect: params(args.param)} if args.effect else {})
+        shaped = [Point("ucs", a, 0.0, check_slenderness(s, "ucs", "--ucs-slenderness"))
+                  for s in numbers("--ucs-slenderness", args.ucs_slenderness) or ()
+                  for a in study.angles_deg]
     except ValueError as err:
         raise InputError(str(err)) from None
     checked("--noise", args.noise, 0.0, 1.0)
@@ -72,7 +76,8 @@ def synthesize_cmd(args):
         f"{'effect ' + args.effect if args.effect else 'no hidden effect'} ...")
     res = synthesize(study, effects, args.noise, args.seed, args.out,
                      output_dir(study, args.workdir), args.workers or 2, args.scheduler,
-                     progress=not args.no_progress, replicates=args.specimens is not None)
+                     progress=not args.no_progress, replicates=args.specimens is not None,
+                     shaped=shaped)
     emit(args, f"{res['rows']} measurements -> {res['output']}", res)
     return 0
 
@@ -140,7 +145,7 @@ def diagnose_cmd(args):
     from pipeline.loop.screen import screen_and_confirm
     from pipeline.report.diagnosis import write_diagnosis_report
     from pipeline.report.diagnosis_text import (screening_summary, sizes_text, test_text,
-                                                verdict_text)
+                                                unmeasured_lines, verdict_text)
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     coarse = _screen_study(args, study)
@@ -164,7 +169,8 @@ def diagnose_cmd(args):
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
-    lines = _misfit_warning(result) + [f"verdict: {verdict_text(result['verdict'])}"]
+    lines = _misfit_warning(result) + unmeasured_lines(result) + [
+        f"verdict: {verdict_text(result['verdict'])}"]
     if "screening" in result:
         lines = screening_summary(result["screening"]) + lines
     for r in result["ranking"]:

@@ -9,10 +9,12 @@ def _share(rec, key):
 
 
 def test_one_cmd(args):
+    from pipeline.report.diagnosis_text import shape_text
     from pipeline.run import experiment
     spec, model, material = _one_point(args)
     log(f"material: {material}")
-    log(f"running {spec.test} at {spec.angle_deg:g} deg, packing {spec.packing}, "
+    log(f"running {spec.test} at {spec.angle_deg:g} deg{shape_text(spec.slenderness)}, "
+        f"packing {spec.packing}, "
         f"'{spec.resolution}' resolution ...")
     try:
         rec, result = experiment.run(spec, model)
@@ -30,6 +32,7 @@ def test_one_cmd(args):
             raise InputError(f"--figure {args.figure}: cannot write it: {err}") from None
     lines = [f"{spec.test} at {spec.angle_deg:g} deg"
              + (f", confinement {spec.confinement_mpa:g} MPa" if spec.confinement_mpa else "")
+             + shape_text(spec.slenderness)
              + f", packing {spec.packing}, {rec['resolution']} resolution "
              f"({rec['n_particles']} discs, {rec['n_contacts']} flat joints)"]
     if spec.test == "brazilian":
@@ -66,7 +69,8 @@ def _one_point(args):
     try:
         spec = TestSpec(test=args.test, angle_deg=args.angle, confinement_mpa=args.confinement,
                         packing=args.packing, resolution=args.resolution or "quick",
-                        lateral_boundary=args.boundary or "").validate()
+                        lateral_boundary=args.boundary or "",
+                        slenderness=args.slenderness).validate()
         if args.study is None:
             return spec, to_model(PAPER_TABLE3), ("the seed paper's Table 3 as published "
                                                   "(uncalibrated), default settings; "
@@ -75,7 +79,8 @@ def _one_point(args):
         from pipeline.spec.study import load_study
         from pipeline.workflow.study import output_dir
         study = load_study(args.study, args.resolution)
-        spec = study.spec(args.test, args.angle, args.confinement, args.packing)
+        spec = study.spec(args.test, args.angle, args.confinement, args.packing,
+                          args.slenderness)
         if args.boundary:
             spec = replace(spec, lateral_boundary=args.boundary)
         spec.validate()

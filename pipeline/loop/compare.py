@@ -11,6 +11,7 @@ import numpy as np
 
 from pipeline.loop.noise import residual_sigma
 from pipeline.run.dataset import brazilian_peaks
+from pipeline.spec.points import SLENDERNESS
 
 FAIL_Z = 2.0        # |z| above this marks a failing point
 
@@ -21,6 +22,11 @@ def _model_values(ds, m):
     where = f"measurement line {m.line} ({m.test}, {m.angle_deg:g} deg, {m.quantity})"
     hint = ("; diagnose and improve run the model at the measured points whatever the "
             "study's grid, or add the point to the study and run it")
+    if m.slenderness != SLENDERNESS:
+        raise ValueError(f"{where}: the model's results have specimens of slenderness "
+                         f"{SLENDERNESS:g} only, the measurement {m.slenderness:g}; "
+                         "diagnose and improve run the model at the measured points, "
+                         "specimen shape too")
     if m.angle_deg not in ds.angle.values:
         raise ValueError(f"{where}: the model has no {m.angle_deg:g} deg angle (it has "
                          f"{', '.join(f'{a:g}' for a in ds.angle.values)}){hint}")

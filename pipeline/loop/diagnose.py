@@ -160,9 +160,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
             variants[_label(n, k, p)] = to_model(study.material,
                                                  dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
+    if model_seed is not None:
+        out["drawn"] = evaluate_beside(ev, replace(study, seed=model_seed), rows,
+                                       {"base": variants["base"]})["base"]
+    out, kept, unmeasured = measurable(out, rows)
+    rows, sources = [rows[i] for i in kept], [sources[i] for i in kept]
     ref = out["base"]
-    base, packing_std, packings, each = ref if model_seed is None else evaluate_beside(
-        ev, replace(study, seed=model_seed), rows, {"base": variants["base"]})["base"]
+    base, packing_std, packings, each = out.get("drawn", ref)
     measured = np.array([m.value for m in rows])
     keys = [(m.test, m.quantity) for m in rows]
     rho = packing_correlation(keys, each) if study.packing_layout == "shared" else {}
@@ -202,11 +206,13 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                 f"{a} and {b} cannot be told apart from these data (correlation {c:+.2f})"
                 for a, b, c in r["indistinct"])
     points = [dict(test=m.test, angle_deg=m.angle_deg, confinement_mpa=m.confinement_mpa,
-                   quantity=m.quantity, units=m.units, measured=m.value, source=src["source"],
+                   slenderness=m.slenderness, quantity=m.quantity, units=m.units,
+                   measured=m.value, source=src["source"],
                    model=float(b), rel_error=float((b - m.value) / m.value),
                    z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
               for m, src, b, sg in zip(rows, sources, base, sigma)]
-    result = dict(verdict=verdict, ranking=ranking, knobs=knobs,
+    result = dict(verdict=verdict, ranking=ranking, knobs=knobs, unmeasured=unmeasured,
+                  kept_rows=kept,
                   calibration_data=calibration_data, packing_layout=study.packing_layout,
                   model_seed=model_seed,
                   trials={n: trial_values(e) for n, e in effects.items()},
@@ -218,6 +224,24 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
         planned(study, result, ev, variants, trials, steps) if plan_runs else None))
     result["runs_computed"], result["runs_cached"] = ev.computed, ev.cached
     return result
+
+
+def measurable(out, rows):
+    """(out, the indices of the rows kept, the others in words): ``out`` of
+    evaluate without the rows where a variant's packings all gave no value (a
+    modulus whose window held too few records), which the linear algebra
+    cannot weigh."""
+    keep = np.all([np.isfinite(v[0]) for v in out.values()], axis=0)
+    if keep.all():
+        return out, list(range(len(rows))), []
+    lost = [f"{m.test}{'' if m.point.standard else f' (H/W {m.slenderness:g})'} "
+            f"{m.quantity} at {m.angle_deg:g} deg (line {m.line})"
+            for m, k in zip(rows, keep) if not k]
+    if not keep.any():
+        raise ValueError("no measured point has a model value in every variant: "
+                         + ", ".join(lost))
+    out = {label: tuple(a[keep] for a in v) for label, v in out.items()}
+    return out, [int(i) for i in np.flatnonzero(keep)], lost
 
 
 def evaluate_beside(ev, study, rows, variants, packings=None):

@@ -47,6 +47,7 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     # the rows the diagnosis compared, its sensitivities' rows
     rows = [r["m"] for r in diagnosis_rows(study, measurements,
                                            diagnosis.get("calibration_data", True))]
+    rows = [rows[i] for i in diagnosis.get("kept_rows", range(len(rows)))]
     row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
     ev = Evaluator(study, lambda: client, cache_dir, progress=progress)
     measured = np.array([m.value for m in rows])

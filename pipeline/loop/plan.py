@@ -1,9 +1,11 @@
 """What to measure next: the tests a lab could add, ranked by what each would
 tell the diagnosis, from the sensitivities it already has.
 
-A candidate test is a point (test, angle, confinement) not yet measured; it
-brings every quantity of its kind the measurements have (a UCS test gives
-its peak and its modulus). Its sensitivities are either measured there
+A candidate test is a point (test, angle, confinement) on a standard
+specimen not yet measured; it brings every quantity of its kind the
+measurements have (a UCS test gives its peak and its modulus). Specimens of
+other slenderness add their information to the fit, but are neither
+candidates nor interpolated from. Its sensitivities are either measured there
 (``computed``: the diagnosis runs the model, its knobs and the three leading
 candidates at every candidate point on one packing) or interpolated from the
 measured points of the same quantity, linearly in the layering angle and,
@@ -36,10 +38,15 @@ import math
 import numpy as np
 
 from pipeline.loop.ranking import ALPHA
+from pipeline.spec.points import SLENDERNESS
 
 EXTRAPOLATE = 2.0       # a peak stress at most this times the largest measured confinement
 CANDIDATE_ANGLES = tuple(range(0, 91, 15))
 SHOWN = 3
+
+
+def _standard(p):
+    return p.get("slenderness", SLENDERNESS) == SLENDERNESS
 
 
 def _in_angle(points, angle):
@@ -59,7 +66,7 @@ def predicted_row(points, vectors, test, angle, confinement, quantity):
     if quantity == "peak_stress" and test in ("ucs", "triaxial"):
         by_conf = {}
         for p, v in zip(points, vectors):
-            if p["quantity"] == quantity and p["test"] in ("ucs", "triaxial"):
+            if p["quantity"] == quantity and p["test"] in ("ucs", "triaxial") and _standard(p):
                 by_conf.setdefault(p["confinement_mpa"], []).append((p["angle_deg"], v))
         at = {c: _in_angle(pts, angle) for c, pts in by_conf.items()}
         at = {c: v for c, v in at.items() if v is not None}
@@ -71,13 +78,14 @@ def predicted_row(points, vectors, test, angle, confinement, quantity):
         slope, intercept = np.polyfit(c, np.array([at[k] for k in c]), 1)
         return intercept + slope * confinement
     same = [(p["angle_deg"], v) for p, v in zip(points, vectors)
-            if p["test"] == test and p["quantity"] == quantity]
+            if p["test"] == test and p["quantity"] == quantity and _standard(p)]
     return _in_angle(same, angle) if same else None
 
 
 def candidates(points, confinements=()):
     """Candidate tests (test, angle, confinement) not yet measured."""
-    measured = {(p["test"], p["angle_deg"], p["confinement_mpa"]) for p in points}
+    measured = {(p["test"], p["angle_deg"], p["confinement_mpa"]) for p in points
+                if _standard(p)}
     tests = {p["test"] for p in points}
     confs = sorted({p["confinement_mpa"] for p in points if p["test"] == "triaxial"}
                    | {c for c in confinements if c > 0})

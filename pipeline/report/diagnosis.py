@@ -10,19 +10,24 @@ from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            scatter_lines, screening_lines, sigma_text,
-                                            sizes_text, verdict_text)
+                                            scatter_lines, screening_lines, shape_text,
+                                            sigma_text, sizes_text, unmeasured_lines,
+                                            verdict_text)
+from pipeline.spec.points import SLENDERNESS
 from pipeline.spec.quantities import QUANTITIES
 
 
 def _key(r):
-    return (r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
+    """A panel's: specimens of other than the standard slenderness get their own."""
+    return ((r["test"] == "brazilian" and "brazilian_" or "") + r["quantity"]
+            + shape_text(r.get("slenderness", SLENDERNESS)))
 
 
 def _panel_title(sel):
     """``Brazilian tensile strength [MPa]``: the tests and the quantity of a panel."""
     tests = sorted({r["test"] for r in sel}, key=list(TEST_LABELS).index)
-    return (" / ".join(TEST_LABELS[t] for t in tests) + " "
+    return (" / ".join(TEST_LABELS[t] for t in tests)
+            + shape_text(sel[0].get("slenderness", SLENDERNESS)) + " "
             + QUANTITIES[sel[0]["quantity"]].label + f" [{sel[0]['units']}]")
 
 
@@ -108,7 +113,7 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"Model: {study.resolution} resolution, {study.packings} packing(s), "
              f"calibration knobs free: {', '.join(result['knobs'])}.",
              f"Compared: {len(result['points'])} measured points{held_text(result)}; "
-             f"{len(failing)} fail (|z| > {FAIL_Z:g}).", "",
+             f"{len(failing)} fail (|z| > {FAIL_Z:g}).", *unmeasured_lines(result), "",
              *_misfit_lines(result),
              f"**Verdict: {verdict_text(v)}** (lack of fit after re-calibration: weighted "
              f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
@@ -144,10 +149,11 @@ def error_fall_figure(before, after, effect):
     was added (one line per confinement)."""
     groups = {}
     for b, a in zip(before, after):
-        groups.setdefault((b["test"], b["quantity"]), []).append((b, a))
+        groups.setdefault((b["test"], b["quantity"], b.get("slenderness", SLENDERNESS)),
+                          []).append((b, a))
     fig = new_figure(figsize=(3.3 * len(groups), 3.2))
     axes = fig.subplots(1, len(groups), squeeze=False)
-    for ax, ((test, q), pairs) in zip(axes[0], groups.items()):
+    for ax, ((test, q, shape), pairs) in zip(axes[0], groups.items()):
         for conf in sorted({b["confinement_mpa"] for b, _ in pairs}, key=str):
             sel = sorted([(b, a) for b, a in pairs if str(b["confinement_mpa"]) == str(conf)],
                          key=lambda ba: ba[0]["angle_deg"])
@@ -159,7 +165,8 @@ def error_fall_figure(before, after, effect):
                     label=f"with {effect}" + label)
         ax.axhline(0, color="k", lw=0.6)
         ax.set_xlabel("layering angle [deg]")
-        ax.set_title(f"{TEST_LABELS[test]} {QUANTITIES[q].label} [{pairs[0][0]['units']}]",
+        ax.set_title(f"{TEST_LABELS[test]}{shape_text(shape)} {QUANTITIES[q].label} "
+                     f"[{pairs[0][0]['units']}]",
                      fontsize=8)
     axes[0][0].set_ylabel("model - measured [%]")
     axes[0][0].legend(fontsize=6)
@@ -182,10 +189,15 @@ def write_improve_report(res, folder):
                      folder / "after.png")),
             str(save(error_fall_figure(before, after, effect), folder / "error_fall.png"))]
     table = folder / "improve.csv"
-    table.write_text("test,angle_deg,confinement_mpa,quantity,units,measured,"
+    # the column only when a specimen is not standard: other tables stay as they were
+    shaped = any(b.get("slenderness", SLENDERNESS) != SLENDERNESS for b in before)
+    table.write_text("test,angle_deg,confinement_mpa," + "slenderness," * shaped
+                     + "quantity,units,measured,"
                      "rel_error_before,rel_error_after,z_before,z_after\n" + "".join(
                          f"{b['test']},{b['angle_deg']:g},{b['confinement_mpa']:g},"
-                         f"{b['quantity']},{b['units']},{b['measured']:.6g},"
+                         + ("," if b["test"] == "brazilian" else
+                            f"{b.get('slenderness', SLENDERNESS):g},") * shaped
+                         + f"{b['quantity']},{b['units']},{b['measured']:.6g},"
                          f"{b['rel_error']:.4f},{a['rel_error']:.4f},{b['z']:.3f},{a['z']:.3f}\n"
                          for b, a in zip(before, after)))
     if res.get("kept_start"):
@@ -212,7 +224,8 @@ def write_improve_report(res, folder):
              "|---|---|---|---|---|---|"]
     for b, a in zip(before, after):
         conf = "-" if math.isnan(b["confinement_mpa"]) else f"{b['confinement_mpa']:g}"
-        lines.append(f"| {b['test']} | {b['angle_deg']:g} | {conf} | {b['quantity']} | "
+        lines.append(f"| {b['test']}{shape_text(b.get('slenderness', SLENDERNESS))} | "
+                     f"{b['angle_deg']:g} | {conf} | {b['quantity']} | "
                      f"{100 * b['rel_error']:+.1f} % | {100 * a['rel_error']:+.1f} % |")
     report = folder / "report.md"
     text = report.read_text() if report.is_file() else ""

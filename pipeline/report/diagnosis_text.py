@@ -6,6 +6,7 @@ import math
 from dem_core.effects import get
 from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.screen import DISAGREE_Z
+from pipeline.spec.points import SLENDERNESS
 
 TEST_LABELS = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian",
                "envelope": "envelope"}
@@ -15,6 +16,14 @@ def held_text(result):
     n = sum(p.get("source") == "calibration" for p in result["points"])
     return (f", {n} of them the calibration's own lab rows, which hold the knobs where "
             "the measurements do not measure those points") if n else ""
+
+
+def unmeasured_lines(result):
+    """The measured points left out because the model gave no value there."""
+    lost = result.get("unmeasured") or []
+    if not lost:
+        return []
+    return [f"left out, a model variant gave no value there: {', '.join(lost)}"]
 
 
 def verdict_text(verdict):
@@ -33,6 +42,11 @@ def sigma_text(verdict):
         return "sigmas known: chi-square"
     return (f"sigmas estimated from the scatter of packings and specimens on about "
             f"{dof:.0f} degrees of freedom: null distribution by simulation")
+
+
+def shape_text(slenderness):
+    """`` (H/W 1)`` for a specimen of other than the standard slenderness, else ""."""
+    return "" if slenderness == SLENDERNESS else f" (H/W {slenderness:g})"
 
 
 def test_text(t):

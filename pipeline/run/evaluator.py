@@ -27,7 +27,8 @@ class Evaluator:
     def tasks(self, model, points):
         """{(point, packing): task} of ``model`` at ``points``."""
         s = self.study
-        return {(p, k): make_task(s.spec(p.test, p.angle_deg, p.confinement_mpa, k), model)
+        return {(p, k): make_task(s.spec(p.test, p.angle_deg, p.confinement_mpa, k,
+                                         p.slenderness), model)
                 for p in points for k in range(self.packings(p))}
 
     def run(self, variants, points):

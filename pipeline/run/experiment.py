@@ -9,8 +9,7 @@ from pipeline.run import properties as props
 from pipeline.spec.quantities import RECORD_KEYS
 from pipeline.spec.resolution import resolution as get_resolution
 
-SPECIMEN_WIDTH = 0.054       # m
-SPECIMEN_HEIGHT = 0.108      # m
+SPECIMEN_WIDTH = 0.054       # m; the height is the spec's slenderness times this
 DISC_DIAMETER = 0.054        # m
 # A confined specimen keeps much of its strength after peak (friction), so the
 # UCS rule (stop below 70 % of peak) would run it towards the strain limit; a
@@ -20,9 +19,12 @@ TRIAXIAL_STOP_FRACTION = 0.85
 
 
 def packing_key(spec):
-    """What fixes a packing: shape, radii at this resolution, seed."""
+    """What fixes a packing: shape, radii at this resolution, seed, and the
+    size [m]: the rectangle's height, the disc's diameter."""
     rmin, rmax = get_resolution(spec.resolution).radii(spec.radii_mm)
-    return ("disc" if spec.test == "brazilian" else "rectangle", rmin, rmax, spec.seed)
+    if spec.test == "brazilian":
+        return ("disc", rmin, rmax, spec.seed, DISC_DIAMETER)
+    return ("rectangle", rmin, rmax, spec.seed, spec.slenderness * SPECIMEN_WIDTH)
 
 
 def make_packing(spec):
@@ -30,10 +32,10 @@ def make_packing(spec):
 
 
 def make_packing_from_key(key):
-    shape, rmin, rmax, seed = key
+    shape, rmin, rmax, seed, size = key
     if shape == "disc":
-        return genesis.disc(DISC_DIAMETER, rmin, rmax, seed=seed)
-    return genesis.rectangle(SPECIMEN_WIDTH, SPECIMEN_HEIGHT, rmin, rmax, seed=seed)
+        return genesis.disc(size, rmin, rmax, seed=seed)
+    return genesis.rectangle(SPECIMEN_WIDTH, size, rmin, rmax, seed=seed)
 
 
 def run(spec, model, packing=None):

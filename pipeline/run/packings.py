@@ -1,4 +1,4 @@
-"""Packings built once per (shape, radii, seed) and kept on disk.
+"""Packings built once per (shape, size, radii, seed) and kept on disk.
 
 Genesis takes seconds per packing (1.5 s at quick, 5 s at paper), and every
 worker process of every study, calibration round and diagnosis would redo the
@@ -37,10 +37,11 @@ def cache_dir():
 
 
 def _name(key):
-    shape, rmin, rmax, seed = key
+    shape, rmin, rmax, seed, size = key
     # the exact floats go into the hash; the readable part is for people
     exact = hashlib.sha256(json.dumps(list(key)).encode()).hexdigest()[:12]
-    return f"{shape}-r{rmin * 1e3:.4g}-{rmax * 1e3:.4g}mm-seed{seed}-{exact}"
+    return (f"{shape}-{size * 1e3:.4g}mm-r{rmin * 1e3:.4g}-{rmax * 1e3:.4g}mm-seed{seed}-"
+            f"{exact}")
 
 
 @lru_cache(maxsize=8)

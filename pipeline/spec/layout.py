@@ -5,6 +5,8 @@ laid over it at the point's angle.
 """
 import zlib
 
+from pipeline.spec.points import SLENDERNESS
+
 # "shared": packing k is the same arrangement at every point, so the points'
 # packing errors correlate and cancel in curves over angle; "per_point": each
 # point has packings of its own, as a lab's cores are independent
@@ -17,11 +19,15 @@ POINT_STRIDE = 10_000
 POINT_CODES = 2 ** 20
 
 
-def point_seed_offset(test, angle, confinement):
+def point_seed_offset(test, angle, confinement, slenderness=SLENDERNESS):
     """What a point adds to the study's seed when every point has packings of
     its own: fixed by the point alone, so a point off the study's grid (a
-    lab's) gets its own packings too."""
-    code = zlib.crc32(f"{test}|{float(angle):g}|{float(confinement):g}".encode()) % POINT_CODES
+    lab's, or a specimen of other than the standard slenderness) gets its
+    own packings too."""
+    name = f"{test}|{float(angle):g}|{float(confinement):g}"
+    if slenderness != SLENDERNESS:
+        name += f"|{float(slenderness):g}"
+    code = zlib.crc32(name.encode()) % POINT_CODES
     return POINT_STRIDE * (1 + code)
 
 

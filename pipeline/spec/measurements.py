@@ -1,16 +1,18 @@
 """Lab measurements: a CSV with one measured value per row,
 
-    test,angle_deg,confinement_mpa,quantity,value,std
+    test,angle_deg,confinement_mpa,quantity,value,std[,slenderness]
 
 ``#`` starts a comment line. Tests and quantities are those of
 pipeline.spec.quantities: ucs and triaxial rows report peak_stress [MPa],
 youngs_modulus [GPa] or poisson_ratio [-]; brazilian rows tensile_strength
 [MPa]; envelope rows (per-angle fits, no confinement) cohesion [MPa] and
-friction_angle [deg]. ``std`` (optional) is in the same unit. Every malformed
-line is an error naming the file and line.
+friction_angle [deg]. ``std`` (optional) is in the same unit.
+``slenderness`` (optional) is a ucs or triaxial specimen's height / width;
+empty or absent, the standard 2. Every malformed line is an error naming the
+file and line.
 
-Rows repeated at one test, angle, confinement and quantity are replicate
-specimens: they become one measurement whose value is their mean, whose
+Rows repeated at one test, angle, confinement, slenderness and quantity are
+replicate specimens: they become one measurement whose value is their mean, whose
 ``scatter`` is their sample standard deviation and whose ``std`` is the
 standard error of the mean, scatter / sqrt(n), with the number of specimens
 ``n``. The rows' own stds are not added: each specimen's measurement error
@@ -26,11 +28,12 @@ import numpy as np
 import xarray as xr
 
 from pipeline.spec.envelope import mohr_coulomb
-from pipeline.spec.points import Point
+from pipeline.spec.points import SLENDERNESS, Point, check_slenderness
 from pipeline.spec.quantities import (MEASURED_TESTS, PROPERTIES, QUANTITIES, cf_units,
                                       quantities_of)
 
 COLUMNS = ("test", "angle_deg", "confinement_mpa", "quantity", "value", "std")
+OPTIONAL = ("std", "slenderness")
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,7 @@ class Measurement:
     n: int = 1                  # replicate specimens
     scatter: float = math.nan   # their sample std (specimen to specimen); nan when n = 1
     own_std: float = math.nan   # RMS of the replicate rows' own stds (measurement error)
+    slenderness: float = SLENDERNESS    # a ucs or triaxial specimen's height / width
 
     @property
     def point(self):
@@ -52,7 +56,8 @@ class Measurement:
         if self.test == "envelope":
             return None
         return Point(self.test, self.angle_deg,
-                     0.0 if self.test == "brazilian" else self.confinement_mpa)
+                     0.0 if self.test == "brazilian" else self.confinement_mpa,
+                     self.slenderness)
 
     @property
     def units(self):
@@ -85,11 +90,11 @@ def load_measurements(path):
         raise ValueError(f"{path.name}: no header and no measurements (empty file)")
     header_line, header = lines[0]
     names = [h.strip() for h in next(csv.reader([header]))]
-    missing = [c for c in COLUMNS if c not in names and c != "std"]
+    missing = [c for c in COLUMNS if c not in names and c not in OPTIONAL]
     if missing:
         raise ValueError(f"{path.name} line {header_line}: missing column {missing[0]!r} "
                          f"(expected {','.join(COLUMNS)})")
-    unknown = [c for c in names if c not in COLUMNS]
+    unknown = [c for c in names if c not in COLUMNS + OPTIONAL]
     if unknown:
         raise ValueError(f"{path.name} line {header_line}: unknown column {unknown[0]!r}")
     groups = {}
@@ -133,11 +138,27 @@ def load_measurements(path):
         std = _number(where, "std", row.get("std", ""), required=False)
         if std < 0:
             raise ValueError(f"{where}: std = {std:g} must be >= 0")
-        key = (test, angle, None if math.isnan(conf) else conf, q)
-        groups.setdefault(key, []).append(Measurement(test, angle, conf, q, value, std, k))
+        slender = _slenderness(where, test, row.get("slenderness", ""))
+        key = (test, angle, None if math.isnan(conf) else conf, slender, q)
+        groups.setdefault(key, []).append(Measurement(test, angle, conf, q, value, std, k,
+                                                      slenderness=slender))
     if not groups:
         raise ValueError(f"{path.name}: no measurements after the header")
     return [_replicates(g) for g in groups.values()]
+
+
+def _slenderness(where, test, text):
+    """The row's slenderness: the standard when the cell is empty; else a
+    ucs or triaxial specimen's height / width in the engine's range."""
+    if not (text or "").strip():
+        return SLENDERNESS
+    value = _number(where, "slenderness", text)
+    if test == "envelope":
+        raise ValueError(f"{where}: an envelope row has no specimen; leave slenderness empty")
+    try:
+        return check_slenderness(value, test)
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from None
 
 
 def _replicates(rows):
@@ -153,7 +174,7 @@ def _replicates(rows):
     first = rows[0]
     return Measurement(first.test, first.angle_deg, first.confinement_mpa, first.quantity,
                        float(values.mean()), scatter / math.sqrt(n),
-                       first.line, n, scatter, own_std)
+                       first.line, n, scatter, own_std, first.slenderness)
 
 
 # the per-angle properties a calibration fits, as (test, quantity) rows of the file
@@ -163,11 +184,13 @@ CALIBRATED = {(p.test, p.quantity): p.name for p in PROPERTIES.values()}
 def derived_envelopes(measurements):
     """Envelope rows (cohesion, friction angle) for the angles that have peak
     stresses at two or more confinements but no envelope rows of their own:
-    the Mohr-Coulomb fit of those peaks, as the lab would compute it."""
+    the Mohr-Coulomb fit of those peaks, as the lab would compute it, on the
+    standard specimens (a short one is stronger by its end friction)."""
     given = {m.angle_deg for m in measurements if m.test == "envelope"}
     peaks = {}
     for m in measurements:
-        if m.test in ("ucs", "triaxial") and m.quantity == "peak_stress":
+        if m.test in ("ucs", "triaxial") and m.quantity == "peak_stress" \
+                and m.slenderness == SLENDERNESS:
             peaks.setdefault(m.angle_deg, []).append(m)
     out = []
     for angle, rows in sorted(peaks.items()):
@@ -184,8 +207,9 @@ def calibration_targets(path, angle):
     """{property: lab value} at ``angle`` from a measurements CSV (every
     property of pipeline.spec.quantities.PROPERTIES; the envelope from the
     peak stresses when the file has no envelope rows there), the triaxial
-    confinements measured there [MPa], and whether the envelope was so fitted."""
-    measured = load_measurements(path)
+    confinements measured there [MPa], and whether the envelope was so fitted.
+    A calibration runs standard specimens, so it takes their rows only."""
+    measured = [m for m in load_measurements(path) if m.slenderness == SLENDERNESS]
     derived = [m for m in derived_envelopes(measured) if m.angle_deg == angle]
     rows = [m for m in measured + derived if m.angle_deg == angle]
     targets = {CALIBRATED[(m.test, m.quantity)]: m.value for m in rows
@@ -205,7 +229,9 @@ def calibration_targets(path, angle):
 def to_dataset(measurements):
     """The measurements on the model's coordinates: ``<quantity>`` and
     ``<quantity>_std`` over (angle, confinement) for ucs/triaxial rows and over
-    angle for brazilian and envelope rows; unmeasured cells are nan."""
+    angle for brazilian and envelope rows; unmeasured cells are nan. The
+    model's grid has standard specimens only, so the other rows are left out."""
+    measurements = [m for m in measurements if m.slenderness == SLENDERNESS]
     angles = sorted({m.angle_deg for m in measurements})
     confs = sorted({m.confinement_mpa for m in measurements
                     if m.test in ("ucs", "triaxial")})

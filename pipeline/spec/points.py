@@ -1,8 +1,9 @@
-"""Where a virtual test is run: a Point (test, layering angle, confinement),
-and the one home of the rule that ties the test to the confinement: ``ucs``
-at confinement 0, ``triaxial`` (the biaxial test in 2D) above 0, and
-``brazilian`` unconfined. A TestSpec is a Point of a study with everything
-else that fixes a virtual test's result."""
+"""Where a virtual test is run: a Point (test, layering angle, confinement
+and, for the rectangular specimens, their slenderness), and the one home of
+the rule that ties the test to the confinement: ``ucs`` at confinement 0,
+``triaxial`` (the biaxial test in 2D) above 0, and ``brazilian`` unconfined.
+A TestSpec is a Point of a study with everything else that fixes a virtual
+test's result."""
 from dataclasses import dataclass
 import math
 
@@ -12,6 +13,11 @@ from dem_core.lab.brazilian import check_jaws
 from pipeline.spec.resolution import PAPER_RADII_MM, resolution as get_resolution
 
 TESTS = ("ucs", "triaxial", "brazilian")
+# height / width of the rectangular specimens of ucs and triaxial tests: the
+# standard 2:1 core (width 54 mm); shorter specimens feel the platens' end
+# friction more, which is how a lab tells it from a stronger rock
+SLENDERNESS = 2.0
+SLENDERNESS_RANGE = (0.5, 3.0)
 
 
 def compression_test(confinement_mpa):
@@ -24,6 +30,7 @@ class Point:
     test: str
     angle_deg: float
     confinement_mpa: float = 0.0
+    slenderness: float = SLENDERNESS
 
     def check(self):
         """The point, or ValueError naming the field that breaks the rule."""
@@ -46,7 +53,28 @@ class Point:
         if self.test == "triaxial" and not c > 0:
             raise ValueError("confinement must be > 0 MPa for a triaxial test "
                              f"(allowed range (0, inf)), got {c!r}")
+        check_slenderness(self.slenderness, self.test)
         return self
+
+    @property
+    def standard(self):
+        """Whether the point's specimen has the standard shape."""
+        return self.slenderness == SLENDERNESS
+
+
+def check_slenderness(value, test, field="slenderness"):
+    """``value``, or ValueError naming ``field`` and the allowed range (the
+    disc of a brazilian test has no slenderness of its own)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value):
+        raise ValueError(f"{field} = {value!r} must be a number (specimen height / width)")
+    if test == "brazilian" and value != SLENDERNESS:
+        raise ValueError(f"{field} applies to the ucs and triaxial specimens only, got "
+                         f"{value!r} for a brazilian disc")
+    lo, hi = SLENDERNESS_RANGE
+    if not lo <= value <= hi:
+        raise ValueError(f"{field} = {value!r} is outside the allowed range [{lo:g}, {hi:g}] "
+                         "(specimen height / width)")
+    return value
 
 
 def points_at(angle, confinements, tests):
@@ -97,6 +125,7 @@ class TestSpec:
     brazilian_jaws: str = "flat"
     # "": the test's own (the membrane for a triaxial test, else walls)
     lateral_boundary: str = ""
+    slenderness: float = SLENDERNESS
 
     def __post_init__(self):
         if not self.lateral_boundary:
@@ -104,7 +133,7 @@ class TestSpec:
 
     @property
     def point(self):
-        return Point(self.test, self.angle_deg, self.confinement_mpa)
+        return Point(self.test, self.angle_deg, self.confinement_mpa, self.slenderness)
 
     def validate(self):
         """Checks for a spec built by hand (a study's specs are valid by

@@ -18,7 +18,7 @@ from pipeline.spec.knobs import scaled_material
 from pipeline.spec.layout import check_layout, point_seed_offset
 from pipeline.spec.study_calibration import calibration_block, number as _num
 from pipeline.spec.microparameters import to_material, to_model
-from pipeline.spec.points import (TESTS, TestSpec, default_boundary, grid_problem,
+from pipeline.spec.points import (SLENDERNESS, TESTS, TestSpec, default_boundary, grid_problem,
                                   runnable_tests)
 from pipeline.spec.resolution import resolution as get_resolution
 
@@ -86,20 +86,23 @@ class Study:
         get_resolution(resolution)
         return Study(**{**self.__dict__, "resolution": resolution})
 
-    def spec(self, test, angle, confinement=0.0, packing=0):
-        """The TestSpec of one virtual test of this study."""
+    def spec(self, test, angle, confinement=0.0, packing=0, slenderness=SLENDERNESS):
+        """The TestSpec of one virtual test of this study (``slenderness``:
+        height / width of a ucs or triaxial specimen)."""
         return TestSpec(test=test, angle_deg=angle, confinement_mpa=confinement,
                         packing=packing, resolution=self.resolution,
                         mica_thickness_mm=self.mica_thickness_mm,
                         quartz_thickness_mm=self.quartz_thickness_mm,
                         platen_speed=self.platen_speed[test],
-                        seed_base=self.seed + (point_seed_offset(test, angle, confinement)
+                        seed_base=self.seed + (point_seed_offset(test, angle, confinement,
+                                                                 slenderness)
                                                if self.packing_layout == "per_point" else 0),
                         radii_mm=self.radii_mm,
                         # the other tests do not depend on it: their task ids should not
                         brazilian_jaws=self.brazilian_jaws if test == "brazilian" else "flat",
                         lateral_boundary=(self.lateral_boundary if test == "triaxial"
-                                          else default_boundary(test)))
+                                          else default_boundary(test)),
+                        slenderness=slenderness)
 
     def subset(self, angles_deg=None, confinements_mpa=None, tests=None, packings=None):
         """The same study on part of its grid (e.g. the points a lab would

@@ -28,6 +28,7 @@ from pipeline.loop.improve import improve
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
 from pipeline.report.diagnosis_text import fitted_text, verdict_text
 from pipeline.spec.measurements import load_measurements
+from pipeline.spec.points import Point
 from pipeline.workflow.synthesize import synthesize, unseen
 
 RANKED_FIRST = 5          # of 5 hidden effects: every one
@@ -49,7 +50,8 @@ def hidden_value(effect):
 
 
 def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effects=None,
-          specimens=None, name="diagnosis_proof", packing_layout=None, log=print):
+          specimens=None, name="diagnosis_proof", packing_layout=None, slenderness=(),
+          log=print):
     """Run the proof on ``design`` (a study, usually a subset of the grid a lab
     would measure) whose calibration and task cache live in the results folder
     ``base``; ``client`` and its scheduler ``address`` serve every run. The
@@ -59,9 +61,11 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
     packings per point). The model runs its packings in ``packing_layout`` at
     the measured points (default: as the measurements were made, per point
     for unseen specimens and the null cases, else on the shared packings the
-    hidden-effect data were made on). Its files go to ``base`` / ``name``.
-    Returns a dict:
-    cases, null cases, totals and the criteria met."""
+    hidden-effect data were made on). ``slenderness``: UCS tests on
+    specimens of these slendernesses join the design at each of its angles
+    (what tells a platen's end friction from a stronger rock). Its files go
+    to ``base`` / ``name``. Returns a dict: cases, null cases, totals and the
+    criteria met."""
     base = Path(base)
     folder = base / name
     cache = base / "tasks"
@@ -74,13 +78,16 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
     layout = packing_layout or ("per_point" if specimens else "shared")
     calibrated = calibrated.with_packing_layout(layout)
     names = list(EFFECTS if effects is None else effects)
+    shaped = [Point("ucs", a, 0.0, s).check() for s in slenderness
+              for a in design.angles_deg] if "ucs" in design.tests else []
     cases = []
     for name in names:
         p, value = hidden_value(get(name))
         csv = folder / f"hidden_{name}.csv"
         rock = unseen(as_is, specimens) if specimens else as_is
         syn = synthesize(rock, {name: {p.name: value}}, noise, seed, csv, base,
-                         scheduler=address, progress=False, replicates=bool(specimens))
+                         scheduler=address, progress=False, replicates=bool(specimens),
+                         shaped=shaped)
         t1 = time.perf_counter()
         measured = load_measurements(csv)
         diag = diagnose(calibrated, measured, client, cache, calibration_data=False)
@@ -121,7 +128,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
             f"{case['runs']} runs, loop {case['loop_wall_s']:.0f} s")
     null = null_cases(as_is, calibrated.with_packing_layout(packing_layout or "per_point"),
                       folder, base, client, address, noise, null_seeds,
-                      specimens or design.packings, log)
+                      specimens or design.packings, log, shaped)
     first = sum(c["ranked_first"] for c in cases)
     # a criterion with nothing to judge it on is None, not met
     hidden = dict(
@@ -136,7 +143,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                uniform_p=(null_uniformity(null) > UNIFORM_P) if len(null) >= UNIFORM_SEEDS
                else None)
     return dict(cases=cases, null=null, criteria_met=met, ranked_first=first,
-                packing_layout=layout,
+                packing_layout=layout, slenderness=list(slenderness),
                 null_uniformity=null_uniformity(null), specimens=specimens,
                 noise=noise, points=(cases or null)[0]["points"],
                 packings=design.packings, resolution=design.resolution,
@@ -144,7 +151,8 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                 wall_time_s=time.perf_counter() - t_start)
 
 
-def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, specimens, log):
+def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, specimens, log,
+               shaped=()):
     """Measurements with no hidden effect, each seed on its own unseen
     packings with ``specimens`` replicates per point, diagnosed by the model
     on packings of its own for that seed: a p-value is conditional on the
@@ -157,7 +165,7 @@ def null_cases(as_is, calibrated, folder, base, client, address, noise, seeds, s
         rock = unseen(as_is, specimens, NULL_STRIDE * (k + 1))
         csv = folder / f"none_seed{100 + k}.csv"
         syn = synthesize(rock, {}, noise, 100 + k, csv, base, scheduler=address,
-                         progress=False, replicates=True)
+                         progress=False, replicates=True, shaped=shaped)
         model_seed = rock.seed + MODEL_DRAW
         diag = diagnose(calibrated, load_measurements(csv), client, base / "tasks",
                         calibration_data=False, model_seed=model_seed)

@@ -11,7 +11,10 @@ def summary_markdown(result, design):
     lines = [f"# Diagnosis proof on hidden-effect data: {design.name}", "",
              f"{result['resolution']} resolution, {result['packings']} packing(s), "
              f"{result['points']} measured points (tests {', '.join(design.tests)} at "
-             f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg), relative noise "
+             f"{', '.join(f'{a:g}' for a in design.angles_deg)} deg"
+             + "".join(f"; UCS on specimens of slenderness {s:g} too"
+                       for s in result.get("slenderness", ()))
+             + "), relative noise "
              f"{result['noise']:g}; every effect of the library is a candidate.", "",
              "Weighted RMSE: root mean square of z = (model - measured) / sigma, before "
              "(the calibrated model), after re-calibrating the knobs alone (linearised) "

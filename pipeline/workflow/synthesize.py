@@ -8,9 +8,14 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from pipeline.calibrate.saved import ensure_calibrated
 from pipeline.run.dataset import brazilian_peaks
+from pipeline.run.evaluator import Evaluator, packing_values
+from pipeline.run.scheduler import LazyClient
 from pipeline.spec.measurements import COLUMNS
-from pipeline.spec.points import compression_test
+from pipeline.spec.microparameters import to_model
+from pipeline.spec.points import SLENDERNESS, compression_test
+from pipeline.spec.quantities import record_key
 from pipeline.workflow.study import run_study
 
 # packing seeds from here on are measurements the model has never seen (the
@@ -27,21 +32,31 @@ def unseen(study, specimens, offset=0):
 
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
-               progress=True, client=None, replicates=False):
+               progress=True, client=None, replicates=False, shaped=()):
     """Run ``study`` with the hidden ``effects`` on the calibration saved in the
     results folder ``base`` (sharing its task cache) and write its packing
     means with noise to the measurements CSV ``out``; with ``replicates``, one
     row per packing instead, each a specimen with its own noise, as a lab
-    records them. Returns a summary dict. An open dask ``client`` is used
-    instead of ``workers`` / ``scheduler``."""
+    records them. ``shaped``: further points (Points off the grid, such as
+    specimens of another slenderness) measured the same way, their noise
+    drawn apart so that the grid's rows are those the design alone gives.
+    Returns a summary dict. An open dask ``client`` is used instead of
+    ``workers`` / ``scheduler``."""
     base = Path(base)
     tag = "_".join(f"{name}_" + "_".join(f"{k}{v:g}" for k, v in sorted(params.items()))
                    for name, params in sorted(effects.items())) or "none"
-    summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
-                        scheduler, progress=progress, cache=base / "tasks",
-                        base_calibration=base, client=client)
-    with xr.open_dataset(summary["output"]) as ds:
-        rows = synthetic_rows(ds.load(), noise, seed, replicates)
+    with LazyClient(workers, scheduler, client) as lazy:
+        summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
+                            scheduler, progress=progress, cache=base / "tasks",
+                            base_calibration=base, client=lazy() if shaped else client)
+        with xr.open_dataset(summary["output"]) as ds:
+            rows = synthetic_rows(ds.load(), noise, seed, replicates)
+        computed = summary["computed"]
+        if shaped:
+            extra, n = point_rows(study, effects, shaped, base, replicates, lazy)
+            rows += [r + (p,) for r, p in zip(noisy([r[:5] for r in extra], noise, [seed, 1]),
+                                              (r[5] for r in extra))]
+            computed += n
     note = (f"synthetic measurements of study {study.name} ({study.resolution} resolution): "
             "hidden effect " + (", ".join(
                 f"{name} (" + ", ".join(f"{k} = {v:g}" for k, v in params.items()) + ")"
@@ -50,7 +65,27 @@ def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None
             + (", one row per specimen" if replicates else ""))
     path = write_csv(rows, out, note)
     return dict(output=str(path), rows=len(rows), effects=effects, noise=noise, seed=seed,
-                dataset=summary["output"], computed=summary["computed"])
+                dataset=summary["output"], computed=computed)
+
+
+def point_rows(study, effects, points, base, replicates, lazy):
+    """(rows (test, angle, confinement, quantity, value, slenderness), virtual
+    tests computed) of ``study`` with ``effects`` on its calibrated material
+    at ``points``, as synthetic_rows gives them for the grid; ``lazy``: the
+    LazyClient that runs them."""
+    material = ensure_calibrated(study.with_effects({}), base, lazy,
+                                 log=lambda msg: None)["material"] \
+        if study.calibration else study.material
+    ev = Evaluator(study, lazy, Path(base) / "tasks")
+    got = ev.run({"rock": to_model(material, effects)}, points)["rock"]
+    rows = []
+    for p in points:
+        for q in ("peak_stress", "youngs_modulus") if p.test == "ucs" else ("peak_stress",):
+            v = packing_values(got[p], record_key(p.test, q))
+            conf = math.nan if p.test == "brazilian" else p.confinement_mpa
+            rows += [(p.test, float(p.angle_deg), conf, q, float(x), p.slenderness)
+                     for x in (v if replicates else [np.nanmean(v)]) if math.isfinite(x)]
+    return rows, ev.computed
 
 
 def synthetic_rows(ds, noise, seed, replicates=False):
@@ -85,13 +120,17 @@ def noisy(rows, noise, seed):
 
 
 def write_csv(rows, path, header_comment):
+    """Rows (test, angle, confinement, quantity, value, std[, slenderness]) as
+    a measurements CSV; the slenderness column only when a row has one."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     lines = [f"# {line}" for line in header_comment.splitlines()]
-    lines.append(",".join(COLUMNS))
-    for test, a, c, q, v, s in rows:
+    shaped = any(len(r) > 6 for r in rows)
+    lines.append(",".join(COLUMNS + ("slenderness",) * shaped))
+    for test, a, c, q, v, s, *shape in rows:
         conf = "" if math.isnan(c) else f"{c:g}"
-        lines.append(f"{test},{a:g},{conf},{q},{v:.6g},{s:.4g}")
+        slender = f",{shape[0]:g}" if shape and shape[0] != SLENDERNESS else "," * shaped
+        lines.append(f"{test},{a:g},{conf},{q},{v:.6g},{s:.4g}{slender}")
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(path)

@@ -13,9 +13,10 @@ from effects_material import MATERIAL
 
 
 @lru_cache(maxsize=None)
-def ucs(angle, effects=(), packing=0, test="ucs"):
+def ucs(angle, effects=(), packing=0, test="ucs", slenderness=2.0):
     spec = TestSpec(test=test, angle_deg=angle, resolution="tiny", packing=packing,
-                    platen_speed=0.05, mica_thickness_mm=12.0, quartz_thickness_mm=12.0)
+                    platen_speed=0.05, mica_thickness_mm=12.0, quartz_thickness_mm=12.0,
+                    slenderness=slenderness)
     model = Model.of(to_material(MATERIAL), {name: dict(values) for name, values in effects})
     rec, res = experiment.run(spec, model)
     return rec, res
@@ -25,9 +26,9 @@ def effect(name, **values):
     return ((name, tuple(sorted(values.items()))),)
 
 
-def change(quantity, angle, eff, packing=0):
-    base = ucs(angle, (), packing)[0][quantity]
-    return (ucs(angle, eff, packing)[0][quantity] - base) / base
+def change(quantity, angle, eff, packing=0, slenderness=2.0):
+    base = ucs(angle, (), packing, slenderness=slenderness)[0][quantity]
+    return (ucs(angle, eff, packing, slenderness=slenderness)[0][quantity] - base) / base
 
 
 def test_weak_bedding_lowers_strength_most_at_intermediate_angles():
@@ -87,6 +88,20 @@ def test_platen_friction_raises_ucs_and_keeps_cracks_out_of_the_ends():
         ends.append(_end_share(ucs(0, eff, k)[1]) - _end_share(ucs(0, (), k)[1]))
     assert np.mean(gains) > 0.08 and min(gains) > 0.0, gains
     assert max(ends) < 0.0, ends
+
+
+def test_platen_friction_raises_a_short_specimens_strength_more():
+    """The platens' end friction confines a cone at each end; in a short
+    specimen the cones take up most of its height, so the same friction
+    raises its strength more (the reason ISRM asks for a slenderness of
+    2-3, Hawkes and Mellor 1970). Without friction the shape hardly matters."""
+    eff = effect("platen_friction", friction=0.5)
+    short = [change("peak_stress_mpa", 0, eff, k, slenderness=1.0) for k in range(3)]
+    slender = [change("peak_stress_mpa", 0, eff, k) for k in range(3)]
+    assert np.mean(short) > 1.5 * np.mean(slender) > 0.0, (short, slender)
+    plain = [ucs(0, (), k, slenderness=1.0)[0]["peak_stress_mpa"]
+             / ucs(0, (), k)[0]["peak_stress_mpa"] for k in range(3)]
+    assert abs(np.mean(plain) - 1.0) < 0.15, plain
 
 
 def test_strength_scatter_lowers_strength_weakest_link():

@@ -42,13 +42,19 @@ def test_noise_is_seeded_and_relative(local_run):
         assert abs(row[4] / exact[4] - 1) < 0.15               # within 5 sigma
 
 
-def test_a_measurement_off_the_model_grid_names_its_line(local_run, tmp_path):
+@pytest.mark.parametrize("row, needle", [
+    ("ucs,45,0,peak_stress,30,,", r"no 45 deg angle \(it has 0, 60\)"),
+    # a sweep runs standard specimens only; diagnose runs any
+    ("ucs,0,0,peak_stress,60,,1", "slenderness 2 only, the measurement 1; diagnose and "
+                                 "improve run"),
+])
+def test_a_measurement_off_the_model_grid_names_its_line(local_run, tmp_path, row, needle):
     _, summary = local_run
     path = tmp_path / "lab.csv"
-    path.write_text("test,angle_deg,confinement_mpa,quantity,value,std\n"
-                    "ucs,0,0,peak_stress,40,\nucs,45,0,peak_stress,30,\n")
+    path.write_text("test,angle_deg,confinement_mpa,quantity,value,std,slenderness\n"
+                    f"ucs,0,0,peak_stress,40,,\n{row}\n")
     with xr.open_dataset(summary["output"]) as ds:
-        with pytest.raises(ValueError, match=r"line 3 .*no 45 deg angle \(it has 0, 60\)"):
+        with pytest.raises(ValueError, match="line 3 .*" + needle):
             compare(ds.load(), load_measurements(path))
 
 
@@ -114,6 +120,30 @@ def test_synthesize_measures_specimens_as_a_lab_does(tmp_path):
     peak = next(m for m in load_measurements(syn) if m.quantity == "peak_stress")
     assert peak.n == 2 and peak.scatter > 0
     assert peak.std == pytest.approx(peak.scatter / math.sqrt(2), rel=1e-12)
+
+
+def test_synthesize_measures_short_specimens_beside_the_grid(tmp_path):
+    """--ucs-slenderness 1: UCS rows on specimens as high as wide at every
+    angle, beside the standard ones whose rows are those the grid alone gives."""
+    base = [sys.executable, "-m", "pipeline", "synthesize", str(STUDY), "--workdir",
+            str(tmp_path / "work"), "--no-progress", "--tests", "ucs", "--noise", "0.03"]
+    plain, shaped = tmp_path / "plain.csv", tmp_path / "shaped.csv"
+    subprocess.run(base + ["--out", str(plain)], capture_output=True, text=True, check=True)
+    subprocess.run(base + ["--out", str(shaped), "--ucs-slenderness", "1"],
+                   capture_output=True, text=True, check=True)
+    standard = [ln + "," for ln in plain.read_text().splitlines() if ln.startswith("ucs,")]
+    assert [ln for ln in shaped.read_text().splitlines()
+            if ln.startswith("ucs,") and ln.endswith(",")] == standard
+    short = [m for m in load_measurements(shaped) if m.slenderness == 1.0]
+    # a modulus the tiny specimen's few records cannot measure is no measurement
+    assert {(0.0, "peak_stress"), (60.0, "peak_stress")} <= {
+        (m.angle_deg, m.quantity) for m in short} <= {
+        (a, q) for a in (0.0, 60.0) for q in ("peak_stress", "youngs_modulus")}
+    bad = subprocess.run(base + ["--out", str(tmp_path / "y.csv"), "--ucs-slenderness", "0.1"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--ucs-slenderness = 0.1 is outside the allowed range " \
+        "[0.5, 3]" in bad.stderr
+    assert not (tmp_path / "y.csv").exists()
 
 
 def test_replicate_specimens_set_their_scatter_against_the_packings(local_run, tmp_path):
