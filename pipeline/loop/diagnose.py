@@ -41,6 +41,14 @@ def knob_step(name, material):
     return LOG_STEP if math.exp(LOG_STEP) <= knob_range(name, material)[1] else -LOG_STEP
 
 
+def noise_key(m):
+    """The points whose scatters pool with measurement ``m``'s: one test and
+    quantity on one specimen shape (a short specimen scatters more, its end
+    cones varying from specimen to specimen)."""
+    shape = "" if m.point.standard else f" H/W {m.slenderness:g}"
+    return (m.test + shape, m.quantity)
+
+
 def direct_rows(measurements):
     """The measurements a single virtual test gives (envelope rows are fits of
     the peak stresses, so they would count the same evidence twice)."""
@@ -168,7 +176,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     ref = out["base"]
     base, packing_std, packings, each = out.get("drawn", ref)
     measured = np.array([m.value for m in rows])
-    keys = [(m.test, m.quantity) for m in rows]
+    keys = [noise_key(m) for m in rows]
     rho = packing_correlation(keys, each) if study.packing_layout == "shared" else {}
     noise = residual_sigma(keys, base, packing_std, packings, measured, [m.std for m in rows],
                            [m.n for m in rows], [m.scatter for m in rows], default_rel_std, rho)
@@ -264,8 +272,8 @@ def planned(study, result, ev, variants, trials, steps):
     cols = leading(result["ranking"])
     points = result["points"]
     tests = planned_tests(points, study.confinements_mpa)
-    rows = [Measurement(t, a, c, q, math.nan, math.nan, 0)
-            for t, a, c in tests for q in quantities_of(points, t)]
+    rows = [Measurement(t, a, c, q, math.nan, math.nan, 0, slenderness=s)
+            for t, a, c, s in tests for q in quantities_of(points, t)]
     labels = ["base"] + [f"knob:{k}" for k in steps] + list(dict.fromkeys(
         _label(n, j, trials[n][j][0]) for n, js in cols.items() for j in range(max(js) + 1)))
     out = evaluate_beside(ev, study, rows, {label: variants[label] for label in labels},
@@ -277,8 +285,8 @@ def planned(study, result, ev, variants, trials, steps):
         parts += [sig[:, j] for j in js]
     vectors = {}
     for i, m in enumerate(rows):
-        rel = relative_sigma(points, result["sigma"], m.test, m.quantity)
+        rel = relative_sigma(points, result["sigma"], m.test, m.quantity, m.slenderness)
         vec = np.array([base[i], math.nan if rel is None else rel] + [c[i] for c in parts])
-        vectors.setdefault((m.test, m.angle_deg, m.confinement_mpa), []).append(
+        vectors.setdefault((m.test, m.angle_deg, m.confinement_mpa, m.slenderness), []).append(
             (m.quantity, vec))
     return vectors

@@ -1,21 +1,23 @@
 """What to measure next: the tests a lab could add, ranked by what each would
 tell the diagnosis, from the sensitivities it already has.
 
-A candidate test is a point (test, angle, confinement) on a standard
-specimen not yet measured; it brings every quantity of its kind the
-measurements have (a UCS test gives its peak and its modulus). Specimens of
-other slenderness add their information to the fit, but are neither
-candidates nor interpolated from. Its sensitivities are either measured there
+A candidate test is a point (test, angle, confinement, slenderness) not yet
+measured: a standard specimen, or a UCS specimen as high as wide (SHORT),
+whose ends' friction a standard one hardly feels. It brings every quantity of
+its kind the measurements have (a UCS test gives its peak and its modulus).
+Its sensitivities are either measured there
 (``computed``: the diagnosis runs the model, its knobs and the three leading
 candidates at every candidate point on one packing) or interpolated from the
-measured points of the same quantity, linearly in the layering angle and,
+measured points of the same quantity and specimen shape (so a short specimen
+only where short ones were measured), linearly in the layering angle and,
 for peak stresses, linearly in the confinement as a Mohr-Coulomb envelope is
 (fitted over the confinements measured at that angle, and extrapolated to at
 most EXTRAPOLATE times the largest). Interpolated, a point no measurement
 brackets is not offered, and a signature that peaks between two measured
 angles (a plane of weakness near 45 + phi / 2 deg) is not seen. A new
-test's sigma is interpolated relative to the model value, so it is assumed
-measured like the others.
+test's sigma is the pooled one of its test, quantity and shape relative to
+the model value (the standard specimens' where no specimen of its shape was
+measured), so it is assumed measured like the others.
 
 Two things a test can do:
 
@@ -43,10 +45,11 @@ from pipeline.spec.points import SLENDERNESS
 EXTRAPOLATE = 2.0       # a peak stress at most this times the largest measured confinement
 CANDIDATE_ANGLES = tuple(range(0, 91, 15))
 SHOWN = 3
+SHORT = 1.0             # the short specimen a lab would add: as high as wide
 
 
-def _standard(p):
-    return p.get("slenderness", SLENDERNESS) == SLENDERNESS
+def _shape(p):
+    return p.get("slenderness", SLENDERNESS)
 
 
 def _in_angle(points, angle):
@@ -59,14 +62,17 @@ def _in_angle(points, angle):
     return np.array([np.interp(angle, angles, vecs[:, j]) for j in range(vecs.shape[1])])
 
 
-def predicted_row(points, vectors, test, angle, confinement, quantity):
+def predicted_row(points, vectors, test, angle, confinement, quantity,
+                  slenderness=SLENDERNESS):
     """The vector of one quantity at a candidate point interpolated from the
-    measured ``points`` (diagnosis point dicts) and their ``vectors``; None
-    when the measurements do not bracket it."""
+    measured ``points`` (diagnosis point dicts) of its specimen shape and
+    their ``vectors``; None when the measurements do not bracket it."""
+    same_shape = [i for i, p in enumerate(points) if _shape(p) == slenderness]
+    points, vectors = [points[i] for i in same_shape], [vectors[i] for i in same_shape]
     if quantity == "peak_stress" and test in ("ucs", "triaxial"):
         by_conf = {}
         for p, v in zip(points, vectors):
-            if p["quantity"] == quantity and p["test"] in ("ucs", "triaxial") and _standard(p):
+            if p["quantity"] == quantity and p["test"] in ("ucs", "triaxial"):
                 by_conf.setdefault(p["confinement_mpa"], []).append((p["angle_deg"], v))
         at = {c: _in_angle(pts, angle) for c, pts in by_conf.items()}
         at = {c: v for c, v in at.items() if v is not None}
@@ -78,14 +84,13 @@ def predicted_row(points, vectors, test, angle, confinement, quantity):
         slope, intercept = np.polyfit(c, np.array([at[k] for k in c]), 1)
         return intercept + slope * confinement
     same = [(p["angle_deg"], v) for p, v in zip(points, vectors)
-            if p["test"] == test and p["quantity"] == quantity and _standard(p)]
+            if p["test"] == test and p["quantity"] == quantity]
     return _in_angle(same, angle) if same else None
 
 
 def candidates(points, confinements=()):
-    """Candidate tests (test, angle, confinement) not yet measured."""
-    measured = {(p["test"], p["angle_deg"], p["confinement_mpa"]) for p in points
-                if _standard(p)}
+    """Candidate tests (test, angle, confinement, slenderness) not yet measured."""
+    measured = {(p["test"], p["angle_deg"], p["confinement_mpa"], _shape(p)) for p in points}
     tests = {p["test"] for p in points}
     confs = sorted({p["confinement_mpa"] for p in points if p["test"] == "triaxial"}
                    | {c for c in confinements if c > 0})
@@ -94,12 +99,13 @@ def candidates(points, confinements=()):
     angles = sorted(set(CANDIDATE_ANGLES) | {p["angle_deg"] for p in points})
     out = []
     for t in sorted(tests | ({"triaxial"} if "ucs" in tests and confs else set())):
-        for a in angles:
-            for c in (confs if t == "triaxial" else [0.0 if t == "ucs" else math.nan]):
-                key = (t, float(a), c)
-                if not any(k[0] == t and k[1] == a and (k[2] == c or (
-                        math.isnan(c) and math.isnan(k[2]))) for k in measured):
-                    out.append(key)
+        for s in (SLENDERNESS, SHORT) if t == "ucs" else (SLENDERNESS,):
+            for a in angles:
+                for c in (confs if t == "triaxial" else [0.0 if t == "ucs" else math.nan]):
+                    key = (t, float(a), c, s)
+                    if not any(k[0] == t and k[1] == a and k[3] == s and (k[2] == c or (
+                            math.isnan(c) and math.isnan(k[2]))) for k in measured):
+                        out.append(key)
     return out
 
 
@@ -122,11 +128,16 @@ def leading(ranking, k=3):
             for r in ranking[:k]}
 
 
-def relative_sigma(points, sigma, test, quantity):
-    """Pooled sigma / |model| of the measured points of a (test, quantity)."""
-    rel = [(s / abs(p["model"])) ** 2 for p, s in zip(points, sigma)
-           if p["test"] == test and p["quantity"] == quantity and p["model"]]
-    return math.sqrt(sum(rel) / len(rel)) if rel else None
+def relative_sigma(points, sigma, test, quantity, slenderness=SLENDERNESS):
+    """Pooled sigma / |model| of the measured points of a (test, quantity) on
+    specimens of ``slenderness``, else on the standard ones."""
+    for shape in dict.fromkeys((slenderness, SLENDERNESS)):
+        rel = [(s / abs(p["model"])) ** 2 for p, s in zip(points, sigma)
+               if p["test"] == test and p["quantity"] == quantity and p["model"]
+               and _shape(p) == shape]
+        if rel:
+            return math.sqrt(sum(rel) / len(rel))
+    return None
 
 
 def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
@@ -135,7 +146,7 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     and after, each leading candidate's (``se``), the mean relative gain in
     their standard errors, the separation of the two leading candidates, and
     the criterion they are ranked by. Empty when no candidate effect is sized.
-    ``computed``: {(test, angle, confinement): [(quantity, vector)]} measured
+    ``computed``: {(test, angle, confinement, slenderness): [(quantity, vector)]} measured
     at candidate points (vector: model value, relative sigma, knob columns,
     the leading candidates' columns), used instead of interpolation."""
     ranking = diagnosis["ranking"]
@@ -170,9 +181,9 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     separate = len(names) > 1 and not undecided and (
         ranking[1]["p_value"] <= ALPHA or lead.get("aliased", False) or bool(lead["indistinct"]))
     out = []
-    for test, angle, conf in (computed or candidates(points, confinements)):
-        rows = computed[(test, angle, conf)] if computed else [
-            (q, predicted_row(points, vectors, test, angle, conf, q))
+    for test, angle, conf, shape in (computed or candidates(points, confinements)):
+        rows = computed[(test, angle, conf, shape)] if computed else [
+            (q, predicted_row(points, vectors, test, angle, conf, q, shape))
             for q in quantities_of(points, test)]
         rows = [(q, v) for q, v in rows if v is not None and v[0] != 0 and np.isfinite(v).all()]
         if not rows:
@@ -190,7 +201,7 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
         se = {n: _se(info[n], p) for n in names}
         gain = float(np.mean([math.log(se0[n] / se[n]) for n in names
                               if se0[n] > 0 and se[n] > 0]))
-        out.append(dict(test=test, angle_deg=angle, confinement_mpa=conf,
+        out.append(dict(test=test, angle_deg=angle, confinement_mpa=conf, slenderness=shape,
                         quantities=[q for q, _ in rows],
                         parameter=lead["parameters"][cols[names[0]][0]]["name"]
                         if "parameters" in lead else None,

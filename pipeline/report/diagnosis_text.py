@@ -50,11 +50,12 @@ def shape_text(slenderness):
 
 
 def test_text(t):
-    """``triaxial at 45 deg, 8 MPa``."""
+    """``triaxial at 45 deg, 8 MPa``; ``UCS (H/W 1) at 30 deg``."""
     where = f"{t['angle_deg']:g} deg"
     if t["test"] == "triaxial":
         where += f", {t['confinement_mpa']:g} MPa"
-    return f"{TEST_LABELS[t['test']]} at {where}"
+    return (f"{TEST_LABELS[t['test']]}{shape_text(t.get('slenderness', SLENDERNESS))} "
+            f"at {where}")
 
 
 def scatter_lines(result):

@@ -8,7 +8,9 @@ from dataclasses import replace
 from pathlib import Path
 
 from pipeline.loop.diagnose import diagnose
+from pipeline.report.diagnosis_text import test_text
 from pipeline.spec.measurements import load_measurements
+from pipeline.spec.points import SLENDERNESS, Point
 from pipeline.workflow.synthesize import synthesize, unseen
 
 
@@ -20,12 +22,25 @@ def point_study(study, test, angle_deg, confinement_mpa):
 
 
 def with_rows_of(first, second, out):
-    """``first``'s measurements CSV with ``second``'s data rows appended."""
-    a = Path(first).read_text().splitlines()
-    b = [ln for ln in Path(second).read_text().splitlines()
-         if ln and not ln.startswith("#")][1:]
+    """``first``'s measurements CSV with ``second``'s data rows appended, under
+    a header with the columns of both (a cell a file has no column for is
+    empty)."""
+    def parts(path):
+        lines = Path(path).read_text().splitlines()
+        head = next(i for i, ln in enumerate(lines) if ln and not ln.startswith("#"))
+        return lines[:head], lines[head].split(","), [ln for ln in lines[head + 1:] if ln]
+
+    comments, names, rows = parts(first)
+    _, more, added = parts(second)
+    columns = names + [c for c in more if c not in names]
+
+    def widened(header, lines):
+        return [",".join(dict(zip(header, ln.split(","))).get(c, "") for c in columns)
+                for ln in lines]
+
     out = Path(out)
-    out.write_text("\n".join(a + b) + "\n")
+    out.write_text("\n".join(comments + [",".join(columns)] + widened(names, rows)
+                             + widened(more, added)) + "\n")
     return out
 
 
@@ -55,15 +70,18 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
                 runs=runs + diag["runs_computed"])
     log(f"{hidden} {values}: {case['verdict']!r} (top {case['top']}); plan "
         f"{case['plan']['criterion']}: " + "; ".join(
-            f"{t['test']} {t['angle_deg']:g} deg {t['confinement_mpa']:g} MPa se "
-            f"{t['se_before']:.3g} -> {t['se_after']:.3g}" for t in case["plan"]["tests"]))
+            f"{test_text(t)} se {t['se_before']:.3g} -> {t['se_after']:.3g}"
+            for t in case["plan"]["tests"]))
     if decided(diag, hidden) or not case["plan"]["tests"]:
         return case
     t = case["plan"]["tests"][0]
     extra = folder / f"{stem}_added.csv"
+    point = Point(t["test"], t["angle_deg"], t["confinement_mpa"] if t["test"] == "triaxial"
+                  else 0.0, t.get("slenderness", SLENDERNESS))
     runs = synthesize(point_study(rock, t["test"], t["angle_deg"], t["confinement_mpa"]),
                       effects, noise, seed + 1, extra, base, scheduler=address,
-                      progress=False, replicates=True)["computed"]
+                      progress=False, replicates=True, shaped=[] if point.standard else [point],
+                      grid=point.standard)["computed"]
     both = with_rows_of(csv, extra, folder / f"{stem}_design_and_added.csv")
     after = diagnose(calibrated, load_measurements(both), client, base / "tasks",
                      calibration_data=False)
@@ -78,5 +96,5 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
                 se_after_measured=se(after, planned_for),
                 hidden_se=(se(diag, hidden), se(after, hidden)),
                 turned=decided(after, hidden), runs=case["runs"] + runs + after["runs_computed"])
-    log(f"  added {t['test']} at {t['angle_deg']:g} deg: {case['verdict_after']!r}")
+    log(f"  added {test_text(t)}: {case['verdict_after']!r}")
     return case

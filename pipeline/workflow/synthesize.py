@@ -32,26 +32,28 @@ def unseen(study, specimens, offset=0):
 
 
 def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None,
-               progress=True, client=None, replicates=False, shaped=()):
+               progress=True, client=None, replicates=False, shaped=(), grid=True):
     """Run ``study`` with the hidden ``effects`` on the calibration saved in the
     results folder ``base`` (sharing its task cache) and write its packing
     means with noise to the measurements CSV ``out``; with ``replicates``, one
     row per packing instead, each a specimen with its own noise, as a lab
     records them. ``shaped``: further points (Points off the grid, such as
     specimens of another slenderness) measured the same way, their noise
-    drawn apart so that the grid's rows are those the design alone gives.
-    Returns a summary dict. An open dask ``client`` is used instead of
-    ``workers`` / ``scheduler``."""
+    drawn apart so that the grid's rows are those the design alone gives;
+    ``grid=False`` measures those points only. Returns a summary dict. An
+    open dask ``client`` is used instead of ``workers`` / ``scheduler``."""
     base = Path(base)
     tag = "_".join(f"{name}_" + "_".join(f"{k}{v:g}" for k, v in sorted(params.items()))
                    for name, params in sorted(effects.items())) or "none"
+    rows, computed, dataset = [], 0, None
     with LazyClient(workers, scheduler, client) as lazy:
-        summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
-                            scheduler, progress=progress, cache=base / "tasks",
-                            base_calibration=base, client=lazy() if shaped else client)
-        with xr.open_dataset(summary["output"]) as ds:
-            rows = synthetic_rows(ds.load(), noise, seed, replicates)
-        computed = summary["computed"]
+        if grid:
+            summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
+                                scheduler, progress=progress, cache=base / "tasks",
+                                base_calibration=base, client=lazy() if shaped else client)
+            with xr.open_dataset(summary["output"]) as ds:
+                rows = synthetic_rows(ds.load(), noise, seed, replicates)
+            computed, dataset = summary["computed"], summary["output"]
         if shaped:
             extra, n = point_rows(study, effects, shaped, base, replicates, lazy)
             rows += [r + (p,) for r, p in zip(noisy([r[:5] for r in extra], noise, [seed, 1]),
@@ -65,7 +67,7 @@ def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None
             + (", one row per specimen" if replicates else ""))
     path = write_csv(rows, out, note)
     return dict(output=str(path), rows=len(rows), effects=effects, noise=noise, seed=seed,
-                dataset=summary["output"], computed=computed)
+                dataset=dataset, computed=computed)
 
 
 def point_rows(study, effects, points, base, replicates, lazy):

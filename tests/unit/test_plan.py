@@ -44,8 +44,10 @@ def test_sensitivities_interpolate_in_angle_and_along_the_envelope():
 def test_only_new_points_are_candidates():
     points = [_point("ucs", 0, 0, "peak_stress", 100), _point("ucs", 90, 0, "peak_stress", 90)]
     found = candidates(points)
-    assert ("ucs", 0.0, 0.0) not in found and ("ucs", 45.0, 0.0) in found
-    assert all(t == "ucs" for t, _, _ in found)
+    assert ("ucs", 0.0, 0.0, 2.0) not in found and ("ucs", 45.0, 0.0, 2.0) in found
+    # a short specimen at a measured angle is new
+    assert ("ucs", 0.0, 0.0, 1.0) in found
+    assert all(t == "ucs" for t, _, _, _ in found)
 
 
 def test_a_test_adds_its_quantities_information_to_the_size():
@@ -87,8 +89,8 @@ def test_sensitivities_run_at_a_candidate_replace_the_interpolation():
     points = [_point("ucs", a, 0, "peak_stress", 50) for a in (0, 90)]
     diag = _diagnosis(points, {"weak": np.array([0.1, 0.1])}, np.zeros(2))
     # model value, relative sigma, the effect's column: 10 x the signature at 60 deg
-    computed = {("ucs", 30.0, 0.0): [("peak_stress", np.array([50.0, 0.02, 0.1]))],
-                ("ucs", 60.0, 0.0): [("peak_stress", np.array([50.0, 0.02, 1.0]))]}
+    computed = {("ucs", 30.0, 0.0, 2.0): [("peak_stress", np.array([50.0, 0.02, 0.1]))],
+                ("ucs", 60.0, 0.0, 2.0): [("peak_stress", np.array([50.0, 0.02, 1.0]))]}
     plan = next_tests(diag, computed=computed)
     assert plan["sensitivities"] == "computed"
     assert [t["angle_deg"] for t in plan["tests"]] == [60.0, 30.0]
@@ -114,3 +116,27 @@ def test_when_nothing_is_missing_the_test_that_sharpens_every_candidate_leads():
     assert best["gain"] == pytest.approx(2 / 3 * 0.5 * math.log(1.5), rel=1e-9)
     ucs = next(t for t in plan["tests"] if t["test"] == "ucs")
     assert ucs["gain"] == pytest.approx(1 / 3 * 0.5 * math.log(1.5), rel=1e-9)
+
+
+def test_a_short_specimen_is_offered_where_end_friction_hides_in_the_strength():
+    """A friction at the platens raises a standard UCS peak almost as a
+    stronger rock does (nearly the strength knob's column): the standard
+    specimens hardly size it, and one more standard test adds nothing. On a
+    specimen as high as wide it raises the peak three times as much as the
+    knob does: that test sizes it, and ranks first."""
+    points = [_point("ucs", a, 0, "peak_stress", 100) for a in (0, 90)]
+    strength, friction = np.array([[1.0, 1.0]]), np.array([1.0, 1.1])
+    diag = _diagnosis(points, {"friction": friction}, np.zeros(2), knobs=strength)
+    # model value, relative sigma, the knob's and the effect's columns
+    computed = {("ucs", 45.0, 0.0, 2.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 1.05]))],
+                ("ucs", 45.0, 0.0, 1.0): [("peak_stress", np.array([110.0, 0.01, 1.0, 3.0]))]}
+    plan = next_tests(diag, computed=computed)
+    short, standard = plan["tests"]
+    assert (short["test"], short["slenderness"]) == ("ucs", 1.0)
+    # unit sigmas (1 % of 100; 1.1 on the short one): the two columns' 2 x 2
+    # information, det 0.01 -> s.e. sqrt(2 / 0.01); with the standard test
+    # still sqrt(3 / 0.015); with the short one sqrt(2.83 / 6.30)
+    assert short["se_before"] == pytest.approx(math.sqrt(200.0), rel=1e-6)
+    assert standard["se_after"] == pytest.approx(math.sqrt(200.0), rel=1e-6)
+    info = np.array([[2.0, 2.1], [2.1, 2.21]]) + np.outer([1 / 1.1, 3 / 1.1], [1 / 1.1, 3 / 1.1])
+    assert short["se_after"] == pytest.approx(math.sqrt(np.linalg.inv(info)[1, 1]), rel=1e-9)

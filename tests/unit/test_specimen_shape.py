@@ -7,7 +7,8 @@ import zlib
 import numpy as np
 import pytest
 
-from pipeline.loop.diagnose import measurable
+from pipeline.loop.diagnose import measurable, noise_key
+from pipeline.loop.noise import residual_sigma
 from pipeline.loop.plan import candidates
 from pipeline.run import experiment
 from pipeline.spec.layout import POINT_CODES, POINT_STRIDE, point_seed_offset
@@ -15,6 +16,7 @@ from pipeline.spec.measurements import (calibration_targets, derived_envelopes,
                                         load_measurements)
 from pipeline.spec.points import SLENDERNESS, Point, TestSpec
 from pipeline.spec.study import load_study
+from pipeline.workflow.plan_proof import with_rows_of
 from pipeline.workflow.synthesize import write_csv
 
 LAB = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
@@ -98,13 +100,14 @@ def test_synthetic_rows_write_the_column_only_when_a_specimen_is_shaped(tmp_path
         ("ucs", 2.0, 50.0), ("brazilian", 2.0, 6.0), ("ucs", 1.0, 80.0)]
 
 
-def test_a_short_specimen_is_no_candidate_and_leaves_the_standard_one_open():
+def test_a_measured_short_specimen_leaves_the_standard_one_open():
     points = [dict(test="ucs", angle_deg=0.0, confinement_mpa=0.0, slenderness=1.0,
                    quantity="peak_stress", model=90.0),
               dict(test="ucs", angle_deg=90.0, confinement_mpa=0.0, slenderness=2.0,
                    quantity="peak_stress", model=60.0)]
     tests = candidates(points)
-    assert ("ucs", 0.0, 0.0) in tests and ("ucs", 90.0, 0.0) not in tests
+    assert ("ucs", 0.0, 0.0, 2.0) in tests and ("ucs", 0.0, 0.0, 1.0) not in tests
+    assert ("ucs", 90.0, 0.0, 2.0) not in tests and ("ucs", 90.0, 0.0, 1.0) in tests
 
 
 def test_a_point_no_variant_measures_is_left_out_and_named(tmp_path):
@@ -122,3 +125,33 @@ def test_a_point_no_variant_measures_is_left_out_and_named(tmp_path):
     assert measurable(whole, rows) == (whole, [0, 1, 2], [])
     with pytest.raises(ValueError, match="no measured point has a model value"):
         measurable({"base": tuple(a[1:2] for a in out["knob"])}, rows[1:2])
+
+
+def test_short_specimens_pool_their_scatter_apart_from_the_standard_ones(tmp_path):
+    """Two standard UCS points scattering 5 % between packings and two short
+    ones scattering 15 %: each shape's sigma is its own scatter, not their mix."""
+    f = tmp_path / "m.csv"
+    f.write_text(HEADER + "".join(f"ucs,{a},0,peak_stress,100,,{s}\n"
+                                  for s in ("", "1") for a in (0, 30)))
+    rows = load_measurements(f)
+    keys = [noise_key(m) for m in rows]
+    assert keys == [("ucs", "peak_stress")] * 2 + [("ucs H/W 1", "peak_stress")] * 2
+    packings = 5
+    noise = residual_sigma(keys, np.full(4, 100.0), np.array([5.0, 5.0, 15.0, 15.0]),
+                           np.full(4, packings), np.full(4, 100.0), np.full(4, np.nan),
+                           np.ones(4), np.full(4, np.nan), 0.0)
+    assert noise.packing_scatter.tolist() == pytest.approx([5.0, 5.0, 15.0, 15.0])
+
+
+def test_an_added_short_test_joins_a_design_without_the_column(tmp_path):
+    design, added = tmp_path / "design.csv", tmp_path / "added.csv"
+    write_csv([("ucs", 0.0, 0.0, "peak_stress", 50.0, 1.5),
+               ("brazilian", 0.0, np.nan, "tensile_strength", 6.0, 0.2)], design, "design")
+    write_csv([("ucs", 0.0, 0.0, "peak_stress", 80.0, 2.4, 1.0)], added, "added")
+    both = with_rows_of(design, added, tmp_path / "both.csv")
+    assert both.read_text().startswith("# design\n")
+    assert [(m.test, m.slenderness, m.value) for m in load_measurements(both)] == [
+        ("ucs", 2.0, 50.0), ("brazilian", 2.0, 6.0), ("ucs", 1.0, 80.0)]
+    same = with_rows_of(design, design, tmp_path / "twice.csv")
+    assert same.read_text().splitlines()[1:] == (
+        design.read_text().splitlines()[1:] + design.read_text().splitlines()[2:])
