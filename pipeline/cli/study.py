@@ -9,7 +9,7 @@ def _share(rec, key):
 
 
 def test_one_cmd(args):
-    from pipeline.report.diagnosis_text import shape_text
+    from pipeline.spec.measurements import shape_text
     from pipeline.run import experiment
     spec, model, material = _one_point(args)
     log(f"material: {material}")

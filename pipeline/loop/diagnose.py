@@ -23,7 +23,7 @@ from pipeline.loop.ranking import ALPHA, rank
 from pipeline.loop.scatter import implied_size, scatter_test, with_scatter
 from pipeline.run.evaluator import Evaluator, packing_values
 from pipeline.spec.knobs import knob_range, scaled_material
-from pipeline.spec.measurements import Measurement, load_measurements
+from pipeline.spec.measurements import Measurement, load_measurements, shape_text
 from pipeline.spec.microparameters import to_model
 from pipeline.spec.quantities import record_key
 
@@ -242,7 +242,7 @@ def measurable(out, rows):
     keep = np.all([np.isfinite(v[0]) for v in out.values()], axis=0)
     if keep.all():
         return out, list(range(len(rows))), []
-    lost = [f"{m.test}{'' if m.point.standard else f' (H/W {m.slenderness:g})'} "
+    lost = [f"{m.test}{shape_text(m.slenderness)} "
             f"{m.quantity} at {m.angle_deg:g} deg (line {m.line})"
             for m, k in zip(rows, keep) if not k]
     if not keep.any():

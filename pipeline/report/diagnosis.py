@@ -10,9 +10,9 @@ from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            scatter_lines, screening_lines, shape_text,
-                                            sigma_text, sizes_text, unmeasured_lines,
-                                            verdict_text)
+                                            scatter_lines, screening_lines, sigma_text,
+                                            sizes_text, unmeasured_lines, verdict_text)
+from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
 from pipeline.spec.quantities import QUANTITIES
 

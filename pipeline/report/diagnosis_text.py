@@ -6,6 +6,7 @@ import math
 from dem_core.effects import get
 from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.screen import DISAGREE_Z
+from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
 
 TEST_LABELS = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian",
@@ -42,11 +43,6 @@ def sigma_text(verdict):
         return "sigmas known: chi-square"
     return (f"sigmas estimated from the scatter of packings and specimens on about "
             f"{dof:.0f} degrees of freedom: null distribution by simulation")
-
-
-def shape_text(slenderness):
-    """`` (H/W 1)`` for a specimen of other than the standard slenderness, else ""."""
-    return "" if slenderness == SLENDERNESS else f" (H/W {slenderness:g})"
 
 
 def test_text(t):

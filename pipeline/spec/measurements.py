@@ -147,6 +147,11 @@ def load_measurements(path):
     return [_replicates(g) for g in groups.values()]
 
 
+def shape_text(slenderness):
+    """`` (H/W 1)`` for a specimen of other than the standard slenderness, else ""."""
+    return "" if slenderness == SLENDERNESS else f" (H/W {slenderness:g})"
+
+
 def _slenderness(where, test, text):
     """The row's slenderness: the standard when the cell is empty; else a
     ucs or triaxial specimen's height / width in the engine's range."""

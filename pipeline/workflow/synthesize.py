@@ -82,12 +82,18 @@ def point_rows(study, effects, points, base, replicates, lazy):
     got = ev.run({"rock": to_model(material, effects)}, points)["rock"]
     rows = []
     for p in points:
-        for q in ("peak_stress", "youngs_modulus") if p.test == "ucs" else ("peak_stress",):
+        for q in measured_quantities(p.test):
             v = packing_values(got[p], record_key(p.test, q))
             conf = math.nan if p.test == "brazilian" else p.confinement_mpa
             rows += [(p.test, float(p.angle_deg), conf, q, float(x), p.slenderness)
                      for x in (v if replicates else [np.nanmean(v)]) if math.isfinite(x)]
     return rows, ev.computed
+
+
+def measured_quantities(test):
+    """What a synthetic compression test reports: a UCS test its peak and its
+    modulus, a biaxial test its peak."""
+    return ("peak_stress", "youngs_modulus") if test == "ucs" else ("peak_stress",)
 
 
 def synthetic_rows(ds, noise, seed, replicates=False):
@@ -102,8 +108,7 @@ def synthetic_rows(ds, noise, seed, replicates=False):
     for a in ds.angle.values:
         for c in ds.confinement.values:
             test = compression_test(c)
-            quantities = ("peak_stress", "youngs_modulus") if c == 0 else ("peak_stress",)
-            for q in quantities:
+            for q in measured_quantities(test):
                 rows += [(test, a, c, q, v) for v in values(ds[q].sel(angle=a, confinement=c))]
         if "tensile_strength" in ds and np.isfinite(brazilian_peaks(ds).sel(angle=a)).any():
             rows += [("brazilian", a, math.nan, "tensile_strength", v)
