@@ -46,6 +46,9 @@ EXTRAPOLATE = 2.0       # a peak stress at most this times the largest measured 
 CANDIDATE_ANGLES = tuple(range(0, 91, 15))
 SHOWN = 3
 SHORT = 1.0             # the short specimen a lab would add: as high as wide
+# share of a column's information left after projecting out the others below
+# which the others mimic it (rounding of exactly aliased columns is ~1e-16)
+ALIASED_INFO = 1e-10
 
 
 def _shape(p):
@@ -199,8 +202,7 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
                 pred = [np.concatenate([v[2:2 + p], v[at[n]]]) @ fits[n] for n in names[:2]]
                 sep += ((pred[0] - pred[1]) / s) ** 2
         se = {n: _se(info[n], p) for n in names}
-        gain = float(np.mean([math.log(se0[n] / se[n]) for n in names
-                              if se0[n] > 0 and se[n] > 0]))
+        gain = float(np.mean([_gain(se0[n], se[n]) for n in names]))
         out.append(dict(test=test, angle_deg=angle, confinement_mpa=conf, slenderness=shape,
                         quantities=[q for q, _ in rows],
                         parameter=lead["parameters"][cols[names[0]][0]]["name"]
@@ -221,6 +223,23 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
                 sensitivities="computed" if computed else "interpolated")
 
 
+def _gain(before, after):
+    """log(before / after): inf where a test makes a size these data could
+    not give determinable, 0 where neither can be given."""
+    if not math.isfinite(after):
+        return 0.0
+    return math.log(before / after) if after > 0 else 0.0
+
+
 def _se(info, p):
-    """Standard error of the first effect column (after the p knob columns)."""
-    return math.sqrt(max(np.linalg.pinv(info)[p, p], 0.0))
+    """Standard error of the first effect column (after the p knob columns)
+    with every other column free: the inverse square root of what is left of
+    its information once the others are projected out. A column the others
+    mimic exactly has no size these tests can give (inf): the pseudo-inverse
+    would invent a small, finite one."""
+    others = [i for i in range(len(info)) if i != p]
+    cross = info[p, others]
+    left = info[p, p] - cross @ np.linalg.pinv(info[np.ix_(others, others)]) @ cross
+    if left <= ALIASED_INFO * info[p, p]:
+        return math.inf
+    return 1.0 / math.sqrt(left)

@@ -140,3 +140,21 @@ def test_a_short_specimen_is_offered_where_end_friction_hides_in_the_strength():
     assert standard["se_after"] == pytest.approx(math.sqrt(200.0), rel=1e-6)
     info = np.array([[2.0, 2.1], [2.1, 2.21]]) + np.outer([1 / 1.1, 3 / 1.1], [1 / 1.1, 3 / 1.1])
     assert short["se_after"] == pytest.approx(math.sqrt(np.linalg.inv(info)[1, 1]), rel=1e-9)
+
+
+def test_an_effect_the_knobs_mimic_exactly_has_no_size_until_a_test_tells_them_apart():
+    """An effect whose signature is twice the strength knob's at every
+    measured point: no size can come from these data (inf, where a
+    pseudo-inverse would give a finite one). A standard test with the same
+    ratio adds nothing; a short specimen, where the effect acts three times
+    as strongly as the knob, makes the size determinable and ranks first."""
+    points = [_point("ucs", a, 0, "peak_stress", 100) for a in (0, 90)]
+    diag = _diagnosis(points, {"friction": np.array([2.0, 2.0])}, np.zeros(2),
+                      knobs=np.array([[1.0, 1.0]]))
+    computed = {("ucs", 45.0, 0.0, 2.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 2.0]))],
+                ("ucs", 45.0, 0.0, 1.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 3.0]))]}
+    short, standard = next_tests(diag, computed=computed)["tests"]
+    assert short["slenderness"] == 1.0 and short["se_before"] == math.inf
+    assert standard["se_after"] == math.inf
+    # unit sigmas: information [[3, 7], [7, 17]], det 2 -> s.e. sqrt(3 / 2)
+    assert short["se_after"] == pytest.approx(math.sqrt(1.5), rel=1e-9)
