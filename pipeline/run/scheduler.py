@@ -55,14 +55,18 @@ class LazyClient:
     """A client opened on first use (a run served from the cache needs none)
     and closed with its cluster on exit: ``with LazyClient(2) as client:
     client()``. Given an open ``client`` (e.g. a notebook's), it uses that one
-    and leaves it open."""
+    and leaves it open; given another LazyClient, it opens (and leaves) that
+    one only if a run needs it."""
 
     def __init__(self, workers=2, scheduler=None, client=None):
         self.workers, self.scheduler = workers, scheduler
-        self.opened = None if client is None else (client, None)
+        self.outer = client if isinstance(client, LazyClient) else None
+        self.opened = None if client is None or self.outer else (client, None)
         self.owned = client is None
 
     def __call__(self):
+        if self.outer is not None:
+            return self.outer()
         if self.opened is None:
             self.opened = open_client(self.workers, self.scheduler)
         return self.opened[0]

@@ -50,7 +50,7 @@ def synthesize(study, effects, noise, seed, out, base, workers=2, scheduler=None
         if grid:
             summary = run_study(study.with_effects(effects), base / "synthetic" / tag, workers,
                                 scheduler, progress=progress, cache=base / "tasks",
-                                base_calibration=base, client=lazy() if shaped else client)
+                                base_calibration=base, client=lazy)
             with xr.open_dataset(summary["output"]) as ds:
                 rows = synthetic_rows(ds.load(), noise, seed, replicates)
             computed, dataset = summary["computed"], summary["output"]
