@@ -25,12 +25,10 @@ import math
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from pipeline.spec.envelope import mohr_coulomb
 from pipeline.spec.points import SLENDERNESS, Point, check_slenderness
-from pipeline.spec.quantities import (MEASURED_TESTS, PROPERTIES, QUANTITIES, cf_units,
-                                      quantities_of)
+from pipeline.spec.quantities import MEASURED_TESTS, PROPERTIES, QUANTITIES, quantities_of
 
 COLUMNS = ("test", "angle_deg", "confinement_mpa", "quantity", "value", "std")
 OPTIONAL = ("std", "slenderness")
@@ -229,31 +227,3 @@ def calibration_targets(path, angle):
         raise ValueError(f"{Path(path).name}: calibration at {angle:g} deg needs "
                          "triaxial peak_stress rows for the Mohr-Coulomb envelope")
     return targets, confs, bool(derived)
-
-
-def to_dataset(measurements):
-    """The measurements on the model's coordinates: ``<quantity>`` and
-    ``<quantity>_std`` over (angle, confinement) for ucs/triaxial rows and over
-    angle for brazilian and envelope rows; unmeasured cells are nan. The
-    model's grid has standard specimens only, so the other rows are left out."""
-    measurements = [m for m in measurements if m.slenderness == SLENDERNESS]
-    angles = sorted({m.angle_deg for m in measurements})
-    confs = sorted({m.confinement_mpa for m in measurements
-                    if m.test in ("ucs", "triaxial")})
-    data = {}
-    for m in measurements:
-        two_d = m.test in ("ucs", "triaxial")
-        for suffix, val in (("", m.value), ("_std", m.std)):
-            name = ("brazilian_" if m.test == "brazilian" else "") + m.quantity + suffix
-            if name not in data:
-                shape = (len(angles), len(confs)) if two_d else (len(angles),)
-                dims = ("angle", "confinement") if two_d else ("angle",)
-                data[name] = (dims, np.full(shape, np.nan),
-                              dict(units=cf_units(m.units), long_name=f"measured {m.quantity}"
-                                   + (" (standard deviation)" if suffix else "")))
-            idx = (angles.index(m.angle_deg),) + ((confs.index(m.confinement_mpa),)
-                                                  if two_d else ())
-            data[name][1][idx] = val
-    return xr.Dataset(data, coords=dict(
-        angle=("angle", np.array(angles, float), dict(units="degree")),
-        confinement=("confinement", np.array(confs, float), dict(units="MPa"))))

@@ -5,24 +5,26 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pipeline.spec.measurements import calibration_targets, load_measurements, to_dataset
+from pipeline.spec.measurements import calibration_targets, load_measurements
 from pipeline.spec.envelope import mohr_coulomb
 
 LAB = Path(__file__).parents[2] / "studies" / "quartz_schist" / "lab_0deg.csv"
 HEADER = "test,angle_deg,confinement_mpa,quantity,value,std\n"
 
 
-def test_paper_lab_data_loads_on_model_coordinates():
-    ds = to_dataset(load_measurements(LAB))
-    assert list(ds.confinement.values) == [0, 2, 4, 6]
-    assert ds.peak_stress.sel(angle=0).values.tolist() == [59.84, 95.23, 102.66, 117.51]
-    assert ds.brazilian_tensile_strength.sel(angle=0) == 6.65
-    assert ds.peak_stress.attrs["units"] == "MPa" and ds.youngs_modulus.attrs["units"] == "GPa"
+def test_paper_lab_data_loads_with_units_and_its_envelope():
+    rows = load_measurements(LAB)
+    peaks = sorted((m.confinement_mpa, m.value) for m in rows if m.quantity == "peak_stress")
+    assert peaks == [(0, 59.84), (2, 95.23), (4, 102.66), (6, 117.51)]
+    units = {m.quantity: m.units for m in rows}
+    assert units["peak_stress"] == "MPa" and units["youngs_modulus"] == "GPa"
+    assert [m.value for m in rows if m.test == "brazilian"] == [6.65]
+    assert all(np.isnan(m.std) for m in rows)
     # the envelope rows are the Mohr-Coulomb fit of the triaxial rows (Table 2 from Table 1)
-    c, phi, _, _ = mohr_coulomb(ds.confinement.values, ds.peak_stress.sel(angle=0).values)
-    assert round(c, 2) == float(ds.cohesion.sel(angle=0))
-    assert round(phi, 2) == pytest.approx(float(ds.friction_angle.sel(angle=0)), abs=0.01)
-    assert np.isnan(ds.peak_stress_std).all()
+    envelope = {m.quantity: m.value for m in rows if m.test == "envelope"}
+    c, phi, _, _ = mohr_coulomb(*map(np.array, zip(*peaks)))
+    assert round(c, 2) == envelope["cohesion"]
+    assert phi == pytest.approx(envelope["friction_angle"], abs=0.01)
 
 
 @pytest.mark.parametrize("rows, needle", [
