@@ -122,6 +122,9 @@ def build_parser():
     imp.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
                      help=LAYOUT_HELP)
     imp.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
+    imp.add_argument("--profile-probes", type=int, default=2, help="re-runs per side (0-4) "
+                     "for the 68 %% profile interval of the effect's first parameter, at 2, "
+                     "4, 8 ... standard errors from the fit (default 2; 0: none)")
     imp.add_argument("--no-progress", action="store_true", help="no progress line")
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "

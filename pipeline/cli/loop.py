@@ -212,19 +212,22 @@ def _screen_study(args, study):
 def improve_cmd(args):
     from pipeline.loop.improve import improve
     from pipeline.report.diagnosis import write_improve_report
-    from pipeline.report.diagnosis_text import fitted_text
+    from pipeline.report.diagnosis_text import fitted_text, profile_text
+    checked("--profile-probes", args.profile_probes, 0, 4, integer=True)
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
                          lambda st, client: improve(
                              st, measurements, args.effect, client(), folder / "tasks",
                              progress=not args.no_progress,
-                             calibration_data=not args.no_calibration_data))
+                             calibration_data=not args.no_calibration_data,
+                             probes=args.profile_probes))
     res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
     if res["kept_start"]:
         head = f"{args.effect} made no fit better: the model without it is kept"
     else:
-        head = f"{args.effect}: {fitted_text(res)}"
+        head = f"{args.effect}: {fitted_text(res)}" + (
+            f"; {profile_text(res)}" if res["profile"] else "")
     text = "".join(w + "\n" for w in _misfit_warning(res)) + (
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "

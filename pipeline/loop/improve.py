@@ -8,6 +8,7 @@ from scipy import optimize
 from dem_core.effects import get
 from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evaluate,
                                     trial_settings)
+from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.run.evaluator import Evaluator
@@ -16,7 +17,8 @@ from pipeline.spec.microparameters import to_model
 
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
-            max_evals=6, default_rel_std=0.05, progress=False, calibration_data=True):
+            max_evals=6, default_rel_std=0.05, progress=False, calibration_data=True,
+            probes=PROBES):
     """Switch ``effect`` on, fit all its parameters together with the
     calibration knobs to the measurements (weighted least squares, scipy,
     reusing the diagnosis' sensitivities as the Jacobian, from the better of
@@ -30,7 +32,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     the means cannot size it (``sized_by`` says which).
     ``progress`` draws a progress line while virtual tests run; with a
     ``diagnosis`` its own rows are compared (``calibration_data`` applies to
-    the diagnosis made here without one)."""
+    the diagnosis made here without one). ``probes``: re-runs per side for
+    the profile interval of the effect's first parameter
+    (pipeline.loop.profile; 0: none), which also count as evaluations."""
     params = get(effect).parameters
     q = len(params)
     knobs = knobs or list(REFIT_KNOBS)
@@ -102,11 +106,6 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     optimize.least_squares(lambda z: fun(with_free(z)), x0[free], jac=lambda z: jac[:, free],
                            bounds=(lo[free], hi[free]), max_nfev=max_evals, xtol=1e-3,
                            ftol=1e-3)
-    best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
-    before = np.array(diagnosis["residual"]) / sigma
-    kept_start = float(before @ before) <= float(best_r @ best_r)
-    if kept_start:
-        best_x, best_r = np.array([p.default for p in params] + [0.0] * len(knobs)), before
     if by_scatter:
         # the first parameter's error is the scatter's; the rest are fitted with the knobs
         se, corr = np.full(q, row["scatter_se"]), np.eye(q)
@@ -114,10 +113,20 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
             se[1:], corr[1:, 1:] = parameter_errors(jac[:, 1:], q - 1)
     else:
         se, corr = parameter_errors(jac, q)
+    best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+    before = np.array(diagnosis["residual"]) / sigma
+    kept_start = float(before @ before) <= float(best_r @ best_r)
+    prof = None
+    if kept_start:
+        best_x, best_r = np.array([p.default for p in params] + [0.0] * len(knobs)), before
+    elif probes and not by_scatter:
+        # its re-runs bound the size; the fit stays the optimiser's
+        prof = dict(profile(fun, best_x, jac, free, lo, hi, se[0], probes),
+                    parameter=params[0].name)
     values = np.clip(best_x[:q], lo[:q], hi[:q])
     return dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
                 value_se={p.name: float(e) for p, e in zip(params, se)},
-                correlation=corr.tolist(),
+                correlation=corr.tolist(), profile=prof,
                 knobs={k: math.exp(v) for k, v in zip(knobs, best_x[q:])},
                 weighted_rmse_before=float(np.sqrt(np.mean(before ** 2))),
                 weighted_rmse_after=float(np.sqrt(np.mean(best_r ** 2))),

@@ -129,6 +129,20 @@ def fitted_text(res):
                    [res["value_se"][n] for n in names], res["correlation"])
 
 
+def profile_text(res):
+    """improve's 68 % profile interval of the effect's first parameter, e.g.
+    "68 % profile interval of friction from re-runs: 0.13 to 1 (the end of its
+    range)"; empty without one."""
+    prof = res.get("profile")
+    if not prof:
+        return ""
+    ends = {"rise": "", "range": " (the end of its range)",
+            "probed": " (or beyond: the re-runs went no further)"}
+    (low, high), (how_low, how_high) = prof["interval"], prof["edges"]
+    return (f"68 % profile interval of {prof['parameter']} from re-runs: "
+            f"{low:.3g}{ends[how_low]} to {high:.3g}{ends[how_high]}")
+
+
 def _outside(value, lo, hi):
     # judged on the value as printed: 1.0004 on a range ending at 1 reads as 1
     return "" if lo <= float(f"{value:.3g}") <= hi else f" (outside its range {lo:g}-{hi:g})"

@@ -120,6 +120,11 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
         case["rmse_fall"] = 1.0 - case["rmse_after"] / case["rmse_before"]
         case["recovered_error"] = (abs(imp["values"][p.name] - value) / abs(value)
                                    if top == name else math.nan)
+        prof = imp["profile"] if top == name else None
+        case.update(recovered_interval=prof and list(prof["interval"]),
+                    recovered_edges=prof and list(prof["edges"]),
+                    hidden_in_interval=prof and bool(
+                        prof["interval"][0] <= value <= prof["interval"][1]))
         cases.append(case)
         log(f"{name} hidden at {p.name} = {value:g}: ranked first {case['ranked_first']} "
             f"(top {top}), verdict {case['verdict']!r}; improve {fitted_text(imp)}, "

@@ -3,6 +3,9 @@ row per hidden effect, the null cases, the criteria and the totals."""
 from pipeline.workflow.proof import (RANKED_FIRST, RECOVERED_WITHIN, RMSE_FALL, UNIFORM_P,
                                      UNIFORM_SEEDS)
 
+# how a profile interval's edge was found (pipeline.loop.profile)
+_END = {"rise": "", "range": " (range end)", "probed": " (or beyond)"}
+
 
 def summary_markdown(result, design):
     """The proof as a page: one row per hidden effect, the null cases, totals."""
@@ -19,7 +22,8 @@ def summary_markdown(result, design):
              "Weighted RMSE: root mean square of z = (model - measured) / sigma, before "
              "(the calibrated model), after re-calibrating the knobs alone (linearised) "
              "and after improve (the top-ranked effect fitted with the knobs, re-run). "
-             "Recovered: the fitted value +- its standard error with the knobs free.", "",
+             "Recovered: the fitted value +- its standard error with the knobs free, and "
+             "its 68 % profile interval from re-runs (pipeline.loop.profile).", "",
              "| hidden effect | value | ranked first | top | verdict | recovered | "
              "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
              "| loop tests (run now) | loop wall [s] |",
@@ -28,6 +32,9 @@ def summary_markdown(result, design):
         rec = "-" if c["recovered_value"] is None else (
             f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
             f"({100 * c['recovered_error']:.0f} % off)")
+        if c.get("recovered_interval"):
+            (low, high), ends = c["recovered_interval"], c["recovered_edges"]
+            rec += f"; profile {low:.3g}{_END[ends[0]]} to {high:.3g}{_END[ends[1]]}"
         lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
                      f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
                      f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "
@@ -60,6 +67,7 @@ def summary_markdown(result, design):
               f"- recovered value within {100 * RECOVERED_WITHIN:.0f} % of the hidden one: "
               f"{judged(met['recovered'])}",
               f"- no false alarm without a hidden effect: {judged(met['no_false_alarm'])}",
+              *_inside(result["cases"]),
               f"- the null p-values uniform (Kolmogorov-Smirnov p "
               f"{result['null_uniformity']:.2g} > {UNIFORM_P:g}): "
               + judged(met["uniform_p"], f"not assessed with fewer than {UNIFORM_SEEDS} seeds"),
@@ -67,3 +75,12 @@ def summary_markdown(result, design):
               f"{judged(met['left_out'])}", "",
               f"{result['runs']} virtual tests run in all, {result['wall_time_s'] / 60:.1f} min."]
     return "\n".join(lines) + "\n"
+
+
+def _inside(cases):
+    """How often the profile interval holds the hidden value (not a criterion:
+    a 68 % interval misses it one time in three)."""
+    judged = [c for c in cases if c.get("hidden_in_interval") is not None]
+    return [f"- (for information) the hidden value inside the recovered 68 % profile "
+            f"interval in {sum(c['hidden_in_interval'] for c in judged)} of {len(judged)}"
+            ] if judged else []

@@ -168,3 +168,58 @@ def test_a_diagnosis_of_other_packings_is_refused(tiny_study, measurements, fiel
     with pytest.raises(ValueError, match=says):
         improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
                                knobs=["emod_scale"], diagnosis=diagnosis)
+
+
+def _linear_se(signature):
+    """The friction's standard error with the E knob free: the E row is the
+    knob's alone, so the other two rows carry the size."""
+    w = signature / SIGMA
+    return 1.0 / np.hypot(w[0], w[2])
+
+
+def test_on_a_linear_model_the_profile_interval_is_the_standard_error(
+        tiny_study, measurements, monkeypatch):
+    """Misfit quadratic in the friction: the re-runs at 2 standard errors
+    rise by exactly 4, so the 68 % profile interval is the fit +- its s.e."""
+    helps = -BEFORE / 0.4
+    _written_model(monkeypatch, tiny_study, lambda f: f * helps)
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=_diagnosis(0.9, helps))
+    se = _linear_se(helps)
+    assert res["value_se"]["friction"] == pytest.approx(se, rel=1e-9)
+    prof = res["profile"]
+    assert prof["parameter"] == "friction" and prof["edges"] == ("rise", "rise")
+    assert prof["interval"] == pytest.approx((0.4 - se, 0.4 + se), rel=1e-6)
+    assert [r for v, r in prof["points"] if v != pytest.approx(0.4)] == \
+        pytest.approx([4.0, 4.0], rel=1e-6)
+
+
+def test_a_saturating_effect_is_bounded_below_only(tiny_study, measurements, monkeypatch):
+    """Any friction above 0.2 cancels the misfit (the ends are locked): the
+    secant signature of the trial at 0.5 gives a s.e. of 0.21, but the
+    profile stays flat up to the end of the range, and it rises below: the
+    data say 'at least', not a value."""
+    def locked(friction):
+        return -BEFORE * min(friction, 0.2) / 0.2
+    _written_model(monkeypatch, tiny_study, locked)
+    secant = -BEFORE / 0.5
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=_diagnosis(0.5, secant))
+    se = _linear_se(secant)
+    prof = res["profile"]
+    assert prof["edges"] == ("rise", "range") and prof["interval"][1] == 1.0
+    # the first probe below, at 0.5 - 2 s.e., leaves 1 - f / 0.2 of the misfit
+    low = 0.5 - 2 * se
+    rise = (1 - low / 0.2) ** 2 * float(np.sum((BEFORE / SIGMA)[[0, 2]] ** 2))
+    assert rise > 1.0
+    assert prof["interval"][0] == pytest.approx(0.5 - 2 * se / np.sqrt(rise), rel=1e-6)
+    assert prof["interval"][0] < 0.5 - se
+
+
+def test_no_profile_is_drawn_when_asked_for_none(tiny_study, measurements, monkeypatch):
+    helps = -BEFORE / 0.4
+    calls = _written_model(monkeypatch, tiny_study, lambda f: f * helps)
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=_diagnosis(0.9, helps),
+                                 probes=0)
+    assert res["profile"] is None and res["evaluations"] == len(set(calls))

@@ -123,8 +123,12 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
     value, se = res["values"]["friction"], res["value_se"]["friction"]
     assert 0 < se and abs(value - 0.4) <= 2.5 * se, res
     assert res["weighted_rmse_after"] < 0.7 * res["weighted_rmse_before"], res
-    # the fit's 6 and the start it did not take (the diagnosis' trial runs, cached)
-    assert res["evaluations"] <= 7
+    # the fit's 6, the start it did not take (the diagnosis' trial runs, cached)
+    # and the profile's re-runs, at most two per side
+    prof = res["profile"]
+    assert res["evaluations"] <= 7 + len(prof["points"]) - 1 <= 11
+    low, high = prof["interval"]
+    assert low < value < high and prof["parameter"] == "friction"
 
 
 def test_the_improve_command_writes_before_and_after(hidden_friction, work):
@@ -135,6 +139,7 @@ def test_the_improve_command_writes_before_and_after(hidden_friction, work):
     report = Path(out["report"]).read_text()
     # the diagnosis above wrote the report; improve adds what was added and the error fall
     assert "**Verdict:" in report and "## What was added: platen_friction" in report
+    assert "68 % profile interval of friction from re-runs: " in report
     assert report.count("## What was added") == 1 and "![error fall](error_fall.png)" in report
     assert len(out["figures"]) == 3
 

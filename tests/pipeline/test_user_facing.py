@@ -65,6 +65,10 @@ def test_a_bad_option_value_is_refused_before_anything_runs(local_run, tmp_path)
                        "--default-std", "-1"), "--default-std = -1.0", "(0, 1]")
     one_clear_line(cli("synthesize", str(STUDY), "--noise", "2", "--out", "m.csv"),
                    "--noise = 2.0")
+    one_clear_line(cli("improve", str(STUDY), "--measurements", "x.csv", "--effect",
+                       "platen_friction", "--profile-probes", "7", "--out",
+                       str(tmp_path)), "--profile-probes = 7", "[0, 4]")
+    assert not (tmp_path / "tiny_study").exists()
 
 
 def test_plot_to_an_unwritable_folder_says_so(local_run, tmp_path):
