@@ -182,7 +182,8 @@ def diagnose_cmd(args):
         lines.append(f"measure next (to {plan['criterion']}; sensitivities "
                      f"{plan['sensitivities']}):")
         lines += [f"  {test_text(t):<28} {t['parameter']} s.e. {t['se_before']:.3g} -> "
-                  f"{t['se_after']:.3g}, separation {t['separation']:.1f}"
+                  f"{t['se_after']:.3g}, separation {t['separation']:.1f}, lack of fit "
+                  f"+{t['lack_of_fit_rise']:.1f} if real"
                   for t in plan["tests"]]
     lines.append(f"report: {paths['report']}")
     emit(args, "\n".join(lines), dict(result, **paths))

@@ -29,11 +29,18 @@ Two things a test can do:
   is the chi-square by which the test would tell them apart (Atkinson and
   Fedorov's T-optimal design, 1975).
 
+- raise the lack of fit, if the leading candidate is real at the size the
+  data imply: the non-centrality the test adds to the lack-of-fit
+  chi-square, what of the effect's signature there re-calibration cannot
+  absorb.
+
 The tests are ranked by separation when the two leading candidates both
 explain the misfit or cannot be told apart; when nothing is missing at this
-noise level, by the mean relative gain in the standard errors of the three
-leading candidates' sizes (a test that could reveal any of them); when an
-effect is named, by its standard error.
+noise level but the leading candidate is significant on its own, by the
+lack of fit it would add (the test most likely to decide the case); when
+nothing is missing and no candidate stands out, by the mean relative gain in
+the standard errors of the three leading candidates' sizes (a test that
+could reveal any of them); when an effect is named, by its standard error.
 """
 import math
 
@@ -147,8 +154,10 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     """The ``shown`` best tests to add, each a dict: test, angle_deg,
     confinement_mpa, quantities, the leading parameter's standard error before
     and after, each leading candidate's (``se``), the mean relative gain in
-    their standard errors, the separation of the two leading candidates, and
-    the criterion they are ranked by. Empty when no candidate effect is sized.
+    their standard errors, the separation of the two leading candidates, the
+    lack of fit it would add if the leading one is real at its implied size
+    (``lack_of_fit_rise``, chi-square), and the criterion they are ranked by.
+    Empty when no candidate effect is sized.
     ``computed``: {(test, angle, confinement, slenderness): [(quantity, vector)]} measured
     at candidate points (vector: model value, relative sigma, knob columns,
     the leading candidates' columns), used instead of interpolation."""
@@ -181,6 +190,11 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     se0 = {n: _se(info0[n], p) for n in names}
     lead = ranking[0]
     undecided = diagnosis["verdict"]["verdict"].startswith("nothing is missing")
+    # a leading candidate significant on its own: the test that would most
+    # raise the lack of fit if it is real, at the size the data imply
+    suspect = undecided and diagnosis["verdict"].get("leading") == names[0]
+    size = fits[names[0]][p:]
+    signal0 = _signal(info0[names[0]], p, size)
     separate = len(names) > 1 and not undecided and (
         ranking[1]["p_value"] <= ALPHA or lead.get("aliased", False) or bool(lead["indistinct"]))
     out = []
@@ -209,10 +223,15 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
                         if "parameters" in lead else None,
                         se_before=se0[names[0]], se_after=se[names[0]],
                         se={n: (se0[n], se[n]) for n in names}, gain=gain,
-                        separation=float(sep)))
+                        separation=float(sep),
+                        lack_of_fit_rise=_signal(info[names[0]], p, size) - signal0))
     if separate:
         out.sort(key=lambda t: -t["separation"])
         criterion = f"separate {names[0]} from {names[1]}"
+    elif suspect:
+        out.sort(key=lambda t: -t["lack_of_fit_rise"])
+        criterion = (f"raise the lack of fit most if {names[0]} is real at the size these "
+                     "data imply")
     elif undecided:
         out.sort(key=lambda t: -t["gain"])
         criterion = "sharpen the sizes of " + ", ".join(names)
@@ -221,6 +240,14 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
         criterion = f"shrink the standard error of {names[0]}"
     return dict(criterion=criterion, effects=names, tests=out[:shown],
                 sensitivities="computed" if computed else "interpolated")
+
+
+def _signal(info, p, size):
+    """The lack of fit a real effect of ``size`` (its columns after the p knob
+    columns) leaves once the knobs are re-fitted: its non-centrality,
+    size' (I_ee - I_ek I_kk^+ I_ke) size, chi-square units."""
+    kk, ke, ee = info[:p, :p], info[:p, p:], info[p:, p:]
+    return float(size @ (ee - ke.T @ np.linalg.pinv(kk) @ ke) @ size)
 
 
 def _gain(before, after):

@@ -96,11 +96,12 @@ def next_tests_lines(plan):
                 "them at each candidate instead)")
              + "; a new test is assumed measured like the others.", "",
              "| test | quantities | s.e. of the leading size before -> after | "
-             "separation of the two leading candidates (chi-square) |", "|---|---|---|---|"]
+             "separation of the two leading candidates (chi-square) | lack of fit it adds "
+             "if the leading one is real (chi-square) |", "|---|---|---|---|---|"]
     for t in plan["tests"]:
         lines.append(f"| {test_text(t)} | {', '.join(t['quantities'])} | {t['parameter']}: "
                      f"{t['se_before']:.3g} -> {t['se_after']:.3g} | "
-                     f"{t['separation']:.1f} |")
+                     f"{t['separation']:.1f} | {t['lack_of_fit_rise']:.1f} |")
     return lines + [""]
 
 

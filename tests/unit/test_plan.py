@@ -158,3 +158,27 @@ def test_an_effect_the_knobs_mimic_exactly_has_no_size_until_a_test_tells_them_a
     assert standard["se_after"] == math.inf
     # unit sigmas: information [[3, 7], [7, 17]], det 2 -> s.e. sqrt(3 / 2)
     assert short["se_after"] == pytest.approx(math.sqrt(1.5), rel=1e-9)
+
+
+def test_an_undecided_suspect_is_decided_where_the_knobs_cannot_absorb_its_signature():
+    """Nothing is missing, but the leading candidate is significant on its
+    own. Its size (2) is fitted with a strength knob on two UCS peaks
+    (signature 1 and 0.5): with unit sigmas re-calibration leaves 0.125 of its
+    information, a lack of fit of 4 x 0.125 = 0.5. A test whose signature is
+    the mean of the measured ones adds nothing the knob cannot absorb; one
+    with a signature of 3 leaves 3.5, a lack of fit of 14: it rises by 13.5
+    and ranks first."""
+    points = [_point("ucs", a, 0, "peak_stress", 100) for a in (0, 90)]
+    signature = np.array([1.0, 0.5])
+    diag = _diagnosis(points, {"suspect": signature}, -2.0 * signature,
+                      knobs=np.array([[1.0, 1.0]]),
+                      verdict="nothing is missing at this noise level")
+    diag["verdict"]["leading"] = "suspect"
+    computed = {("ucs", 45.0, 0.0, 2.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 0.75]))],
+                ("ucs", 45.0, 0.0, 1.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 3.0]))]}
+    plan = next_tests(diag, computed=computed)
+    assert plan["criterion"].startswith("raise the lack of fit most if suspect is real")
+    short, mean = plan["tests"]
+    assert short["slenderness"] == 1.0
+    assert short["lack_of_fit_rise"] == pytest.approx(13.5, rel=1e-9)
+    assert mean["lack_of_fit_rise"] == pytest.approx(0.0, abs=1e-9)
