@@ -20,7 +20,6 @@ from pipeline.spec.quantities import PROPERTIES
 from pipeline.run.cache import json_default
 from pipeline.run.scheduler import open_client
 from pipeline.spec.study import load_study
-from conftest import STUDY
 
 QUARTZ = Path(__file__).parents[2] / "studies" / "quartz_schist.py"
 LAB = """test,angle_deg,confinement_mpa,quantity,value,std
