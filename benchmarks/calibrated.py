@@ -1,5 +1,7 @@
 """The quartz schist with its saved calibration at a resolution, shared by the
 benchmark scripts."""
+from concurrent.futures import ProcessPoolExecutor
+import csv
 from pathlib import Path
 import sys
 
@@ -38,3 +40,22 @@ def require(resolution):
     except ValueError as err:
         sys.stderr.write(f"error: {err}\n")
         sys.exit(2)
+
+
+def run_jobs(one, jobs, workers, line):
+    """[one(job) for job in jobs] on ``workers`` processes, in order, printing
+    line(row) for each as it arrives."""
+    rows = []
+    with ProcessPoolExecutor(workers) as pool:
+        for row in pool.map(one, jobs):
+            rows.append(row)
+            print(line(row), flush=True)
+    return rows
+
+
+def write_rows(rows, path):
+    """Rows (dicts with the same keys) as a CSV table."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)

@@ -10,19 +10,24 @@ proof.json, proof.md and one diagnosis report per hidden effect to
 Usage: python benchmarks/diagnosis_proof.py [STUDY] [--resolution quick]
        [--angles 0,30,60,90] [--tests ucs,brazilian] [--confinements 0]
        [--packings 2] [--noise 0.03] [--null-seeds 20] [--effects a,b | --null-only]
-       [--specimens K] [--ucs-slenderness 1] [--name diagnosis_proof] [--out results]
+       [--specimens K] [--ucs-slenderness 1] [--hidden-value EFFECT=VALUE ...]
+       [--name diagnosis_proof] [--out results]
 
 --specimens K measures the hidden effects as a lab would: K replicate
 specimens per point on packings the model has never seen (the null cases
 always are, with K or the design's packings). --ucs-slenderness adds UCS
 tests on specimens of that height / width (the standard is 2) at every angle.
+--hidden-value hides an effect's first parameter at VALUE instead of the middle
+of its range (a platen friction above about 0.25 locks the specimen's ends, and
+no compression test can size it beyond a lower bound: docs/modelling.md).
 """
 import json
 import sys
 
 from proof_args import design_of, floats, parser
 
-from pipeline.workflow.proof import prove
+from dem_core.effects import get
+from pipeline.workflow.proof import hidden_value, prove
 from pipeline.workflow.proof_report import summary_markdown
 from pipeline.run.scheduler import open_client
 
@@ -37,15 +42,22 @@ def main():
                     "packings")
     ap.add_argument("--ucs-slenderness", type=floats, default=[],
                     help="also UCS tests on specimens of these height / width ratios")
+    ap.add_argument("--hidden-value", action="append", default=[], metavar="EFFECT=VALUE",
+                    help="hide EFFECT's first parameter at VALUE (repeatable)")
     ap.add_argument("--name", default="diagnosis_proof", help="the results subfolder "
                     "(default diagnosis_proof)")
     args = ap.parse_args()
+    try:
+        hidden = hidden_values(args.hidden_value)
+    except ValueError as err:
+        ap.exit(2, f"error: {err}\n")
     study, design, base = design_of(args)
     client, cluster = open_client(args.workers)
     try:
         result = prove(design, base, client, client.scheduler.address, noise=args.noise,
                        null_seeds=args.null_seeds, specimens=args.specimens, name=args.name,
                        packing_layout=args.packing_layout, slenderness=args.ucs_slenderness,
+                       hidden=hidden,
                        effects=[] if args.null_only else
                        args.effects.split(",") if args.effects else None,
                        log=lambda m: print(m, file=sys.stderr, flush=True))
@@ -56,6 +68,23 @@ def main():
     (folder / "proof.json").write_text(json.dumps(result, indent=1, default=str))
     (folder / "proof.md").write_text(summary_markdown(result, design))
     print(summary_markdown(result, design))
+
+
+def hidden_values(texts):
+    """{effect: value} from EFFECT=VALUE strings; ValueError naming a bad one."""
+    out = {}
+    for text in texts:
+        name, sep, value = text.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+        if not sep or number is None:
+            raise ValueError(f"--hidden-value {text!r} must be EFFECT=VALUE, e.g. "
+                             "platen_friction=0.1")
+        hidden_value(get(name.strip()), number)
+        out[name.strip()] = number
+    return out
 
 
 if __name__ == "__main__":

@@ -15,14 +15,12 @@ Usage: python benchmarks/lateral_boundary.py [--angles 0 30 45 60 90]
        [--csv FILE] [--json]
 """
 import argparse
-import csv
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 import json
 
 import numpy as np
 
-from calibrated import require, study_and_material
+from calibrated import require, run_jobs, study_and_material, write_rows
 
 BOUNDARIES = ("walls", "membrane")
 WEAK_BEDDING = {"weak_bedding": {"strength_ratio": 0.5, "joint_friction": 0.4}}
@@ -85,21 +83,15 @@ def main():
     require(args.resolution)
     jobs = [(args.resolution, b, a, c, p) for a in args.angles for c in args.confinements
             for p in args.packings for b in BOUNDARIES]
-    rows = []
-    with ProcessPoolExecutor(args.workers) as pool:
-        for r in pool.map(_one, jobs):
-            rows.append(r)
-            print(f"{r['boundary']:>8} {r['angle']:4.0f} deg {r['confinement']:3.0f} MPa "
-                  f"packing {r['packing']}: peak {r['peak_mpa']:7.2f} MPa, E "
-                  f"{r['modulus_gpa']:6.2f} GPa, sigma_3 within "
-                  f"{100 * r['confinement_error']:.2f} %, {r['cracks_at_peak']} cracks at peak "
-                  f"({100 * r['shear_share']:.0f} % shear, {100 * r['interface_share']:.0f} % "
-                  f"on interfaces), {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
+    rows = run_jobs(_one, jobs, args.workers, lambda r: (
+        f"{r['boundary']:>8} {r['angle']:4.0f} deg {r['confinement']:3.0f} MPa "
+        f"packing {r['packing']}: peak {r['peak_mpa']:7.2f} MPa, E "
+        f"{r['modulus_gpa']:6.2f} GPa, sigma_3 within "
+        f"{100 * r['confinement_error']:.2f} %, {r['cracks_at_peak']} cracks at peak "
+        f"({100 * r['shear_share']:.0f} % shear, {100 * r['interface_share']:.0f} % "
+        f"on interfaces), {r['steps']} steps, {r['wall_s']:.1f} s"))
     if args.csv:
-        with open(args.csv, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        write_rows(rows, args.csv)
     table = summary(rows, args.angles, args.confinements, args.packings)
     print("\nangle  sigma_3   walls  membrane   membrane - walls (paired, mean +- s.e.)")
     for t in table:

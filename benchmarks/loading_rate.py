@@ -10,13 +10,12 @@ Usage: python benchmarks/loading_rate.py [--speeds 0.01 0.02 0.04] [--angles 0 6
 """
 import argparse
 import json
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from calibrated import require, study_and_material
+from calibrated import require, run_jobs, study_and_material
 
 CASES = ("ucs:0", "triaxial:6", "brazilian:0")
 
@@ -53,14 +52,11 @@ def main():
     cases = [(c.split(":")[0], float(c.split(":")[1])) for c in args.cases]
     jobs = [(args.resolution, t, c, a, p, s, args.boundary) for s in args.speeds
             for a in args.angles for p in args.packings for t, c in cases]
-    with ProcessPoolExecutor(args.workers) as pool:
-        rows = []
-        for row in pool.map(_one, jobs):
-            rows.append(row)
-            print(f"{row['test']:9s} {row['confinement']:3.0f} MPa {row['angle']:4.0f} deg "
-                  f"packing {row['packing']} speed {row['speed']:.3f} m/s: "
-                  f"{row['strength_mpa']:7.2f} MPa  E {row['modulus_gpa'] or 0:6.2f} GPa  "
-                  f"{row['steps']:7d} steps {row['wall_s']:6.1f} s {row['stop']}", flush=True)
+    rows = run_jobs(_one, jobs, args.workers, lambda row: (
+        f"{row['test']:9s} {row['confinement']:3.0f} MPa {row['angle']:4.0f} deg "
+        f"packing {row['packing']} speed {row['speed']:.3f} m/s: "
+        f"{row['strength_mpa']:7.2f} MPa  E {row['modulus_gpa'] or 0:6.2f} GPa  "
+        f"{row['steps']:7d} steps {row['wall_s']:6.1f} s {row['stop']}"))
     ref = min(args.speeds)
     print(f"\nchange against {ref} m/s, mean over packings and angles [%] "
           "(packing scatter: std over packings / mean)")

@@ -43,15 +43,23 @@ NULL_STRIDE = 100
 MODEL_DRAW = 50
 
 
-def hidden_value(effect):
-    """(parameter, value): the middle of the effect's first parameter's range."""
+def hidden_value(effect, value=None):
+    """(parameter, value): the effect's first parameter at ``value``, by default
+    the middle of its range; ValueError naming the parameter when ``value`` is
+    outside the range or is the off-value (no effect hidden at all)."""
     p = effect.parameters[0]
-    return p, 0.5 * (p.lo + p.hi)
+    if value is None:
+        return p, 0.5 * (p.lo + p.hi)
+    value = p.check(value, f"hidden {effect.name}: {p.name}")
+    if value == p.default:
+        raise ValueError(f"hidden {effect.name}: {p.name} = {value:g} is its off-value; "
+                         "hide no effect with the null cases instead")
+    return p, value
 
 
 def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effects=None,
           specimens=None, name="diagnosis_proof", packing_layout=None, slenderness=(),
-          log=print):
+          hidden=None, log=print):
     """Run the proof on ``design`` (a study, usually a subset of the grid a lab
     would measure) whose calibration and task cache live in the results folder
     ``base``; ``client`` and its scheduler ``address`` serve every run. The
@@ -63,13 +71,23 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
     for unseen specimens and the null cases, else on the shared packings the
     hidden-effect data were made on). ``slenderness``: UCS tests on
     specimens of these slendernesses join the design at each of its angles
-    (what tells a platen's end friction from a stronger rock). Its files go
+    (what tells a platen's end friction from a stronger rock). ``hidden``:
+    {effect: value of its first parameter} for effects not hidden at the
+    middle of their range (hidden_value). Its files go
     to ``base`` / ``name``. Returns a dict: cases, null cases, totals and the
     criteria met."""
     base = Path(base)
     folder = base / name
     cache = base / "tasks"
     t_start = time.perf_counter()
+    names = list(EFFECTS if effects is None else effects)
+    hidden = hidden or {}
+    unused = sorted(set(hidden) - set(names))
+    if unused:
+        raise ValueError(f"hidden values for {', '.join(unused)}, which this proof does not "
+                         f"hide (it hides {', '.join(names) or 'none'})")
+    # every value checked before any test runs
+    sizes = {name: hidden_value(get(name), hidden.get(name)) for name in names}
     calibrated = design.with_material(
         ensure_calibrated(design, base, lambda: client, log)["material"]) \
         if design.calibration else design
@@ -77,12 +95,11 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
     as_is = replace(calibrated, calibration=None)
     layout = packing_layout or ("per_point" if specimens else "shared")
     calibrated = calibrated.with_packing_layout(layout)
-    names = list(EFFECTS if effects is None else effects)
     shaped = [Point("ucs", a, 0.0, s).check() for s in slenderness
               for a in design.angles_deg] if "ucs" in design.tests else []
     cases = []
     for name in names:
-        p, value = hidden_value(get(name))
+        p, value = sizes[name]
         csv = folder / f"hidden_{name}.csv"
         rock = unseen(as_is, specimens) if specimens else as_is
         syn = synthesize(rock, {name: {p.name: value}}, noise, seed, csv, base,
@@ -123,6 +140,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
         prof = imp["profile"] if top == name else None
         case.update(recovered_interval=prof and list(prof["interval"]),
                     recovered_edges=prof and list(prof["edges"]),
+                    recovered_profile=prof,
                     hidden_in_interval=prof and bool(
                         prof["interval"][0] <= value <= prof["interval"][1]))
         cases.append(case)
