@@ -13,6 +13,7 @@ from pipeline.cli.cache import cache_cmd
 from pipeline.cli.common import InputError, Parser
 from pipeline.cli.loop import compare_cmd, diagnose_cmd, improve_cmd, plot_cmd, synthesize_cmd
 from pipeline.cli.study import calibrate_cmd, effects_cmd, run_cmd, test_one_cmd
+from pipeline.loop.profile import PROBES
 from pipeline.spec.layout import PACKING_LAYOUTS
 from pipeline.spec.points import SLENDERNESS, SLENDERNESS_RANGE
 
@@ -122,9 +123,9 @@ def build_parser():
     imp.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
                      help=LAYOUT_HELP)
     imp.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
-    imp.add_argument("--profile-probes", type=int, default=2, help="re-runs per side (0-4) "
-                     "for the 68 %% profile interval of the effect's first parameter, at 2, "
-                     "4, 8 ... standard errors from the fit (default 2; 0: none)")
+    imp.add_argument("--profile-probes", type=int, default=PROBES, help="re-runs per side "
+                     "(0-4) for the 68 %% profile interval of the effect's first parameter, "
+                     f"at 2, 4, 8 ... standard errors from the fit (default {PROBES}; 0: none)")
     imp.add_argument("--no-progress", action="store_true", help="no progress line")
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "

@@ -70,12 +70,15 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
     seen = {}
 
-    def fun(x):
+    def run(x):
         key = tuple(np.round(x, 12))
         if key not in seen:
-            mean = evaluate(ev, rows, {"x": variant(x)})["x"][0]
-            seen[key] = (x.copy(), (mean - measured) / sigma)
-        return seen[key][1]
+            mean, _, _, each = evaluate(ev, rows, {"x": variant(x)})["x"]
+            seen[key] = (x.copy(), (mean - measured) / sigma, each / sigma[:, None])
+        return seen[key]
+
+    def fun(x):
+        return run(x)[1]
 
     jac = np.column_stack([np.array(c) for c in diagnosis["effect_sensitivity"][effect]]
                           + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
@@ -113,7 +116,7 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
             se[1:], corr[1:, 1:] = parameter_errors(jac[:, 1:], q - 1)
     else:
         se, corr = parameter_errors(jac, q)
-    best_x, best_r = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+    best_x, best_r, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
     before = np.array(diagnosis["residual"]) / sigma
     kept_start = float(before @ before) <= float(best_r @ best_r)
     prof = None
@@ -121,7 +124,8 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         best_x, best_r = np.array([p.default for p in params] + [0.0] * len(knobs)), before
     elif probes and not by_scatter:
         # its re-runs bound the size; the fit stays the optimiser's
-        prof = dict(profile(fun, best_x, jac, free, lo, hi, se[0], probes),
+        prof = dict(profile(fun, best_x, jac, free, lo, hi, se[0], probes,
+                            draws=lambda x: run(x)[2]),
                     parameter=params[0].name)
     values = np.clip(best_x[:q], lo[:q], hi[:q])
     return dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},

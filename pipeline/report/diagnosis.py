@@ -10,9 +10,9 @@ from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            profile_text, scatter_lines, screening_lines,
-                                            sigma_text, sizes_text, unmeasured_lines,
-                                            verdict_text)
+                                            probes_text, profile_text, scatter_lines,
+                                            screening_lines, sigma_text, sizes_text,
+                                            unmeasured_lines, verdict_text)
 from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
 from pipeline.spec.quantities import QUANTITIES
@@ -215,8 +215,9 @@ def write_improve_report(res, folder):
                   + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".")
         if res.get("profile"):
             fitted += (f" {profile_text(res)}: where the weighted misfit, with the knobs "
-                       "re-fitted, has risen by 1 (where it departs from +- 1 s.e., the "
-                       "response is not linear in the size).")
+                       "re-fitted, has risen by 1 beyond what re-running the same packings "
+                       "scatters (where it departs from +- 1 s.e., the response is not "
+                       f"linear in the size). Re-runs: {probes_text(res['profile'])}.")
     lines = ["", f"## What was added: {effect}", "", fitted,
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "

@@ -138,10 +138,21 @@ def profile_text(res):
     if not prof:
         return ""
     ends = {"rise": "", "range": " (the end of its range)",
-            "probed": " (or beyond: the re-runs went no further)"}
+            "probed": " (or beyond: the re-runs went no further)",
+            "scatter": " (or beyond: the misfit rose there no more than re-runs scatter)"}
     (low, high), (how_low, how_high) = prof["interval"], prof["edges"]
     return (f"68 % profile interval of {prof['parameter']} from re-runs: "
             f"{low:.3g}{ends[how_low]} to {high:.3g}{ends[how_high]}")
+
+
+def probes_text(prof):
+    """The profile's re-runs, e.g. "friction 0.32: misfit +16 (re-runs
+    scatter it by +- 7.8)"; the scatter part only where the re-runs scatter."""
+    scatter = dict(prof.get("scatter", ()))
+    return "; ".join(f"{prof['parameter']} {value:.3g}: misfit {rise:+.2g}"
+                     + (f" (re-runs scatter it by +- {scatter[value]:.2g})"
+                        if scatter[value] else "")
+                     for value, rise in prof["points"] if value in scatter)
 
 
 def _outside(value, lo, hi):

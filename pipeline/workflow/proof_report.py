@@ -4,7 +4,8 @@ from pipeline.workflow.proof import (RANKED_FIRST, RECOVERED_WITHIN, RMSE_FALL, 
                                      UNIFORM_SEEDS)
 
 # how a profile interval's edge was found (pipeline.loop.profile)
-_END = {"rise": "", "range": " (range end)", "probed": " (or beyond)"}
+_END = {"rise": "", "range": " (range end)", "probed": " (or beyond)",
+        "scatter": " (or beyond: re-run scatter)"}
 
 
 def summary_markdown(result, design):

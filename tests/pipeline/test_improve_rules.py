@@ -34,9 +34,14 @@ def _written_model(monkeypatch, study, response):
         friction = model.effect_values().get("platen_friction", {}).get("friction", 0.0)
         calls.append(friction)
         knob = np.log(model.material.mica_mica.emod / e0)
-        return {label: (MEASURED + BEFORE + response(friction) + KNOB * knob, None)}
+        return _as_runs(label, MEASURED + BEFORE + response(friction) + KNOB * knob)
     monkeypatch.setattr(improve_module, "evaluate", evaluate)
     return calls
+
+
+def _as_runs(label, mean):
+    """evaluate()'s answer for a written-down model: one exact packing."""
+    return {label: (mean, None, np.ones(len(mean)), mean[:, None])}
 
 
 def _diagnosis(implied, signature):
@@ -123,8 +128,8 @@ def test_the_fit_stays_inside_the_materials_the_engine_accepts(tiny_study, measu
         m = model.material
         seen.append(max(getattr(m, f).friction_angle_deg
                         for f in ("mica_mica", "quartz_quartz", "mica_quartz")))
-        return {label: (MEASURED + BEFORE + pull * np.log(m.mica_mica.friction_angle_deg
-                                                           / phi0), None)}
+        scale = m.mica_mica.friction_angle_deg / phi0
+        return _as_runs(label, MEASURED + BEFORE + pull * np.log(scale))
     monkeypatch.setattr(improve_module, "evaluate", evaluate)
     diagnosis = _diagnosis(0.3, np.zeros(3))
     diagnosis["knob_sensitivity"] = [pull.tolist()]

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.loop.profile import profile
-from pipeline.report.diagnosis_text import profile_text
+from pipeline.loop.profile import profile, rerun_scatter
+from pipeline.report.diagnosis_text import probes_text, profile_text
 
 JAC = 10 * np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 0.0], [0.5, 2.0]])   # size, knob
 TRUTH = np.array([0.3, 0.1])
@@ -52,3 +52,103 @@ def test_a_re_run_without_a_value_ends_its_side_at_the_last_probe():
     prof = profile(fails_above, TRUTH.copy(), JAC, FREE, LO, HI, 0.01)
     assert prof["edges"][1] == "probed" and prof["interval"][1] == 0.3
     assert all(math.isfinite(r) for _, r in prof["points"])
+
+
+N, PACKINGS = 24, 3
+KNOBS = np.random.default_rng(7).normal(size=(N, 2))
+SIZE_COLUMN = np.random.default_rng(8).uniform(2.0, 6.0, N)
+
+
+def _jittered(seed, jitter, saturates_at=None):
+    """(fun, draws, exact, jac) of a model of N points run on PACKINGS paired
+    packings: the size acts linearly along SIZE_COLUMN (up to
+    ``saturates_at``, flat beyond), two knobs along KNOBS, and every distinct
+    x re-draws each packing's value with standard deviation ``jitter``
+    (sigma units), as a re-run's failure path moves; ``exact`` the residuals
+    without the re-draws."""
+    noise = np.random.default_rng(seed).normal(size=N)
+    truth = 0.5
+
+    def act(size):
+        return size if saturates_at is None else min(size, saturates_at)
+
+    def exact(x):
+        return SIZE_COLUMN * (act(x[0]) - act(truth)) + KNOBS @ x[1:] - noise
+
+    def draws(x):
+        draw = np.random.default_rng([seed, *np.round(np.abs(x) * 1e6).astype(int)])
+        return exact(x)[:, None] + jitter * draw.normal(size=(N, PACKINGS))
+
+    jac = np.column_stack([SIZE_COLUMN, KNOBS])
+    return (lambda x: draws(x).mean(axis=1)), draws, exact, jac
+
+
+def _sides(seeds, jitter, saturates_at, with_draws):
+    """Each seed's profile about its least-squares fit; on a plateau the size
+    is held at 0.5 (any size beyond the knee fits as well) and the knobs
+    fitted."""
+    lo, hi, free = np.array([0.0, -5, -5]), np.array([1.0, 5, 5]), np.ones(3, bool)
+    out = []
+    for seed in seeds:
+        fun, draws, exact, jac = _jittered(seed, jitter, saturates_at)
+        x = np.array([0.5, 0.0, 0.0])
+        fitted = slice(0 if saturates_at is None else 1, None)
+        x[fitted] -= np.linalg.pinv(jac[:, fitted]) @ exact(x)
+        se = math.sqrt(np.linalg.inv(jac.T @ jac)[0, 0])
+        out.append(profile(fun, x, jac, free, lo, hi, se,
+                           draws=draws if with_draws else None))
+    return out
+
+
+def test_re_run_scatter_on_a_plateau_is_not_taken_for_a_bound():
+    """A size that stopped acting at 0.25, fitted at 0.5 on its plateau: the
+    upper side's rise is the re-runs' scatter alone. Taken as exact, the
+    re-runs bound it in about half the seeds; with their paired scatter
+    counted, in few: each probe is a one-sided test at two standard
+    deviations (2.3 %), three probes a side."""
+    seeds = range(200)
+    exact = _sides(seeds, 0.5, 0.25, with_draws=False)
+    counted = _sides(seeds, 0.5, 0.25, with_draws=True)
+    assert np.mean([p["edges"][1] == "rise" for p in exact]) > 0.3
+    assert np.mean([p["edges"][1] == "rise" for p in counted]) < 3 * 0.023 + 0.01
+    # on the plateau the rise is scatter alone: its mean is near zero (the fit's
+    # run scatters as much as the probe's) and its spread what the scatter says
+    rises = [r for p in counted for v, r in p["points"] if v > 0.5]
+    spreads = [s for p in counted for v, s in p["scatter"] if v > 0.5]
+    assert abs(np.mean(rises)) < 0.2 * np.mean(spreads)
+    assert np.std(rises) == pytest.approx(np.mean(spreads), rel=0.25)
+
+
+def test_a_size_that_acts_is_still_bounded_through_the_scatter():
+    """The same jitter on a size acting linearly: the interval's edges are
+    still found from the rise (at 4 or 8 s.e. where the scatter hides the
+    first probe's), lie about one standard error from the fit, and the
+    interval holds the hidden size about as often as a 68 % interval should
+    (binomial s.d. over 200 seeds: 0.033)."""
+    profiles = _sides(range(200), 0.5, None, with_draws=True)
+    assert np.mean([p["edges"] == ("rise", "rise") for p in profiles]) > 0.95
+    jac = _jittered(0, 0.5)[3]
+    se = math.sqrt(np.linalg.inv(jac.T @ jac)[0, 0])
+    half = [0.5 * (p["interval"][1] - p["interval"][0]) / se for p in profiles]
+    assert np.median(half) == pytest.approx(1.0, abs=0.15)
+    held = np.mean([p["interval"][0] <= 0.5 <= p["interval"][1] for p in profiles])
+    assert 0.68 - 0.1 < held < 0.68 + 0.1
+
+
+def test_the_scatter_of_a_rise_written_down():
+    """Residuals 1 at three points, each point's paired differences (1, -1, 0):
+    tau^2 = 1/3 each, so the rise's variance is 4 x 3 / 3 + 2 x 3 / 9."""
+    keep = np.eye(3)
+    diff = np.tile([1.0, -1.0, 0.0], (3, 1))
+    assert rerun_scatter(keep, np.ones(3), diff) == pytest.approx(math.sqrt(4 + 2 / 3))
+    assert rerun_scatter(keep, np.ones(3), np.zeros((3, 3))) == 0.0
+    # one finished packing: its point's scatter is unknown and adds nothing
+    diff[0, 1:] = np.nan
+    assert rerun_scatter(keep, np.ones(3), diff) == pytest.approx(math.sqrt(8 / 3 + 4 / 9))
+
+
+def test_the_report_lists_each_re_run_with_its_scatter():
+    prof = dict(parameter="friction", points=[(0.2, 16.0), (0.3, 0.0), (0.4, -0.5)],
+                scatter=[(0.2, 7.8), (0.4, 0.0)])
+    assert probes_text(prof) == ("friction 0.2: misfit +16 (re-runs scatter it by +- 7.8); "
+                                 "friction 0.4: misfit -0.5")
