@@ -215,9 +215,9 @@ def write_improve_report(res, folder):
                   + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".")
         if res.get("profile"):
             fitted += (f" {profile_text(res)}: where the weighted misfit, with the knobs "
-                       "re-fitted, has risen by 1 beyond what re-running the same packings "
-                       "scatters (where it departs from +- 1 s.e., the response is not "
-                       f"linear in the size). Re-runs: {probes_text(res['profile'])}.")
+                       "re-fitted, has risen by 1 and by twice what re-running the same "
+                       "packings scatters it (where it departs from +- 1 s.e., the response "
+                       f"is not linear in the size). Re-runs: {probes_text(res['profile'])}.")
     lines = ["", f"## What was added: {effect}", "", fitted,
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "
