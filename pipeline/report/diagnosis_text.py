@@ -146,11 +146,12 @@ def profile_text(res):
 
 
 def probes_text(prof):
-    """The profile's re-runs, e.g. "friction 0.32: misfit +16 (re-runs
-    scatter it by +- 7.8)"; the scatter part only where the re-runs scatter."""
+    """The profile's re-runs, e.g. "friction 0.162: misfit +14.7 (re-runs
+    scatter it by +- 7.82)", to three figures (an edge needs twice the
+    scatter); the scatter part only where the re-runs scatter."""
     scatter = dict(prof.get("scatter", ()))
-    return "; ".join(f"{prof['parameter']} {value:.3g}: misfit {rise:+.2g}"
-                     + (f" (re-runs scatter it by +- {scatter[value]:.2g})"
+    return "; ".join(f"{prof['parameter']} {value:.3g}: misfit {rise:+.3g}"
+                     + (f" (re-runs scatter it by +- {scatter[value]:.3g})"
                         if scatter[value] else "")
                      for value, rise in prof["points"] if value in scatter)
 

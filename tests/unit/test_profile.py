@@ -148,7 +148,7 @@ def test_the_scatter_of_a_rise_written_down():
 
 
 def test_the_report_lists_each_re_run_with_its_scatter():
-    prof = dict(parameter="friction", points=[(0.2, 16.0), (0.3, 0.0), (0.4, -0.5)],
-                scatter=[(0.2, 7.8), (0.4, 0.0)])
-    assert probes_text(prof) == ("friction 0.2: misfit +16 (re-runs scatter it by +- 7.8); "
-                                 "friction 0.4: misfit -0.5")
+    prof = dict(parameter="friction", points=[(0.2, 14.67), (0.3, 0.0), (0.4, -0.5)],
+                scatter=[(0.2, 7.822), (0.4, 0.0)])
+    assert probes_text(prof) == ("friction 0.2: misfit +14.7 (re-runs scatter it by +- "
+                                 "7.82); friction 0.4: misfit -0.5")
