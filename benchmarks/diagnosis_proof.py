@@ -18,8 +18,8 @@ specimens per point on packings the model has never seen (the null cases
 always are, with K or the design's packings). --ucs-slenderness adds UCS
 tests on specimens of that height / width (the standard is 2) at every angle.
 --hidden-value hides an effect's first parameter at VALUE instead of the middle
-of its range (a platen friction above about 0.25 locks the specimen's ends, and
-no compression test can size it beyond a lower bound: docs/modelling.md).
+of its range (a platen friction above about 0.3 locks a standard specimen's ends,
+which then bound it below only: docs/modelling.md, Boundaries).
 """
 import json
 import sys
