@@ -27,6 +27,7 @@ import sys
 from proof_args import design_of, floats, parser
 
 from dem_core.effects import get
+from pipeline.cli.common import InputError, name_values
 from pipeline.workflow.proof import hidden_value, prove
 from pipeline.workflow.proof_report import summary_markdown
 from pipeline.run.scheduler import open_client
@@ -49,7 +50,7 @@ def main():
     args = ap.parse_args()
     try:
         hidden = hidden_values(args.hidden_value)
-    except ValueError as err:
+    except (InputError, ValueError) as err:
         ap.exit(2, f"error: {err}\n")
     study, design, base = design_of(args)
     client, cluster = open_client(args.workers)
@@ -71,19 +72,11 @@ def main():
 
 
 def hidden_values(texts):
-    """{effect: value} from EFFECT=VALUE strings; ValueError naming a bad one."""
-    out = {}
-    for text in texts:
-        name, sep, value = text.partition("=")
-        try:
-            number = float(value)
-        except ValueError:
-            number = None
-        if not sep or number is None:
-            raise ValueError(f"--hidden-value {text!r} must be EFFECT=VALUE, e.g. "
-                             "platen_friction=0.1")
-        hidden_value(get(name.strip()), number)
-        out[name.strip()] = number
+    """{effect: value} from EFFECT=VALUE strings; InputError or ValueError naming a
+    bad one."""
+    out = name_values("--hidden-value", texts, "EFFECT=VALUE, e.g. platen_friction=0.1")
+    for name, value in out.items():
+        hidden_value(get(name), value)
     return out
 
 

@@ -80,15 +80,21 @@ def checked(flag, value, lo, hi, units="1", lo_open=False, integer=False):
 
 
 def params(pairs):
+    return name_values("--param", pairs, "NAME=VALUE")
+
+
+def name_values(flag, pairs, form):
+    """{name: number} of NAME=VALUE strings given to ``flag``; InputError in the
+    ``form`` the flag expects when one is not."""
     out = {}
     for text in pairs or []:
         name, sep, value = text.partition("=")
         if not sep:
-            raise InputError(f"--param {text!r} must be NAME=VALUE")
+            raise InputError(f"{flag} {text!r} must be {form}")
         try:
             out[name.strip()] = float(value)
         except ValueError:
-            raise InputError(f"--param {name.strip()} = {value!r} is not a number") from None
+            raise InputError(f"{flag} {name.strip()} = {value!r} is not a number") from None
     return out
 
 

@@ -38,7 +38,7 @@ def test_prove_refuses_a_value_for_an_effect_it_does_not_hide_before_running_any
 
 @pytest.mark.parametrize("arg, words", [
     ("platen_friction", "must be EFFECT=VALUE"),
-    ("platen_friction=x", "must be EFFECT=VALUE"),
+    ("platen_friction=x", "platen_friction = 'x' is not a number"),
     ("platen_friction=1.5", "outside the allowed range"),
     ("nothing=0.1", "unknown effect 'nothing'")])
 def test_the_proof_script_says_what_is_wrong_in_one_line_and_exits_2(arg, words, tmp_path):
