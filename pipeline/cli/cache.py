@@ -4,7 +4,7 @@ from pipeline.cli.common import InputError, emit, log
 
 def cache_cmd(args):
     from pipeline.run.cache import cache_report
-    from pipeline.run.tasks import code_digest
+    from pipeline.run.digests import current_digests
     from pipeline.spec.study import load_study
     from pipeline.workflow.study import output_dir
     try:
@@ -14,7 +14,7 @@ def cache_cmd(args):
     if args.clear and args.clear_stale:
         raise InputError("--clear and --clear-stale: give one (--clear deletes every task)")
     folder = output_dir(study, args.out) / "tasks"
-    report = cache_report(folder, code_digest())
+    report = cache_report(folder, current_digests())
     doomed = report["stale"] if args.clear_stale else (
         sorted(folder.glob("*.npz")) if args.clear else [])
     for path in doomed:

@@ -59,10 +59,11 @@ def read_cached(cache_dir, tid):
     return payload
 
 
-def cache_report(cache_dir, current_digest):
+def cache_report(cache_dir, current_digests):
     """What a task cache holds: files, bytes, and per (model version, code
-    digest) the count; ``stale`` lists the files made by other code, which no
-    task id of this code can reach (a digest is part of the id)."""
+    digest) the count; ``stale`` lists the files made by other code (a digest
+    not among ``current_digests``), which no task id of this code can reach (a
+    digest is part of the id)."""
     files = sorted(Path(cache_dir).glob("*.npz")) if Path(cache_dir).is_dir() else []
     makers, stale = {}, []
     for path in files:
@@ -70,12 +71,12 @@ def cache_report(cache_dir, current_digest):
         version = meta.get("model_version", "unrecorded") if meta else "unreadable"
         digest = meta.get("code_digest", "unrecorded") if meta else "unreadable"
         makers[(version, digest)] = makers.get((version, digest), 0) + 1
-        if digest != current_digest:
+        if digest not in current_digests:
             stale.append(path)
     return dict(folder=str(cache_dir), files=len(files),
                 bytes=sum(p.stat().st_size for p in files),
                 makers=[dict(model_version=v, code_digest=d, files=n,
-                             current=d == current_digest)
+                             current=d in current_digests)
                         for (v, d), n in sorted(makers.items())],
                 stale=stale)
 

@@ -18,7 +18,7 @@ import xarray as xr
 from dem_core import MODEL_VERSION, __version__ as ENGINE_VERSION
 from pipeline import __version__ as PIPELINE_VERSION
 from pipeline.spec.envelope import mohr_coulomb
-from pipeline.run.tasks import code_digest
+from pipeline.run.digests import code_digest
 from pipeline.spec.quantities import QUANTITIES, RECORD_KEYS, cf_units
 from pipeline.spec.resolution import resolution as get_resolution
 

@@ -14,10 +14,10 @@ import json
 import os
 from pathlib import Path
 
-import dem_core
 from dem_core.genesis import Packing
 from pipeline.run import experiment
 from pipeline.run.cache import read_cached, source_digest, write_cached
+from pipeline.run.digests import engine_core_files
 
 CACHE_ENV = "DEM_PACKING_CACHE"
 _SCALARS = ("shape", "width", "height", "seed", "porosity", "stress", "steps")
@@ -25,9 +25,9 @@ _SCALARS = ("shape", "width", "height", "seed", "porosity", "stress", "steps")
 
 @lru_cache(maxsize=1)
 def packer_digest():
-    """Hash of what shapes a packing: the engine and the specimen dimensions."""
-    return source_digest(sorted(Path(dem_core.__file__).parent.rglob("*.py"))
-                         + [Path(experiment.__file__)])
+    """Hash of what shapes a packing: the engine (not the effects, which act on
+    a packed specimen) and the specimen dimensions."""
+    return source_digest(engine_core_files() + [Path(experiment.__file__)])
 
 
 def cache_dir():

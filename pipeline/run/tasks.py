@@ -7,19 +7,16 @@ made. ``run_task`` is pure: same task, same payload. Failures are data: an
 unstable or crashed run returns status "failed" with its reason.
 """
 from dataclasses import asdict
-from functools import lru_cache
 import hashlib
 import json
-from pathlib import Path
 import time
 import traceback
 
 import numpy as np
 
-import dem_core
 from dem_core import MODEL_VERSION
 from pipeline.run import experiment
-from pipeline.run.cache import source_digest
+from pipeline.run.digests import task_digest
 from pipeline.run.packings import packing
 from pipeline.spec.points import TestSpec
 
@@ -32,23 +29,12 @@ def make_task(spec, model):
     return {"spec": asdict(spec), "model": model}
 
 
-@lru_cache(maxsize=1)
-def code_digest():
-    """Hash of every source that shapes a task's numbers: the engine and the
-    pipeline modules a task runs. A cached result is reused only by the code
-    that made it, whether or not someone remembered to bump MODEL_VERSION."""
-    pipeline = Path(__file__).parents[1]
-    files = sorted(Path(dem_core.__file__).parent.rglob("*.py"))
-    files += [pipeline / f for f in ("run/experiment.py", "run/properties.py", "run/tasks.py",
-                                     "run/packings.py", "spec/points.py", "spec/resolution.py")]
-    return source_digest(files)
-
-
 def task_id(task):
     model = task["model"]
     inputs = {"spec": task["spec"], "material": asdict(model.material),
               "effects": model.effect_values()}
-    blob = json.dumps({"task": inputs, "model": MODEL_VERSION, "code": code_digest()},
+    blob = json.dumps({"task": inputs, "model": MODEL_VERSION,
+                       "code": task_digest(inputs["effects"])},
                       sort_keys=True, default=list)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -62,7 +48,8 @@ def spec_of(task):
 def run_task(task):
     """Run one task; returns a payload dict (record, curves, failure picture,
     and the model version and code digest that made it)."""
-    made_by = {"model_version": MODEL_VERSION, "code_digest": code_digest()}
+    made_by = {"model_version": MODEL_VERSION,
+               "code_digest": task_digest(task["model"].effect_values())}
     spec = spec_of(task)
     t0 = time.perf_counter()
     try:
