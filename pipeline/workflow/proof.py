@@ -138,9 +138,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
         case["recovered_error"] = (abs(imp["values"][p.name] - value) / abs(value)
                                    if top == name else math.nan)
         prof = imp["profile"] if top == name else None
-        case.update(recovered_interval=prof and list(prof["interval"]),
-                    recovered_edges=prof and list(prof["edges"]),
-                    recovered_profile=prof,
+        case.update(recovered_profile=prof,
                     hidden_in_interval=prof and bool(
                         prof["interval"][0] <= value <= prof["interval"][1]))
         cases.append(case)

@@ -33,8 +33,9 @@ def summary_markdown(result, design):
         rec = "-" if c["recovered_value"] is None else (
             f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
             f"({100 * c['recovered_error']:.0f} % off)")
-        if c.get("recovered_interval"):
-            (low, high), ends = c["recovered_interval"], c["recovered_edges"]
+        prof = c.get("recovered_profile")
+        if prof:
+            (low, high), ends = prof["interval"], prof["edges"]
             rec += f"; profile {low:.3g}{_END[ends[0]]} to {high:.3g}{_END[ends[1]]}"
         lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
                      f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "

@@ -41,7 +41,7 @@ def test_each_hidden_effect_is_found_sized_and_fitted(proof):
         assert case["recovered_error"] <= 0.25
         assert case["rmse_after"] <= 0.5 * case["rmse_before"]
         # the profile's re-runs bracket the fitted value
-        low, high = case["recovered_interval"]
+        low, high = case["recovered_profile"]["interval"]
         assert low < case["recovered_value"] < high
         # without the hidden effect among the candidates no other is named
         assert not case["left_out_verdict"].startswith("missing effect")
