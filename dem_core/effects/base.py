@@ -28,6 +28,9 @@ class Effect:
     reference = ""             # the literature source
     parameters = ()            # Parameter, ...
     conflicts = ()             # names of effects it cannot be combined with
+    # raised whenever the effect's simulated numbers change, as MODEL_VERSION is
+    # for the model without effects; a calibration with the effect on is keyed by it
+    version = 1
 
     def check(self, values):
         """Validated {parameter: float}, missing ones at their off-value;

@@ -13,22 +13,26 @@ class WeakBedding(Effect):
     # both redefine the bonds of the foliation-parallel interfaces
     conflicts = ("foliation_microcracks",)
     SMOOTH_WITHIN_DEG = 60.0
+    version = 2
     summary = ("Weak bedding planes: the contacts that cross a mica-quartz layer "
-               "interface get a fraction of the mica-quartz bond strength and their own "
-               "sliding friction, and those whose centre line lies within 60 deg of the "
-               "layering normal become smooth joints: their normal is the layering normal "
-               "instead of the line of centres, so the discs slide along the bedding plane "
-               "rather than climbing over one another. Strength falls most where shear on "
-               "the bedding is largest, at intermediate angles.")
+               "interface get a fraction r of the mica-quartz bond strength, and a share "
+               "(1 - r) / 0.95 of them, drawn once per packing, becomes the bedding joint: "
+               "they get the joint's sliding friction, and those whose centre line lies "
+               "within 60 deg of the layering normal become smooth joints, whose normal is "
+               "the layering normal instead of the line of centres, so the discs slide "
+               "along the bedding plane rather than climbing over one another. The weaker "
+               "the bedding, the more of it is a through-going joint, so the effect fades "
+               "out continuously as r approaches 1. Strength falls most where shear on the "
+               "bedding is largest, at intermediate angles.")
     reference = ("Mas Ivars D, Pierce ME, Darcel C et al. (2011) The synthetic rock mass "
                  "approach for jointed rock mass modelling. Int J Rock Mech Min Sci 48:219-244")
     parameters = (
         Parameter("strength_ratio", 1.0, 0.05, 1.0, "1",
-                  "joint bond strength (tensile and cohesion) over the mica-quartz bond's; "
-                  "1 leaves the flat joints in place"),
+                  "bond strength (tensile and cohesion) of the layer-crossing contacts over "
+                  "the mica-quartz bond's; it also sets the jointed share (1 - r) / 0.95 of "
+                  "the interface (all of it at 0.05, none at 1)"),
         Parameter("joint_friction", 0.5, 0.0, 1.5, "1",
-                  "sliding friction coefficient on the bedding plane (used when "
-                  "strength_ratio < 1)"),
+                  "sliding friction coefficient of the jointed contacts"),
     )
 
     def is_off(self, values):
@@ -47,13 +51,17 @@ class WeakBedding(Effect):
         # flat joints, with the joint's strength and friction.
         aligned = np.abs(proj) >= math.cos(math.radians(self.SMOOTH_WITHIN_DEG)) * np.hypot(
             d[:, 0], d[:, 1])
-        smooth = crossing & aligned
+        # the share of the interface that is a through-going joint grows as the
+        # bedding weakens, so the effect fades out continuously towards r = 1
+        r = values["strength_ratio"]
+        share = (1.0 - r) / (1.0 - self.parameters[0].lo)
+        jointed = crossing & (ctx.draws(self.name, len(fj)) < share)
+        smooth = jointed & aligned
         side = np.where(proj >= 0.0, 1.0, -1.0)
         jn = np.where(smooth[:, None], side[:, None] * normal[None, :], fj.jn)
-        r = values["strength_ratio"]
         return changed(
             fj, kind=np.where(smooth, SMOOTH, fj.kind).astype(np.int8), jn=jn,
             g0=np.where(smooth, np.abs(proj), fj.g0),
             sigb=np.where(crossing, r * fj.sigb, fj.sigb),
             cb=np.where(crossing, r * fj.cb, fj.cb),
-            mu=np.where(crossing, values["joint_friction"], fj.mu))
+            mu=np.where(jointed, values["joint_friction"], fj.mu))

@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 from dem_core import MODEL_VERSION
+from dem_core.effects import get
 from pipeline.calibrate.stages import PLATEN_NOTE, TOLERANCE, calibrate, study_stages
 from pipeline.run.cache import json_default
 from pipeline.spec.quantities import PROPERTIES
@@ -86,9 +87,10 @@ def save(result, folder):
 
 def calibration_key(study):
     """What fixes a calibration's outcome: the starting material, the lab file's
-    contents, the specimen and loading settings, the resolution, the stages and
-    the model version (not the code digest: a refactor must not force a
-    recalibration; a physics change bumps MODEL_VERSION)."""
+    contents, the specimen and loading settings, the resolution, the stages, the
+    model version and the versions of the effects switched on (not the code
+    digest: a refactor must not force a recalibration; a physics change bumps
+    MODEL_VERSION or the effect's version)."""
     cal = study.calibration
     inputs = dict(
         material=study.material, lab=Path(cal["measurements"]).read_text(),
@@ -100,6 +102,9 @@ def calibration_key(study):
         boundary=study.lateral_boundary)
     if study.effects:
         inputs["effects"] = study.effects
+        revised = {name: get(name).version for name in study.effects if get(name).version > 1}
+        if revised:
+            inputs["effect_versions"] = revised
     if study.brazilian_jaws != "flat":
         inputs["jaws"] = study.brazilian_jaws
     if study.packing_layout != "shared":

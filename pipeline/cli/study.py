@@ -200,14 +200,14 @@ def calibrate_cmd(args):
 
 def effects_cmd(args):
     from dem_core.effects import EFFECTS
-    listing = [dict(name=e.name, summary=e.summary, reference=e.reference,
+    listing = [dict(name=e.name, version=e.version, summary=e.summary, reference=e.reference,
                     conflicts=list(e.conflicts),
                     parameters=[dict(name=p.name, off=p.default, lo=p.lo, hi=p.hi, units=p.units,
                                      doc=p.doc) for p in e.parameters])
                for e in EFFECTS.values()]
     lines = []
     for e in listing:
-        lines.append(f"{e['name']}")
+        lines.append(f"{e['name']} (version {e['version']})")
         lines.append("  " + e["summary"])
         for p in e["parameters"]:
             lines.append(f"  - {p['name']} [{p['units']}] in [{p['lo']:g}, {p['hi']:g}], "

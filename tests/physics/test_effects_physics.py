@@ -41,6 +41,15 @@ def test_weak_bedding_lowers_strength_most_at_intermediate_angles():
     assert drop[45] > drop[0] + 0.3 and drop[45] > drop[90] + 0.15, drop
 
 
+def test_weak_bedding_fades_out_towards_its_off_value():
+    """A bedding 5 % weaker than the boundaries it replaces changes the strength by
+    little at every angle: the diagnosis scales the signature it measures at one
+    setting linearly from the off-value, which needs no jump at switch-on."""
+    eff = effect("weak_bedding", strength_ratio=0.95, joint_friction=0.5)
+    moved = {a: abs(change("peak_stress_mpa", a, eff)) for a in (0, 45, 90)}
+    assert max(moved.values()) < 0.08, moved
+
+
 def test_foliation_stiffness_raises_E_along_the_layers_not_across():
     """Stiff contacts along the foliation carry the load at 90 deg; at 0 deg the
     load runs across the layers, through the unchanged contacts."""

@@ -70,9 +70,9 @@ def dask_cluster(tmp_path):
     cluster.close()
 
 
-def copy_study(tmp_path, **changes):
-    """The tiny study script with some fields changed."""
-    text = STUDY.read_text()
+def copy_study(tmp_path, template=STUDY, **changes):
+    """The tiny study script (or ``template``) with some fields changed."""
+    text = Path(template).read_text()
     extra = "".join(f"STUDY[{k!r}] = {v!r}\n" for k, v in changes.items())
     path = tmp_path / "study.py"
     path.write_text(text + extra)

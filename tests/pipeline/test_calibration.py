@@ -270,6 +270,23 @@ def test_switching_the_brazilian_jaws_asks_for_a_new_calibration(tmp_path):
     assert saved.calibration_key(curved) != saved.calibration_key(plain)
 
 
+def test_a_revised_effect_asks_a_study_that_switches_it_on_for_a_new_calibration(
+        tmp_path, monkeypatch):
+    """The knobs fitted with an effect on hold only for that effect's numbers;
+    a study without it keeps its calibration whatever the effect's version."""
+    from conftest import copy_study
+    from dem_core.effects import get
+    _write_lab(tmp_path)
+    calibration = dict(measurements="lab.csv")
+    plain = load_study(copy_study(tmp_path, calibration=calibration))
+    rubbed = load_study(copy_study(tmp_path, calibration=calibration,
+                                   effects={"platen_friction": {"friction": 0.2}}))
+    keys = saved.calibration_key(plain), saved.calibration_key(rubbed)
+    monkeypatch.setattr(type(get("platen_friction")), "version", 2)
+    assert saved.calibration_key(plain) == keys[0]
+    assert saved.calibration_key(rubbed) != keys[1]
+
+
 def test_the_brazilian_strength_may_average_more_packings(tmp_path):
     """calibration.brazilian_packings adds discs, not rectangles, and is part
     of the calibration's key only when it differs from packings; rounds only

@@ -3,6 +3,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import copy_study
+
 NOTEBOOK = Path(__file__).parents[2] / "studies" / "quartz_schist" / "analysis.ipynb"
 
 
@@ -35,11 +37,14 @@ def test_diagnosis_notebook_walks_the_loop_on_a_tiny_study(tmp_path, monkeypatch
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     walkthrough = NOTEBOOK.parent / "diagnosis.ipynb"
-    monkeypatch.setenv("DG_STUDY", str(Path(__file__).parent / "studies" / "diag_tiny.py"))
+    # weak bedding's signature lies at oblique angles, 60 deg most
+    study = copy_study(tmp_path, Path(__file__).parent / "studies" / "diag_tiny.py",
+                       angles_deg=[0, 60, 90])
+    monkeypatch.setenv("DG_STUDY", str(study))
     monkeypatch.setenv("DG_RESOLUTION", "tiny")
     monkeypatch.setenv("DG_OUT", str(tmp_path))
     monkeypatch.setenv("DG_EFFECT", "weak_bedding")
-    monkeypatch.setenv("DG_ANGLES", "0,45,90")
+    monkeypatch.setenv("DG_ANGLES", "0,60,90")
     nb = nbformat.read(walkthrough, as_version=4)
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                             resources={"metadata": {"path": str(walkthrough.parent)}}).execute()
