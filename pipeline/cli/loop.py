@@ -144,8 +144,9 @@ def diagnose_cmd(args):
     from pipeline.loop.diagnose import diagnose
     from pipeline.loop.screen import screen_and_confirm
     from pipeline.report.diagnosis import write_diagnosis_report
-    from pipeline.report.diagnosis_text import (screening_summary, sizes_text, test_text,
-                                                unmeasured_lines, verdict_text)
+    from pipeline.report.diagnosis_text import (nothing_to_add_text, screening_summary,
+                                                sizes_text, test_text, unmeasured_lines,
+                                                verdict_text)
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     coarse = _screen_study(args, study)
@@ -185,6 +186,8 @@ def diagnose_cmd(args):
                   f"{t['se_after']:.3g}, separation {t['separation']:.1f}, lack of fit "
                   f"+{t['lack_of_fit_rise']:.1f} if real"
                   for t in plan["tests"]]
+    elif plan.get("criterion"):
+        lines.append("measure next: " + nothing_to_add_text(plan))
     lines.append(f"report: {paths['report']}")
     emit(args, "\n".join(lines), dict(result, **paths))
     return 0

@@ -19,7 +19,12 @@ test's sigma is the pooled one of its test, quantity and shape relative to
 the model value (the standard specimens' where no specimen of its shape was
 measured), so it is assumed measured like the others.
 
-Two things a test can do:
+A test that adds less than NEGLIGIBLE_CHI2 or NEGLIGIBLE_GAIN by the ranking's
+criterion is not offered; when none adds more, the plan is empty and says how
+many points it weighed (the signal then lies where the measurements already
+are, and more specimens there, which it does not rank, are what is left).
+
+Things a test can do:
 
 - shrink the standard error of the leading candidate's size (its first
   parameter, fitted jointly with the knobs): the information the test adds
@@ -56,6 +61,10 @@ SHORT = 1.0             # the short specimen a lab would add: as high as wide
 # share of a column's information left after projecting out the others below
 # which the others mimic it (rounding of exactly aliased columns is ~1e-16)
 ALIASED_INFO = 1e-10
+# below these a test adds nothing worth measuring: a chi-square of a tenth of
+# one degree of freedom, a standard error 0.1 % smaller
+NEGLIGIBLE_CHI2 = 0.1
+NEGLIGIBLE_GAIN = 1e-3
 
 
 def _shape(p):
@@ -226,20 +235,23 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
                         separation=float(sep),
                         lack_of_fit_rise=_signal(info[names[0]], p, size) - signal0))
     if separate:
-        out.sort(key=lambda t: -t["separation"])
+        value, floor = (lambda t: t["separation"]), NEGLIGIBLE_CHI2
         criterion = f"separate {names[0]} from {names[1]}"
     elif suspect:
-        out.sort(key=lambda t: -t["lack_of_fit_rise"])
+        value, floor = (lambda t: t["lack_of_fit_rise"]), NEGLIGIBLE_CHI2
         criterion = (f"raise the lack of fit most if {names[0]} is real at the size these "
                      "data imply")
     elif undecided:
-        out.sort(key=lambda t: -t["gain"])
+        value, floor = (lambda t: t["gain"]), NEGLIGIBLE_GAIN
         criterion = "sharpen the sizes of " + ", ".join(names)
     else:
-        out.sort(key=lambda t: t["se_after"])
+        value, floor = (lambda t: _gain(t["se_before"], t["se_after"])), NEGLIGIBLE_GAIN
         criterion = f"shrink the standard error of {names[0]}"
-    return dict(criterion=criterion, effects=names, tests=out[:shown],
-                sensitivities="computed" if computed else "interpolated")
+    out.sort(key=lambda t: -value(t))
+    # a test that adds nothing by the criterion is no recommendation
+    useful = [t for t in out if value(t) >= floor]
+    return dict(criterion=criterion, effects=names, tests=useful[:shown],
+                offered=len(out), sensitivities="computed" if computed else "interpolated")
 
 
 def _signal(info, p, size):

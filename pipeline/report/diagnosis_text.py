@@ -85,8 +85,10 @@ def scatter_lines(result):
 
 def next_tests_lines(plan):
     """The report's section on what to measure next."""
-    if not plan or not plan["tests"]:
+    if not plan or not plan.get("criterion"):
         return []
+    if not plan["tests"]:
+        return ["## What to measure next", "", nothing_to_add_text(plan), ""]
     lines = ["## What to measure next", "",
              f"Ranked to {plan['criterion']}, "
              + ("from sensitivities run at each candidate test (one packing)"
@@ -103,6 +105,19 @@ def next_tests_lines(plan):
                      f"{t['se_before']:.3g} -> {t['se_after']:.3g} | "
                      f"{t['separation']:.1f} | {t['lack_of_fit_rise']:.1f} |")
     return lines + [""]
+
+
+def nothing_to_add_text(plan):
+    """Why a plan recommends no test."""
+    if not plan["offered"]:
+        return ("No new test point is within reach of the measured ones (test x angle x "
+                "confinement, on the grid and beyond it): more specimens at the measured "
+                "points are what is left (not ranked here).")
+    return (f"No new test would {plan['criterion']}: of the {plan['offered']} test points "
+            "weighed (test x angle x confinement not yet measured, on the grid and beyond "
+            "it), none adds a tenth of a chi-square or shrinks a standard error by 0.1 %. "
+            "What these data lack lies where they were measured: more specimens there are "
+            "what is left (not ranked here).")
 
 
 def sizes_text(row):

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline.loop.plan import candidates, next_tests, predicted_row
+from pipeline.report.diagnosis_text import next_tests_lines
 
 
 def _point(test, angle, conf, quantity, model):
@@ -131,13 +132,14 @@ def test_a_short_specimen_is_offered_where_end_friction_hides_in_the_strength():
     computed = {("ucs", 45.0, 0.0, 2.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 1.05]))],
                 ("ucs", 45.0, 0.0, 1.0): [("peak_stress", np.array([110.0, 0.01, 1.0, 3.0]))]}
     plan = next_tests(diag, computed=computed)
-    short, standard = plan["tests"]
-    assert (short["test"], short["slenderness"]) == ("ucs", 1.0)
     # unit sigmas (1 % of 100; 1.1 on the short one): the two columns' 2 x 2
     # information, det 0.01 -> s.e. sqrt(2 / 0.01); with the standard test
-    # still sqrt(3 / 0.015); with the short one sqrt(2.83 / 6.30)
+    # still sqrt(3 / 0.015), no gain: not offered; with the short one
+    # sqrt(2.83 / 6.30)
+    (short,) = plan["tests"]
+    assert plan["offered"] == 2
+    assert (short["test"], short["slenderness"]) == ("ucs", 1.0)
     assert short["se_before"] == pytest.approx(math.sqrt(200.0), rel=1e-6)
-    assert standard["se_after"] == pytest.approx(math.sqrt(200.0), rel=1e-6)
     info = np.array([[2.0, 2.1], [2.1, 2.21]]) + np.outer([1 / 1.1, 3 / 1.1], [1 / 1.1, 3 / 1.1])
     assert short["se_after"] == pytest.approx(math.sqrt(np.linalg.inv(info)[1, 1]), rel=1e-9)
 
@@ -153,9 +155,11 @@ def test_an_effect_the_knobs_mimic_exactly_has_no_size_until_a_test_tells_them_a
                       knobs=np.array([[1.0, 1.0]]))
     computed = {("ucs", 45.0, 0.0, 2.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 2.0]))],
                 ("ucs", 45.0, 0.0, 1.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 3.0]))]}
-    short, standard = next_tests(diag, computed=computed)["tests"]
+    plan = next_tests(diag, computed=computed)
+    # the standard test leaves the size undetermined: not offered
+    (short,) = plan["tests"]
+    assert plan["offered"] == 2
     assert short["slenderness"] == 1.0 and short["se_before"] == math.inf
-    assert standard["se_after"] == math.inf
     # unit sigmas: information [[3, 7], [7, 17]], det 2 -> s.e. sqrt(3 / 2)
     assert short["se_after"] == pytest.approx(math.sqrt(1.5), rel=1e-9)
 
@@ -165,9 +169,9 @@ def test_an_undecided_suspect_is_decided_where_the_knobs_cannot_absorb_its_signa
     own. Its size (2) is fitted with a strength knob on two UCS peaks
     (signature 1 and 0.5): with unit sigmas re-calibration leaves 0.125 of its
     information, a lack of fit of 4 x 0.125 = 0.5. A test whose signature is
-    the mean of the measured ones adds nothing the knob cannot absorb; one
-    with a signature of 3 leaves 3.5, a lack of fit of 14: it rises by 13.5
-    and ranks first."""
+    the mean of the measured ones adds nothing the knob cannot absorb, and is
+    not offered; one with a signature of 3 leaves 3.5, a lack of fit of 14:
+    it rises by 13.5."""
     points = [_point("ucs", a, 0, "peak_stress", 100) for a in (0, 90)]
     signature = np.array([1.0, 0.5])
     diag = _diagnosis(points, {"suspect": signature}, -2.0 * signature,
@@ -178,7 +182,28 @@ def test_an_undecided_suspect_is_decided_where_the_knobs_cannot_absorb_its_signa
                 ("ucs", 45.0, 0.0, 1.0): [("peak_stress", np.array([100.0, 0.01, 1.0, 3.0]))]}
     plan = next_tests(diag, computed=computed)
     assert plan["criterion"].startswith("raise the lack of fit most if suspect is real")
-    short, mean = plan["tests"]
+    (short,) = plan["tests"]
+    assert plan["offered"] == 2
     assert short["slenderness"] == 1.0
     assert short["lack_of_fit_rise"] == pytest.approx(13.5, rel=1e-9)
-    assert mean["lack_of_fit_rise"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_when_no_new_test_adds_anything_the_plan_is_empty_and_says_why():
+    """The signature is in the modulus at every UCS angle, all measured; the
+    only new points are biaxial peaks, where the effect does nothing and the
+    one knob, a strength, is already held: no test is recommended, and the
+    report says what is left."""
+    angles = range(0, 91, 15)
+    points = ([_point("ucs", a, 0, "youngs_modulus", 30) for a in angles]
+              + [_point("ucs", a, 0, "peak_stress", 60) for a in angles]
+              + [_point("triaxial", 0, 4, "peak_stress", 100)])
+    signature = np.concatenate([np.linspace(0.0, 1.0, len(angles)), np.zeros(len(angles) + 1)])
+    diag = _diagnosis(points, {"suspect": signature}, -2.0 * signature,
+                      knobs=[np.concatenate([np.zeros(len(angles)), np.ones(len(angles) + 1)])],
+                      verdict="nothing is missing at this noise level")
+    diag["verdict"]["leading"] = "suspect"
+    plan = next_tests(diag, confinements=(4.0, 8.0))
+    assert plan["tests"] == [] and plan["offered"] > 0
+    text = "\n".join(next_tests_lines(plan))
+    assert f"of the {plan['offered']} test points weighed" in text
+    assert "more specimens there" in text
