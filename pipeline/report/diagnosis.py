@@ -165,6 +165,8 @@ def error_fall_figure(before, after, effect):
             ax.plot(x, [100 * a["rel_error"] for _, a in sel], "s-", color="tab:blue",
                     label=f"with {effect}" + label)
         ax.axhline(0, color="k", lw=0.6)
+        # the whole range of layering angles, also for a quantity measured at one
+        ax.set_xlim(-5, 95)
         ax.set_xlabel("layering angle [deg]")
         ax.set_title(f"{TEST_LABELS[test]}{shape_text(shape)} {QUANTITIES[q].label} "
                      f"[{pairs[0][0]['units']}]",

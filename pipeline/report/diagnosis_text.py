@@ -113,7 +113,8 @@ def nothing_to_add_text(plan):
         return ("No new test point is within reach of the measured ones (test x angle x "
                 "confinement, on the grid and beyond it): more specimens at the measured "
                 "points are what is left (not ranked here).")
-    return (f"No new test would {plan['criterion']}: of the {plan['offered']} test points "
+    n = plan["offered"]
+    return (f"No new test would {plan['criterion']}: of the {n} test point{'s' * (n != 1)} "
             "weighed (test x angle x confinement not yet measured, on the grid and beyond "
             "it), none adds a tenth of a chi-square or shrinks a standard error by 0.1 %. "
             "What these data lack lies where they were measured: more specimens there are "

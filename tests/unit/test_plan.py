@@ -205,5 +205,5 @@ def test_when_no_new_test_adds_anything_the_plan_is_empty_and_says_why():
     plan = next_tests(diag, confinements=(4.0, 8.0))
     assert plan["tests"] == [] and plan["offered"] > 0
     text = "\n".join(next_tests_lines(plan))
-    assert f"of the {plan['offered']} test points weighed" in text
+    assert f"of the {plan['offered']} test point" in text
     assert "more specimens there" in text
