@@ -18,8 +18,8 @@ from pipeline.run.cache import source_digest
 
 ENGINE = Path(dem_core.__file__).parent
 PIPELINE = Path(__file__).parents[1]
-TASK_MODULES = ("run/experiment.py", "run/properties.py", "run/tasks.py", "run/packings.py",
-                "spec/points.py", "spec/resolution.py")
+TASK_FILES = [PIPELINE / f for f in ("run/experiment.py", "run/properties.py", "run/tasks.py",
+                                     "run/packings.py", "spec/points.py", "spec/resolution.py")]
 
 
 def effect_file(name):
@@ -35,7 +35,7 @@ def engine_core_files():
 
 @lru_cache(maxsize=1)
 def core_digest():
-    return source_digest(engine_core_files() + [PIPELINE / f for f in TASK_MODULES])
+    return source_digest(engine_core_files() + TASK_FILES)
 
 
 @lru_cache(maxsize=None)
@@ -64,4 +64,4 @@ def current_digests():
 def code_digest():
     """The digest of all the code any task runs, every effect included: what
     made a dataset."""
-    return source_digest(sorted(ENGINE.rglob("*.py")) + [PIPELINE / f for f in TASK_MODULES])
+    return source_digest(sorted(ENGINE.rglob("*.py")) + TASK_FILES)
