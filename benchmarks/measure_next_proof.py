@@ -19,7 +19,7 @@ from dataclasses import replace
 
 from proof_args import calibrated_model, design_of, parser
 
-from pipeline.report.diagnosis_text import test_text
+from pipeline.report.diagnosis_text import plan_text
 from pipeline.run.scheduler import open_client
 from pipeline.workflow.plan_proof import planned_case
 
@@ -49,7 +49,7 @@ def summary_markdown(cases, design, args):
             lines.append(f"| {c['hidden']} ({values}) | {c['verdict']} | - | - | - | - | - |")
             continue
         t = c["added"]
-        lines.append(f"| {c['hidden']} ({values}) | {c['verdict']} | {test_text(t)} "
+        lines.append(f"| {c['hidden']} ({values}) | {c['verdict']} | {plan_text(t)} "
                      f"({c['plan']['criterion']}) | {t['se_after']:.3g} / "
                      f"{c['se_after_measured']:.3g} (before {t['se_before']:.3g}) | "
                      f"{c['hidden_se'][0]:.3g} -> {c['hidden_se'][1]:.3g} | "

@@ -29,6 +29,9 @@ NO_CALIBRATION_HELP = ("compare the measurements alone; by default the calibrati
 LAYOUT_HELP = ("the model's packings at the measured points: per_point (default: each point "
                "its own, as a lab's cores are independent) or shared (the same packings at "
                "every point, as the study's sweep runs)")
+PACKINGS_HELP = ("the model's packings per measured point, 1-1000 (default: the study's "
+                 "`packings`); more narrow the model's part of every residual's sigma, "
+                 "which the diagnosis' plan weighs against more specimens")
 RESULTS_HELP = ("results folder (default: results/ of the project whose studies/ folder "
                 "holds the study, else results/ beside the study file)")
 
@@ -102,6 +105,7 @@ def build_parser():
     dia.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
     dia.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
                      help=LAYOUT_HELP)
+    dia.add_argument("--packings", type=int, help=PACKINGS_HELP)
     dia.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
     dia.add_argument("--plan-runs", action="store_true", help="rank the tests to measure "
                      "next from sensitivities run at each candidate test (one packing; "
@@ -122,6 +126,7 @@ def build_parser():
     imp.add_argument("--accept-misfit", action="store_true", help=ACCEPT_MISFIT_HELP)
     imp.add_argument("--packing-layout", choices=PACKING_LAYOUTS, default="per_point",
                      help=LAYOUT_HELP)
+    imp.add_argument("--packings", type=int, help=PACKINGS_HELP)
     imp.add_argument("--no-calibration-data", action="store_true", help=NO_CALIBRATION_HELP)
     imp.add_argument("--profile-probes", type=int, default=PROBES, help="re-runs per side "
                      "(0-4) for the 68 %% profile interval of the effect's first parameter, "

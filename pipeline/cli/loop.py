@@ -91,6 +91,8 @@ def _loop_inputs(args, effect_names):
     from pipeline.workflow.study import output_dir
     try:
         study = load_study(args.study, args.resolution)
+        if args.packings is not None:
+            study = study.with_packings(args.packings)
         measurements = load_measurements(args.measurements)
         for name in effect_names:
             get(name)
@@ -144,9 +146,9 @@ def diagnose_cmd(args):
     from pipeline.loop.diagnose import diagnose
     from pipeline.loop.screen import screen_and_confirm
     from pipeline.report.diagnosis import write_diagnosis_report
-    from pipeline.report.diagnosis_text import (nothing_to_add_text, screening_summary,
-                                                sizes_text, test_text, unmeasured_lines,
-                                                verdict_text)
+    from pipeline.report.diagnosis_text import (model_share_text, nothing_to_add_text,
+                                                plan_text, screening_summary, sizes_text,
+                                                unmeasured_lines, verdict_text)
     candidates = args.effects.split(",") if args.effects else None
     study, measurements, folder = _loop_inputs(args, candidates or [])
     coarse = _screen_study(args, study)
@@ -182,10 +184,12 @@ def diagnose_cmd(args):
     if plan["tests"]:
         lines.append(f"measure next (to {plan['criterion']}; sensitivities "
                      f"{plan['sensitivities']}):")
-        lines += [f"  {test_text(t):<28} {t['parameter']} s.e. {t['se_before']:.3g} -> "
+        lines += [f"  {plan_text(t):<28} {t['parameter']} s.e. {t['se_before']:.3g} -> "
                   f"{t['se_after']:.3g}, separation {t['separation']:.1f}, lack of fit "
                   f"+{t['lack_of_fit_rise']:.1f} if real"
                   for t in plan["tests"]]
+        if "model_share" in plan:
+            lines.append(" " + model_share_text(plan))
     elif plan.get("criterion"):
         lines.append("measure next: " + nothing_to_add_text(plan))
     lines.append(f"report: {paths['report']}")

@@ -17,8 +17,9 @@ import numpy as np
 from dem_core.effects import EFFECTS, get
 from pipeline.loop.compare import FAIL_Z
 from pipeline.loop.noise import packing_correlation, residual_sigma
-from pipeline.loop.plan import (candidates as planned_tests, leading, next_tests,
-                                quantities_of, relative_sigma)
+from pipeline.loop.plan import leading, next_tests
+from pipeline.loop.plan_points import (candidates as planned_tests, quantities_of,
+                                       relative_sigma)
 from pipeline.loop.ranking import ALPHA, rank
 from pipeline.loop.scatter import implied_size, scatter_test, with_scatter
 from pipeline.run.evaluator import Evaluator, packing_values
@@ -217,8 +218,11 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
                    slenderness=m.slenderness, quantity=m.quantity, units=m.units,
                    measured=m.value, source=src["source"],
                    model=float(b), rel_error=float((b - m.value) / m.value),
-                   z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z))
-              for m, src, b, sg in zip(rows, sources, base, sigma)]
+                   z=float((b - m.value) / sg), fails=bool(abs((b - m.value) / sg) > FAIL_Z),
+                   specimens=m.n, packings=int(n_model), sigma_measured=float(s_lab),
+                   sigma_model=float(s_model))
+              for m, src, b, sg, n_model, s_lab, s_model in zip(
+                  rows, sources, base, sigma, packings, noise.measured, noise.model)]
     result = dict(verdict=verdict, ranking=ranking, knobs=knobs, unmeasured=unmeasured,
                   kept_rows=kept,
                   calibration_data=calibration_data, packing_layout=study.packing_layout,

@@ -1,28 +1,34 @@
 """What to measure next: the tests a lab could add, ranked by what each would
 tell the diagnosis, from the sensitivities it already has.
 
-A candidate test is a point (test, angle, confinement, slenderness) not yet
-measured: a standard specimen, or a UCS specimen as high as wide (SHORT),
-whose ends' friction a standard one hardly feels. It brings every quantity of
-its kind the measurements have (a UCS test gives its peak and its modulus).
-Its sensitivities are either measured there
-(``computed``: the diagnosis runs the model, its knobs and the three leading
-candidates at every candidate point on one packing) or interpolated from the
-measured points of the same quantity and specimen shape (so a short specimen
-only where short ones were measured), linearly in the layering angle and,
-for peak stresses, linearly in the confinement as a Mohr-Coulomb envelope is
-(fitted over the confinements measured at that angle, and extrapolated to at
-most EXTRAPOLATE times the largest). Interpolated, a point no measurement
-brackets is not offered, and a signature that peaks between two measured
-angles (a plane of weakness near 45 + phi / 2 deg) is not seen. A new
-test's sigma is the pooled one of its test, quantity and shape relative to
-the model value (the standard specimens' where no specimen of its shape was
-measured), so it is assumed measured like the others.
+A candidate is one of three things:
 
-A test that adds less than NEGLIGIBLE_CHI2 or NEGLIGIBLE_GAIN by the ranking's
-criterion is not offered; when none adds more, the plan is empty and says how
-many points it weighed (the signal then lies where the measurements already
-are, and more specimens there, which it does not rank, are what is left).
+- a test point (test, angle, confinement, slenderness) not yet measured: a
+  standard specimen, or a UCS specimen as high as wide (SHORT), whose ends'
+  friction a standard one hardly feels. It brings every quantity of its kind
+  the measurements have (a UCS test gives its peak and its modulus). Its
+  sensitivities are either measured there (``computed``: the diagnosis runs
+  the model, its knobs and the three leading candidates at every candidate
+  point on one packing) or interpolated from the measured points of the same
+  quantity and specimen shape (pipeline.loop.plan_points), so a short
+  specimen only where short ones were measured; a point no measurement
+  brackets is not offered, and a signature that peaks between two measured
+  angles (a plane of weakness near 45 + phi / 2 deg) is not seen. Its sigma
+  is the pooled one of its test, quantity and shape relative to the model
+  value (the standard specimens' where no specimen of its shape was
+  measured), so it is assumed measured like the others;
+- REPLICATES more specimens at a measured point: the measured part of its
+  residuals' variance falls from n specimens' mean to n + REPLICATES';
+- the model on twice its packings (no lab work): the model's part of every
+  residual's variance halves. Where that part dominates, more specimens
+  tell little and this tells most.
+
+The last two have the diagnosis' own sensitivities; each adds the difference
+of the inverse variances as information.
+
+A candidate that adds less than NEGLIGIBLE_CHI2 or NEGLIGIBLE_GAIN by the
+ranking's criterion is not offered; when none adds more, the plan is empty
+and says how many it weighed.
 
 Things a test can do:
 
@@ -52,12 +58,11 @@ import math
 import numpy as np
 
 from pipeline.loop.ranking import ALPHA
+from pipeline.loop.plan_points import candidates, predicted_row, quantities_of
 from pipeline.spec.points import SLENDERNESS
 
-EXTRAPOLATE = 2.0       # a peak stress at most this times the largest measured confinement
-CANDIDATE_ANGLES = tuple(range(0, 91, 15))
 SHOWN = 3
-SHORT = 1.0             # the short specimen a lab would add: as high as wide
+REPLICATES = 3          # the specimens a lab adds at a measured point: one more set
 # share of a column's information left after projecting out the others below
 # which the others mimic it (rounding of exactly aliased columns is ~1e-16)
 ALIASED_INFO = 1e-10
@@ -65,77 +70,6 @@ ALIASED_INFO = 1e-10
 # one degree of freedom, a standard error 0.1 % smaller
 NEGLIGIBLE_CHI2 = 0.1
 NEGLIGIBLE_GAIN = 1e-3
-
-
-def _shape(p):
-    return p.get("slenderness", SLENDERNESS)
-
-
-def _in_angle(points, angle):
-    """Linear interpolation in angle of (angle, vector) pairs; None outside."""
-    points = sorted(points, key=lambda p: p[0])
-    angles = np.array([a for a, _ in points])
-    if not angles[0] <= angle <= angles[-1]:
-        return None
-    vecs = np.array([v for _, v in points])
-    return np.array([np.interp(angle, angles, vecs[:, j]) for j in range(vecs.shape[1])])
-
-
-def predicted_row(points, vectors, test, angle, confinement, quantity,
-                  slenderness=SLENDERNESS):
-    """The vector of one quantity at a candidate point interpolated from the
-    measured ``points`` (diagnosis point dicts) of its specimen shape and
-    their ``vectors``; None when the measurements do not bracket it."""
-    same_shape = [i for i, p in enumerate(points) if _shape(p) == slenderness]
-    points, vectors = [points[i] for i in same_shape], [vectors[i] for i in same_shape]
-    if quantity == "peak_stress" and test in ("ucs", "triaxial"):
-        by_conf = {}
-        for p, v in zip(points, vectors):
-            if p["quantity"] == quantity and p["test"] in ("ucs", "triaxial"):
-                by_conf.setdefault(p["confinement_mpa"], []).append((p["angle_deg"], v))
-        at = {c: _in_angle(pts, angle) for c, pts in by_conf.items()}
-        at = {c: v for c, v in at.items() if v is not None}
-        if confinement in at:
-            return at[confinement]
-        if len(at) < 2 or not 0 <= confinement <= EXTRAPOLATE * max(at):
-            return None
-        c = np.array(sorted(at))
-        slope, intercept = np.polyfit(c, np.array([at[k] for k in c]), 1)
-        return intercept + slope * confinement
-    same = [(p["angle_deg"], v) for p, v in zip(points, vectors)
-            if p["test"] == test and p["quantity"] == quantity]
-    return _in_angle(same, angle) if same else None
-
-
-def candidates(points, confinements=()):
-    """Candidate tests (test, angle, confinement, slenderness) not yet measured."""
-    measured = {(p["test"], p["angle_deg"], p["confinement_mpa"], _shape(p)) for p in points}
-    tests = {p["test"] for p in points}
-    confs = sorted({p["confinement_mpa"] for p in points if p["test"] == "triaxial"}
-                   | {c for c in confinements if c > 0})
-    if confs:
-        confs.append(EXTRAPOLATE * max(confs))
-    angles = sorted(set(CANDIDATE_ANGLES) | {p["angle_deg"] for p in points})
-    out = []
-    for t in sorted(tests | ({"triaxial"} if "ucs" in tests and confs else set())):
-        for s in (SLENDERNESS, SHORT) if t == "ucs" else (SLENDERNESS,):
-            for a in angles:
-                for c in (confs if t == "triaxial" else [0.0 if t == "ucs" else math.nan]):
-                    key = (t, float(a), c, s)
-                    if not any(k[0] == t and k[1] == a and k[3] == s and (k[2] == c or (
-                            math.isnan(c) and math.isnan(k[2]))) for k in measured):
-                        out.append(key)
-    return out
-
-
-def _kind(test):
-    return "ucs" if test == "triaxial" else test
-
-
-def quantities_of(points, test):
-    """The quantities a new ``test`` brings: those its kind has in the points."""
-    return list(dict.fromkeys(p["quantity"] for p in points
-                              if _kind(p["test"]) == _kind(test)))
 
 
 def leading(ranking, k=3):
@@ -147,25 +81,17 @@ def leading(ranking, k=3):
             for r in ranking[:k]}
 
 
-def relative_sigma(points, sigma, test, quantity, slenderness=SLENDERNESS):
-    """Pooled sigma / |model| of the measured points of a (test, quantity) on
-    specimens of ``slenderness``, else on the standard ones."""
-    for shape in dict.fromkeys((slenderness, SLENDERNESS)):
-        rel = [(s / abs(p["model"])) ** 2 for p, s in zip(points, sigma)
-               if p["test"] == test and p["quantity"] == quantity and p["model"]
-               and _shape(p) == shape]
-        if rel:
-            return math.sqrt(sum(rel) / len(rel))
-    return None
-
-
 def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
-    """The ``shown`` best tests to add, each a dict: test, angle_deg,
-    confinement_mpa, quantities, the leading parameter's standard error before
-    and after, each leading candidate's (``se``), the mean relative gain in
-    their standard errors, the separation of the two leading candidates, the
-    lack of fit it would add if the leading one is real at its implied size
-    (``lack_of_fit_rise``, chi-square), and the criterion they are ranked by.
+    """The ``shown`` best tests to add, each a dict: kind ("new": a test point
+    not measured; "specimens": more at a measured one; "packings": the model's
+    at every measured point), test,
+    angle_deg, confinement_mpa, slenderness, quantities, ``specimens`` (added
+    at a measured point) or ``packings`` (the model's, per point), the
+    leading parameter's standard error before and after, each leading
+    candidate's (``se``), the mean relative gain in their standard errors, the
+    separation of the two leading candidates, the lack of fit it would add if
+    the leading one is real at its implied size (``lack_of_fit_rise``,
+    chi-square), and the criterion they are ranked by.
     Empty when no candidate effect is sized.
     ``computed``: {(test, angle, confinement, slenderness): [(quantity, vector)]} measured
     at candidate points (vector: model value, relative sigma, knob columns,
@@ -206,34 +132,47 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     signal0 = _signal(info0[names[0]], p, size)
     separate = len(names) > 1 and not undecided and (
         ranking[1]["p_value"] <= ALPHA or lead.get("aliased", False) or bool(lead["indistinct"]))
+
+    def weighed(where, quantities, rows):
+        """The entry of a candidate adding ``rows`` [(vector, weight)]: the
+        vector's columns enter the information weighted by ``weight``, the
+        inverse variance they add."""
+        info = {n: m.copy() for n, m in info0.items()}
+        sep = 0.0
+        for v, w in rows:
+            for n in names:
+                x = np.concatenate([v[2:2 + p], v[at[n]]])
+                info[n] += w * np.outer(x, x)
+            if len(names) > 1:
+                pred = [np.concatenate([v[2:2 + p], v[at[n]]]) @ fits[n] for n in names[:2]]
+                sep += w * (pred[0] - pred[1]) ** 2
+        se = {n: _se(info[n], p) for n in names}
+        return dict(where, quantities=quantities,
+                    parameter=lead["parameters"][cols[names[0]][0]]["name"]
+                    if "parameters" in lead else None,
+                    se_before=se0[names[0]], se_after=se[names[0]],
+                    se={n: (se0[n], se[n]) for n in names},
+                    gain=float(np.mean([_gain(se0[n], se[n]) for n in names])),
+                    separation=float(sep),
+                    lack_of_fit_rise=_signal(info[names[0]], p, size) - signal0)
+
     out = []
     for test, angle, conf, shape in (computed or candidates(points, confinements)):
         rows = computed[(test, angle, conf, shape)] if computed else [
             (q, predicted_row(points, vectors, test, angle, conf, q, shape))
             for q in quantities_of(points, test)]
         rows = [(q, v) for q, v in rows if v is not None and v[0] != 0 and np.isfinite(v).all()]
-        if not rows:
-            continue
-        info = {n: m.copy() for n, m in info0.items()}
-        sep = 0.0
-        for q, v in rows:
-            s = v[1] * abs(v[0])
-            for n in names:
-                x = np.concatenate([v[2:2 + p], v[at[n]]]) / s
-                info[n] += np.outer(x, x)
-            if len(names) > 1:
-                pred = [np.concatenate([v[2:2 + p], v[at[n]]]) @ fits[n] for n in names[:2]]
-                sep += ((pred[0] - pred[1]) / s) ** 2
-        se = {n: _se(info[n], p) for n in names}
-        gain = float(np.mean([_gain(se0[n], se[n]) for n in names]))
-        out.append(dict(test=test, angle_deg=angle, confinement_mpa=conf, slenderness=shape,
-                        quantities=[q for q, _ in rows],
-                        parameter=lead["parameters"][cols[names[0]][0]]["name"]
-                        if "parameters" in lead else None,
-                        se_before=se0[names[0]], se_after=se[names[0]],
-                        se={n: (se0[n], se[n]) for n in names}, gain=gain,
-                        separation=float(sep),
-                        lack_of_fit_rise=_signal(info[names[0]], p, size) - signal0))
+        if rows:
+            out.append(weighed(dict(kind="new", test=test, angle_deg=angle,
+                                    confinement_mpa=conf, slenderness=shape),
+                               [q for q, _ in rows],
+                               [(v, 1.0 / (v[1] * abs(v[0])) ** 2) for _, v in rows]))
+    split = {}
+    if all("sigma_measured" in q for q in points):
+        more = repeated(points, sigma, vectors, weighed)
+        out += more
+        split = dict(repeated=len(more) - 1, model_share=float(
+            np.mean(np.array([q["sigma_model"] for q in points]) ** 2 / sigma ** 2)))
     if separate:
         value, floor = (lambda t: t["separation"]), NEGLIGIBLE_CHI2
         criterion = f"separate {names[0]} from {names[1]}"
@@ -251,7 +190,46 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     # a test that adds nothing by the criterion is no recommendation
     useful = [t for t in out if value(t) >= floor]
     return dict(criterion=criterion, effects=names, tests=useful[:shown],
-                offered=len(out), sensitivities="computed" if computed else "interpolated")
+                offered=sum(t["kind"] == "new" for t in out),
+                sensitivities="computed" if computed else "interpolated", **split)
+
+
+def repeated(points, sigma, vectors, weighed):
+    """The candidates at the measured points: REPLICATES more specimens at
+    each, and the model on twice its packings at all. More specimens shrink
+    the measured part of a residual's variance (n specimens' mean to n + k
+    specimens'), more packings the model's (N packings' mean to 2N's); the
+    other part stays. The information they add is the difference of the
+    inverse variances."""
+    var = sigma ** 2
+    out = []
+    groups = {}
+    for i, q in enumerate(points):
+        # a Brazilian test's confinement is nan, which equals nothing
+        key = (q["test"], q["angle_deg"], repr(q["confinement_mpa"]),
+               q.get("slenderness", SLENDERNESS))
+        groups.setdefault(key, []).append(i)
+    for (test, angle, _, shape), idx in groups.items():
+        rows = []
+        for i in idx:
+            lab, n = points[i]["sigma_measured"] ** 2, max(points[i]["specimens"], 1)
+            rows.append((vectors[i], _added(var[i], var[i] - lab + lab * n / (n + REPLICATES))))
+        out.append(weighed(dict(kind="specimens", test=test, angle_deg=angle,
+                                confinement_mpa=points[idx[0]]["confinement_mpa"],
+                                slenderness=shape, specimens=REPLICATES),
+                           [points[i]["quantity"] for i in idx], rows))
+    packings = max(q["packings"] for q in points)
+    rows = [(vectors[i], _added(var[i], var[i] - q["sigma_model"] ** 2 / 2))
+            for i, q in enumerate(points)]
+    out.append(weighed(dict(kind="packings", test=None, angle_deg=None, confinement_mpa=None,
+                            slenderness=None, packings=2 * packings),
+                       list(dict.fromkeys(q["quantity"] for q in points)), rows))
+    return out
+
+
+def _added(before, after):
+    """The inverse variance a smaller variance adds (0 where it is not smaller)."""
+    return 1.0 / after - 1.0 / before if 0 < after < before else 0.0
 
 
 def _signal(info, p, size):

@@ -54,6 +54,17 @@ def test_text(t):
             f"at {where}")
 
 
+def plan_text(t):
+    """A plan's candidate in words: a new test point, more specimens at a
+    measured one, or the model on more packings."""
+    kind = t.get("kind", "new")
+    if kind == "packings":
+        return f"the model on {t['packings']} packings per point (a run, no lab test)"
+    if kind == "specimens":
+        return f"{t['specimens']} more specimens, {test_text(t)}"
+    return test_text(t)
+
+
 def scatter_lines(result):
     """The report's section on the scatter between replicate specimens."""
     v = result["verdict"]
@@ -96,29 +107,38 @@ def next_tests_lines(plan):
                 "from the sensitivities this diagnosis measured, interpolated in angle and, "
                 "for peak stresses, along the Mohr-Coulomb envelope (`--plan-runs` runs "
                 "them at each candidate instead)")
-             + "; a new test is assumed measured like the others.", "",
+             + "; a new test is assumed measured like the others, more specimens at a "
+             "measured point as its own were." + model_share_text(plan), "",
              "| test | quantities | s.e. of the leading size before -> after | "
              "separation of the two leading candidates (chi-square) | lack of fit it adds "
              "if the leading one is real (chi-square) |", "|---|---|---|---|---|"]
     for t in plan["tests"]:
-        lines.append(f"| {test_text(t)} | {', '.join(t['quantities'])} | {t['parameter']}: "
+        lines.append(f"| {plan_text(t)} | {', '.join(t['quantities'])} | {t['parameter']}: "
                      f"{t['se_before']:.3g} -> {t['se_after']:.3g} | "
                      f"{t['separation']:.1f} | {t['lack_of_fit_rise']:.1f} |")
     return lines + [""]
 
 
+def model_share_text(plan):
+    """How much of the residuals' variance is the model's packing scatter
+    (" ..." with a leading space; empty for a plan without it)."""
+    if "model_share" not in plan:
+        return ""
+    return (f" The model's packing scatter is {100 * plan['model_share']:.0f} % of the "
+            "residuals' variance at the measured points: more packings narrow that part, "
+            "more specimens the rest.")
+
+
 def nothing_to_add_text(plan):
     """Why a plan recommends no test."""
-    if not plan["offered"]:
-        return ("No new test point is within reach of the measured ones (test x angle x "
-                "confinement, on the grid and beyond it): more specimens at the measured "
-                "points are what is left (not ranked here).")
-    n = plan["offered"]
-    return (f"No new test would {plan['criterion']}: of the {n} test point{'s' * (n != 1)} "
-            "weighed (test x angle x confinement not yet measured, on the grid and beyond "
-            "it), none adds a tenth of a chi-square or shrinks a standard error by 0.1 %. "
-            "What these data lack lies where they were measured: more specimens there are "
-            "what is left (not ranked here).")
+    n, k = plan["offered"], plan.get("repeated", 0)
+    weighed = (f"{n} test point{'s' * (n != 1)} not yet measured (test x angle x "
+               "confinement, on the grid and beyond it)")
+    if "repeated" in plan:
+        weighed += (f", {k} measured point{'s' * (k != 1)} with more specimens and the "
+                    "model on twice its packings")
+    return (f"Nothing to add would {plan['criterion']}: of the {weighed}, none adds a "
+            "tenth of a chi-square or shrinks a standard error by 0.1 %." + model_share_text(plan))
 
 
 def sizes_text(row):

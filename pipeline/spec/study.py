@@ -134,6 +134,12 @@ class Study:
         check_layout(layout)
         return Study(**{**self.__dict__, "packing_layout": layout})
 
+    def with_packings(self, packings):
+        """The same study on ``packings`` packings per point (its first ones, and
+        more): the loop's model narrows its packing scatter this way."""
+        return Study(**{**self.__dict__,
+                        "packings": _num("packings", packings, 1, 1000, integer=True)})
+
     def with_effects(self, effects):
         return Study(**{**self.__dict__, "effects": check_effects(effects)})
 

@@ -1,14 +1,15 @@
 """What to measure next, proven: a hidden effect the diagnosis cannot decide
 on a sparse design; the test it recommends is then measured (made by the
 model with the hidden effect, on packings it has never seen, as replicate
-specimens) and added to the measurements; diagnosed again, the verdict
-should name the hidden effect.
+specimens) and added to the measurements, or, where it recommends the model
+on more packings, the model is run so; diagnosed again, the verdict should
+name the hidden effect.
 """
 from dataclasses import replace
 from pathlib import Path
 
 from pipeline.loop.diagnose import diagnose
-from pipeline.report.diagnosis_text import test_text
+from pipeline.report.diagnosis_text import plan_text
 from pipeline.spec.measurements import load_measurements
 from pipeline.spec.points import SLENDERNESS, Point
 from pipeline.workflow.synthesize import synthesize, unseen
@@ -70,20 +71,28 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
                 runs=runs + diag["runs_computed"])
     log(f"{hidden} {values}: {case['verdict']!r} (top {case['top']}); plan "
         f"{case['plan']['criterion']}: " + "; ".join(
-            f"{test_text(t)} se {t['se_before']:.3g} -> {t['se_after']:.3g}"
+            f"{plan_text(t)} se {t['se_before']:.3g} -> {t['se_after']:.3g}"
             for t in case["plan"]["tests"]))
     if decided(diag, hidden) or not case["plan"]["tests"]:
         return case
     t = case["plan"]["tests"][0]
-    extra = folder / f"{stem}_added.csv"
-    point = Point(t["test"], t["angle_deg"], t["confinement_mpa"] if t["test"] == "triaxial"
-                  else 0.0, t.get("slenderness", SLENDERNESS))
-    runs = synthesize(point_study(rock, t["test"], t["angle_deg"], t["confinement_mpa"]),
-                      effects, noise, seed + 1, extra, base, scheduler=address,
-                      progress=False, replicates=True, shaped=[] if point.standard else [point],
-                      grid=point.standard)["computed"]
-    both = with_rows_of(csv, extra, folder / f"{stem}_design_and_added.csv")
-    after = diagnose(calibrated, load_measurements(both), client, base / "tasks",
+    model, both, runs = calibrated, csv, 0
+    if t["kind"] == "packings":
+        model = calibrated.with_packings(t["packings"])
+    else:
+        extra = folder / f"{stem}_added.csv"
+        point = Point(t["test"], t["angle_deg"], t["confinement_mpa"] if t["test"] == "triaxial"
+                      else 0.0, t.get("slenderness", SLENDERNESS))
+        # more specimens at a measured point are other cores than its first ones
+        lab = unseen(as_is, t.get("specimens", specimens),
+                     offset=specimens if t["kind"] == "specimens" else 0)
+        runs = synthesize(point_study(lab, t["test"], t["angle_deg"], t["confinement_mpa"]),
+                          effects, noise, seed + 1, extra, base, scheduler=address,
+                          progress=False, replicates=True,
+                          shaped=[] if point.standard else [point],
+                          grid=point.standard)["computed"]
+        both = with_rows_of(csv, extra, folder / f"{stem}_design_and_added.csv")
+    after = diagnose(model, load_measurements(both), client, base / "tasks",
                      calibration_data=False)
 
     def se(d, name):
@@ -96,5 +105,5 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
                 se_after_measured=se(after, planned_for),
                 hidden_se=(se(diag, hidden), se(after, hidden)),
                 turned=decided(after, hidden), runs=case["runs"] + runs + after["runs_computed"])
-    log(f"  added {test_text(t)}: {case['verdict_after']!r}")
+    log(f"  added {plan_text(t)}: {case['verdict_after']!r}")
     return case

@@ -99,6 +99,15 @@ def test_the_diagnose_command_writes_its_report(hidden_friction, work):
     assert [p["name"] for p in row["parameters"]] == ["strength_ratio", "joint_friction"]
     assert "strength_ratio = " in report and "joint_friction = " in report
     assert Path(out["figure"]).stat().st_size > 10_000
+    # each residual's variance is the lab's part and the model's; the plan
+    # weighs more specimens at each measured point and the model on twice its
+    # packings beside the new points
+    for p, sigma in zip(out["points"], out["sigma"]):
+        assert p["sigma_measured"] ** 2 + p["sigma_model"] ** 2 == pytest.approx(sigma ** 2)
+        assert p["packings"] == 2 and p["specimens"] == 1
+    plan = out["next_tests"]
+    measured = {(p["test"], p["angle_deg"], repr(p["confinement_mpa"])) for p in out["points"]}
+    assert plan["repeated"] == len(measured) and 0 < plan["model_share"] < 1
     bad = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
                           "--measurements", str(work / "hidden.csv"), "--effects", "gravity"],
                          capture_output=True, text=True)
@@ -208,7 +217,9 @@ def test_bad_diagnose_options_are_one_line_errors(hidden_friction, work):
                           (["--screen", "tiny", "--screen-keep", "0"], "--screen-keep"),
                           (["--packing-layout", "random"], "--packing-layout: invalid choice: "
                                                            "'random' (choose from 'shared', "
-                                                           "'per_point')")):
+                                                           "'per_point')"),
+                          (["--packings", "0"], "packings = 0 is outside the allowed range "
+                                                "[1, 1000]")):
         bad = subprocess.run([sys.executable, "-m", "pipeline", "diagnose", str(STUDY),
                               "--measurements", str(work / "hidden.csv"), *options,
                               "--out", str(work / "bad")],

@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.loop.plan import candidates, next_tests, predicted_row
+from pipeline.loop.plan import next_tests
+from pipeline.loop.plan_points import candidates, predicted_row
 from pipeline.report.diagnosis_text import next_tests_lines
 
 
@@ -205,5 +206,45 @@ def test_when_no_new_test_adds_anything_the_plan_is_empty_and_says_why():
     plan = next_tests(diag, confinements=(4.0, 8.0))
     assert plan["tests"] == [] and plan["offered"] > 0
     text = "\n".join(next_tests_lines(plan))
-    assert f"of the {plan['offered']} test point" in text
-    assert "more specimens there" in text
+    assert f"{plan['offered']} test point{'s' * (plan['offered'] != 1)} not yet measured" in text
+    assert "none adds a tenth of a chi-square" in text
+
+
+def _split(points, lab_var, specimens=1, packings=2):
+    """Points whose unit sigma is ``lab_var`` measurement, the rest the model's."""
+    return [dict(q, sigma_measured=math.sqrt(lab_var), sigma_model=math.sqrt(1 - lab_var),
+                 specimens=specimens, packings=packings) for q in points]
+
+
+@pytest.mark.parametrize("lab_var", [0.81, 0.19])
+def test_more_specimens_where_the_lab_limits_more_packings_where_the_model_does(lab_var):
+    """Modulus measured at 0/30/60/90 deg, signature 0/1/2/1, size 0.5, unit
+    sigmas, no knobs: the lack of fit a real effect would add is 0.25 x the
+    information added. Three more specimens at 60 deg add 4 / v - 4 (v the
+    variance left); the model on twice its packings 6 / v' - 6; a new point
+    at 45 deg (signature 1.5, measured like the others) 2.25 / 1."""
+    angles = (0, 30, 60, 90)
+    signature = np.array([0.0, 1.0, 2.0, 1.0])
+    points = _split([_point("ucs", a, 0, "youngs_modulus", 30) for a in angles], lab_var)
+    diag = _diagnosis(points, {"suspect": signature}, -0.5 * signature,
+                      verdict="nothing is missing at this noise level")
+    diag["verdict"]["leading"] = "suspect"
+    plan = next_tests(diag, shown=20)
+    model_var = 1 - lab_var
+    rise = {(t["kind"], t["angle_deg"]): t["lack_of_fit_rise"] for t in plan["tests"]}
+    at_60 = 0.25 * 4 * (1 / (model_var + lab_var / 4) - 1)
+    twice = 0.25 * 6 * (1 / (lab_var + model_var / 2) - 1)
+    assert rise[("specimens", 60.0)] == pytest.approx(at_60, rel=1e-9)
+    assert rise[("packings", None)] == pytest.approx(twice, rel=1e-9)
+    assert rise[("new", 45.0)] == pytest.approx(0.25 * 2.25, rel=1e-9)
+    # 0 deg carries no signature: more specimens there add nothing
+    assert ("specimens", 0.0) not in rise
+    first = plan["tests"][0]
+    assert (first["kind"], first["angle_deg"]) == (
+        ("specimens", 60.0) if lab_var > 0.5 else ("packings", None))
+    assert first["se_after"] == pytest.approx(1 / math.sqrt(6 + first["lack_of_fit_rise"] / 0.25))
+    assert plan["model_share"] == pytest.approx(model_var)
+    text = "\n".join(next_tests_lines(plan))
+    assert "3 more specimens, UCS at 60 deg" in text
+    assert "the model on 4 packings per point" in text
+    assert f"{100 * model_var:.0f} % of the residuals' variance" in text

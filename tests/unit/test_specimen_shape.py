@@ -9,7 +9,7 @@ import pytest
 
 from pipeline.loop.diagnose import measurable, noise_key
 from pipeline.loop.noise import residual_sigma
-from pipeline.loop.plan import candidates
+from pipeline.loop.plan_points import candidates
 from pipeline.run import experiment
 from pipeline.spec.layout import POINT_CODES, POINT_STRIDE, point_seed_offset
 from pipeline.spec.measurements import (calibration_targets, derived_envelopes,
