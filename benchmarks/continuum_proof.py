@@ -3,11 +3,18 @@ continuum), not from the engine: each set written, diagnosed against the
 calibrated model and improved with the top-ranked effect; its verdict set
 against the one the theory implies.
 
+When a set's verdict is not the expected one and the diagnosis recommends
+something to add, that is done and the set diagnosed again: more specimens
+or a new test made by the set's theory (each specimen its own noise draw),
+or the model on more packings.
+
 Writes <results>/<study>/continuum_proof/: each set's CSV, its diagnosis report
-folder, proof.json and proof.md.
+folder (and <set>_measured_next/ where the recommendation was followed),
+proof.json and proof.md. ``--sets`` re-runs only the sets named and keeps the
+others' cases from the proof.json already there.
 
 Usage: python benchmarks/continuum_proof.py [STUDY] [--resolution quick]
-       [--packings 2] [--noise 0.03] [--seed 0] [--out results]
+       [--packings 2] [--noise 0.03] [--seed 0] [--out results] [--sets A,B]
 """
 import json
 import sys
@@ -18,11 +25,13 @@ from proof_args import calibrated_model, parser
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
-from pipeline.report.diagnosis_text import fitted_text, sizes_text
+from pipeline.report.diagnosis_text import fitted_text, plan_text, sizes_text
 from pipeline.run.scheduler import open_client
 from pipeline.spec.measurements import load_measurements
 from pipeline.spec.study import load_study
-from pipeline.workflow.continuum import ANGLES, continuum_sets, write_set
+from pipeline.workflow.continuum import ANGLES, continuum_sets, measured_again, write_set
+from pipeline.workflow.plan_proof import with_rows_of
+from pipeline.workflow.synthesize import write_csv
 from pipeline.workflow.study import output_dir
 
 
@@ -37,11 +46,19 @@ def run_set(s, calibrated, client, folder, noise, seed):
     measured = load_measurements(csv)
     t0 = time.perf_counter()
     diag = diagnose(calibrated, measured, client, folder.parent / "tasks", progress=True)
-    top = diag["ranking"][0]
-    imp = improve(calibrated, measured, top["effect"], client, folder.parent / "tasks",
-                  diagnosis=diag, progress=True)
     wall = time.perf_counter() - t0
     write_diagnosis_report(diag, folder / s["name"], csv.name, calibrated)
+    t0 = time.perf_counter()
+    after = measured_next(s, diag, calibrated, client, csv, noise, seed)
+    wall_next = time.perf_counter() - t0
+    if after:
+        print(f"{s['name']}: {diag['verdict']['verdict']}; {after['added']}: "
+              f"{after['verdict_after']}", file=sys.stderr, flush=True)
+    top = diag["ranking"][0]
+    t0 = time.perf_counter()
+    imp = improve(calibrated, measured, top["effect"], client, folder.parent / "tasks",
+                  diagnosis=diag, progress=True)
+    wall += time.perf_counter() - t0
     write_improve_report(imp, folder / s["name"])
     expected = next(r for r in diag["ranking"] if r["effect"] == s["expected"])
     return dict(name=s["name"], theory=s["theory"], expected=s["expected"],
@@ -57,7 +74,42 @@ def run_set(s, calibrated, client, folder, noise, seed):
                 rmse_after=imp["weighted_rmse_after"],
                 got_expected=diag["verdict"]["verdict"] == f"missing effect: {s['expected']}",
                 runs=diag["runs_computed"] + imp["runs_computed"],
-                tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)), wall_s=wall)
+                tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)), wall_s=wall,
+                measured_next=after and dict(after, wall_s=wall_next))
+
+
+def measured_next(s, diag, calibrated, client, csv, noise, seed):
+    """Where the verdict is not the expected one, the first thing the plan
+    recommends, done (more specimens or a new test from the theory, with
+    noise seeds of their own; or the model on more packings), and the set
+    diagnosed again: a dict, or None when the verdict is right or the plan
+    empty."""
+    plan = diag["next_tests"]
+    if diag["verdict"]["verdict"] == f"missing effect: {s['expected']}" or not plan["tests"]:
+        return None
+    t = plan["tests"][0]
+    model, both = calibrated, csv
+    if t["kind"] == "packings":
+        model = calibrated.with_packings(t["packings"])
+    else:
+        rows = measured_again(s, t["test"], t["angle_deg"], t["confinement_mpa"],
+                              t["quantities"], t.get("specimens", 3), noise, seed + 100)
+        if not rows:
+            return dict(added=plan_text(t), verdict_after=None, turned=False,
+                        why="the theory gives no value there")
+        extra = write_csv(rows, csv.with_name(f"{s['name']}_added.csv"),
+                          f"{plan_text(t)}, made by the set's theory: {s['theory']}; relative "
+                          f"noise {noise:g}, seed {seed + 100}")
+        both = with_rows_of(csv, extra, csv.with_name(f"{s['name']}_and_added.csv"))
+    after = diagnose(model, load_measurements(both), client, csv.parent.parent / "tasks",
+                     progress=True)
+    write_diagnosis_report(after, csv.parent / f"{s['name']}_measured_next", both.name, model)
+    return dict(added=plan_text(t), criterion=plan["criterion"],
+                expected_rise=t["lack_of_fit_rise"], verdict_after=after["verdict"]["verdict"],
+                p_lack_of_fit_after=after["verdict"]["p_lack_of_fit"],
+                top_after=after["ranking"][0]["effect"],
+                turned=after["verdict"]["verdict"] == f"missing effect: {s['expected']}",
+                runs=after["runs_computed"])
 
 
 def summary_markdown(cases, design, noise):
@@ -77,22 +129,53 @@ def summary_markdown(cases, design, noise):
                      f"{c['tests']} ({c['runs']}) | "
                      f"{c['wall_s'] / 60:.1f} min |")
     lines += [""] + [f"- {c['name']}: {c['theory']}." for c in cases]
+    followed = [c for c in cases if c.get("measured_next")]
+    if followed:
+        lines += ["", "## Where the verdict was not the expected one: what the plan "
+                  "recommended, done", "",
+                  "| set | verdict | recommended (criterion) | diagnosed again | "
+                  "right verdict | virtual tests run | wall |", "|---|---|---|---|---|---|---|"]
+        for c in followed:
+            m = c["measured_next"]
+            again = (f"{m['verdict_after']} (lack of fit p {m['p_lack_of_fit_after']:.2g})"
+                     if m["verdict_after"] else m["why"])
+            lines.append(f"| {c['name']} | {c['verdict']} | {m['added']} ({m.get('criterion')}; "
+                         f"expected lack-of-fit rise {m.get('expected_rise', 0):.1f}) | "
+                         f"{again} | {'yes' if m['turned'] else 'no'} | {m.get('runs', 0)} | "
+                         f"{m['wall_s'] / 60:.1f} min |")
     return "\n".join(lines) + "\n"
 
 
 def main():
     ap = parser(__doc__, None, None, None, 2, design=False)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sets", help="comma-separated set names to run (default: all); the "
+                    "others' cases are kept from the proof.json already written")
     args = ap.parse_args()
     study = load_study(args.study, args.resolution)
     design = study.subset(list(ANGLES), [0.0, 4.0], ["ucs", "triaxial"], args.packings)
     base = output_dir(study, args.out)
     folder = base / "continuum_proof"
+    sets = continuum_sets(lab_values(study), args.noise, args.seed)
+    names = [s["name"] for s in sets]
+    chosen = args.sets.split(",") if args.sets else names
+    unknown = [n for n in chosen if n not in names]
+    if unknown:
+        print(f"error: --sets: unknown set {unknown[0]!r}; the sets are {', '.join(names)}",
+              file=sys.stderr)
+        sys.exit(2)
+    kept = {}
+    if args.sets and (folder / "proof.json").exists():
+        kept = {c["name"]: c for c in json.loads((folder / "proof.json").read_text())}
     client, cluster = open_client(args.workers)
     try:
         calibrated = calibrated_model(args, design, base, client)
         cases = []
-        for s in continuum_sets(lab_values(study), args.noise, args.seed):
+        for s in sets:
+            if s["name"] not in chosen:
+                if s["name"] in kept:
+                    cases.append(kept[s["name"]])
+                continue
             cases.append(run_set(s, calibrated, client, folder, args.noise, args.seed))
             c = cases[-1]
             print(f"{c['name']}: {c['verdict']} (expected {c['expected']}, ranked "

@@ -31,6 +31,9 @@ from pipeline.workflow.synthesize import noisy, write_csv
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 TRIAXIAL_ANGLES = (0.0, 30.0, 60.0, 90.0)
+# the strength sets' design: UCS at every angle, 4 MPa biaxial tests at four
+STRENGTH_POINTS = ([("ucs", a, 0.0, "peak_stress") for a in ANGLES]
+                   + [("triaxial", a, 4.0, "peak_stress") for a in TRIAXIAL_ANGLES])
 
 
 def jaeger_strength(angle_deg, sigma3, matrix_sigma1, cw, phiw_deg):
@@ -80,14 +83,24 @@ def saint_venant_shear(e_normal, e_parallel, nu):
     return 1.0 / (1.0 / e_normal + 1.0 / e_parallel + 2.0 * nu / e_normal)
 
 
-def jaeger_rows(matrix, cw, phiw_deg):
-    """(test, angle, confinement, quantity, value) of UCS at every angle and
-    4 MPa biaxial tests at four; ``matrix`` is {sigma_3: matrix sigma_1} [MPa]."""
-    rows = [("ucs", a, 0.0, "peak_stress", jaeger_strength(a, 0.0, matrix[0.0], cw, phiw_deg))
-            for a in ANGLES]
-    rows += [("triaxial", a, 4.0, "peak_stress",
-              jaeger_strength(a, 4.0, matrix[4.0], cw, phiw_deg)) for a in TRIAXIAL_ANGLES]
-    return rows
+def jaeger_value(matrix, cw, phiw_deg):
+    """value(test, angle, confinement, quantity) of Jaeger's rock: a peak
+    stress [MPa] in UCS and biaxial tests, None for anything else; the matrix
+    between and beyond the confinements of ``matrix`` on its Mohr-Coulomb
+    envelope."""
+    c_ref, phi_ref = matrix_envelope(matrix)
+
+    def value(test, angle, conf, quantity):
+        if quantity != "peak_stress" or test not in ("ucs", "triaxial"):
+            return None
+        m = matrix[conf] if conf in matrix else mohr_coulomb_strength(conf, c_ref, phi_ref)
+        return jaeger_strength(angle, conf, m, cw, phiw_deg)
+    return value
+
+
+def rows_of(value, points):
+    """(test, angle, confinement, quantity, value) at ``points``."""
+    return [(t, a, c, q, value(t, a, c, q)) for t, a, c, q in points]
 
 
 def matrix_envelope(matrix):
@@ -96,11 +109,12 @@ def matrix_envelope(matrix):
     return mohr_coulomb([0.0, 4.0], [matrix[0.0], matrix[4.0]])[:2]
 
 
-def mclamore_gray_rows(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
-    """Jaeger's points (jaeger_rows) under McLamore and Gray's variation,
-    its constants chosen so that the envelope at 0 deg passes through
-    ``matrix`` and, at ``beta_min_deg``, the cohesion is ``c_ratio`` of that
-    envelope's and the friction angle ``phi_min_deg``."""
+def mclamore_gray_value(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
+    """value(test, angle, confinement, quantity) under McLamore and Gray's
+    variation, its constants chosen so that the envelope at 0 deg passes
+    through ``matrix`` and, at ``beta_min_deg``, the cohesion is ``c_ratio`` of
+    that envelope's and the friction angle ``phi_min_deg``: a peak stress [MPa]
+    in UCS and biaxial tests, None for anything else."""
     c_ref, phi_ref = matrix_envelope(matrix)
     tan_ref = math.tan(math.radians(phi_ref))
     # the weight at 0 deg, which the constants absorb
@@ -108,15 +122,22 @@ def mclamore_gray_rows(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
     c_drop = c_ref * (1.0 - c_ratio) / (1.0 - w0)
     tan_drop = (tan_ref - math.tan(math.radians(phi_min_deg))) / (1.0 - w0)
     c0, phi0 = c_ref + c_drop * w0, math.degrees(math.atan(tan_ref + tan_drop * w0))
-    return [(t, a, c, q, mclamore_gray_strength(a, c, c0, phi0, c_drop, tan_drop,
-                                                beta_min_deg, n))
-            for t, a, c, q, _ in jaeger_rows(matrix, 1.0, 0.0)]
+
+    def value(test, angle, conf, quantity):
+        if quantity != "peak_stress" or test not in ("ucs", "triaxial"):
+            return None
+        return mclamore_gray_strength(angle, conf, c0, phi0, c_drop, tan_drop, beta_min_deg, n)
+    return value
 
 
-def ti_rows(e_normal, e_parallel, shear, nu):
-    """The UCS tests' Young's modulus at every angle."""
-    return [("ucs", a, 0.0, "youngs_modulus", ti_modulus(a, e_normal, e_parallel, shear, nu))
-            for a in ANGLES]
+def ti_value(e_normal, e_parallel, shear, nu):
+    """value(test, angle, confinement, quantity) of the transversely isotropic
+    solid: a UCS test's Young's modulus [GPa], None for anything else."""
+    def value(test, angle, conf, quantity):
+        if (test, quantity) != ("ucs", "youngs_modulus"):
+            return None
+        return ti_modulus(angle, e_normal, e_parallel, shear, nu)
+    return value
 
 
 def continuum_sets(lab, noise=0.03, seed=0):
@@ -130,25 +151,37 @@ def continuum_sets(lab, noise=0.03, seed=0):
     cw, phiw = 9.0, 30.0
     mg_c_ratio, mg_phi_min, mg_beta_min = 0.7, 30.0, 60.0
     c_ref, phi_ref = matrix_envelope(matrix)
+    jaeger = jaeger_value(matrix, cw, phiw)
+    ti = ti_value(e_n, e_p, shear, nu)
+    mg = mclamore_gray_value(matrix, mg_c_ratio, mg_phi_min, mg_beta_min)
     return [
         dict(name="jaeger_plane_of_weakness", expected="weak_bedding",
              theory=(f"Jaeger's single plane of weakness: the lab's 0 deg strength as an "
                      f"isotropic matrix ({matrix[0.0]:g} MPa in UCS, {matrix[4.0]:g} MPa at "
                      f"4 MPa), a plane with c_w = {cw:g} MPa, phi_w = {phiw:g} deg"),
-             rows=noisy(jaeger_rows(matrix, cw, phiw), noise, seed)),
+             rows=noisy(rows_of(jaeger, STRENGTH_POINTS), noise, seed), value=jaeger),
         dict(name="transversely_isotropic", expected="foliation_stiffness",
              theory=(f"transversely isotropic elasticity: E across the foliation {e_n:g} GPa "
                      f"(the lab's), along it {e_p:g} GPa, nu {nu:g}, shear modulus on it "
                      f"{shear:.3g} GPa (0.6 x Saint-Venant's)"),
-             rows=noisy(ti_rows(e_n, e_p, shear, nu), noise, seed + 1)),
+             rows=noisy(rows_of(ti, [("ucs", a, 0.0, "youngs_modulus") for a in ANGLES]),
+                        noise, seed + 1), value=ti),
         dict(name="mclamore_gray_variation", expected="weak_bedding",
              theory=("McLamore and Gray's continuous variation: the lab's 0 deg envelope "
                      f"(c = {c_ref:.3g} MPa, phi = {phi_ref:.3g} deg), cohesion down to "
                      f"{mg_c_ratio:g} of it and phi to {mg_phi_min:g} deg at "
                      f"{mg_beta_min:g} deg, exponent 6"),
-             rows=noisy(mclamore_gray_rows(matrix, mg_c_ratio, mg_phi_min, mg_beta_min),
-                        noise, seed + 2)),
+             rows=noisy(rows_of(mg, STRENGTH_POINTS), noise, seed + 2), value=mg),
     ]
+
+
+def measured_again(s, test, angle, conf, quantities, specimens, noise, seed):
+    """``specimens`` rows per quantity at one point, each a specimen with its
+    own noise, as the set's theory makes them; [] where it says nothing
+    there."""
+    rows = [(test, angle, conf, q, v) for q in quantities
+            for v in [s["value"](test, angle, conf, q)] if v is not None]
+    return noisy([r for r in rows for _ in range(specimens)], noise, seed)
 
 
 def write_set(s, folder, noise, seed):

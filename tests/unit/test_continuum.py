@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.workflow.continuum import (ANGLES, TRIAXIAL_ANGLES, continuum_sets,
-                                         jaeger_strength, mclamore_gray_rows,
-                                         mclamore_gray_strength, mohr_coulomb_strength,
+from pipeline.workflow.continuum import (ANGLES, STRENGTH_POINTS, TRIAXIAL_ANGLES,
+                                         continuum_sets, jaeger_strength,
+                                         mclamore_gray_strength, mclamore_gray_value,
+                                         measured_again, mohr_coulomb_strength, rows_of,
                                          saint_venant_shear, ti_modulus)
 from pipeline.spec.envelope import mohr_coulomb
 
@@ -96,8 +97,28 @@ def test_mclamore_gray_dips_to_its_minimum_and_is_the_matrix_away_from_it():
         rel=1e-12)
     # the set's constants put its minimum where it was asked to be
     matrix = {0.0: 59.84, 4.0: 102.66}
-    rows = {(a, c): v for _, a, c, _, v in mclamore_gray_rows(matrix, 0.7, 30.0, 60.0)}
+    value = mclamore_gray_value(matrix, 0.7, 30.0, 60.0)
+    rows = {(a, c): v for _, a, c, _, v in rows_of(value, STRENGTH_POINTS)}
     c_ref = mohr_coulomb([0.0, 4.0], [59.84, 102.66])[0]
     assert rows[(60.0, 0.0)] == pytest.approx(mohr_coulomb_strength(0.0, 0.7 * c_ref, 30.0),
                                               rel=1e-12)
     assert rows[(90.0, 4.0)] == pytest.approx(102.66, rel=1e-12)
+
+
+def test_a_set_measures_again_where_its_theory_has_a_value():
+    """More specimens at a point come from the set's own theory: at 8 MPa the
+    Jaeger matrix is on the envelope through its 0 and 4 MPa strengths (no
+    slip across the layers); the TI set has a modulus only; each row a
+    specimen with its own noise."""
+    jaeger, ti, _ = continuum_sets(LAB, noise=0.0)
+    c, phi = mohr_coulomb([0.0, 4.0], [59.84, 102.66])[:2]
+    assert jaeger["value"]("triaxial", 0.0, 8.0, "peak_stress") == pytest.approx(
+        mohr_coulomb_strength(8.0, c, phi), rel=1e-12)
+    assert jaeger["value"]("ucs", 0.0, 0.0, "youngs_modulus") is None
+    rows = measured_again(ti, "ucs", 45.0, 0.0, ["youngs_modulus", "peak_stress"], 3, 0.0, 1)
+    assert [r[:4] for r in rows] == [("ucs", 45.0, 0.0, "youngs_modulus")] * 3
+    assert all(r[4] == pytest.approx(ti["value"]("ucs", 45.0, 0.0, "youngs_modulus"))
+               for r in rows)
+    drawn = [r[4] for r in measured_again(ti, "ucs", 45.0, 0.0, ["youngs_modulus"], 3, 0.03, 1)]
+    assert len(set(drawn)) == 3
+    assert measured_again(ti, "brazilian", 0.0, math.nan, ["tensile_strength"], 3, 0.03, 1) == []
