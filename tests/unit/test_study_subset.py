@@ -38,3 +38,17 @@ def test_triaxial_leaves_a_subset_without_confinement(study):
 def test_a_point_outside_the_grid_is_named(study, kwargs, needle):
     with pytest.raises(ValueError, match=needle):
         study.subset(**kwargs)
+
+
+def test_more_packings_keep_the_first_ones_and_add_others(study):
+    """The loop's --packings: the study's packings are the first of the new
+    ones, so a diagnosis on more packings reuses every task it ran."""
+    for layout in ("shared", "per_point"):
+        some = study.with_packing_layout(layout)
+        more = some.with_packings(2 * study.packings)
+        assert more.packings == 2 * study.packings
+        assert set(study_tasks(some)) < set(study_tasks(more))
+        assert len(study_tasks(more)) == 2 * len(study_tasks(some))
+    for bad in (0, 1001, 2.5):
+        with pytest.raises(ValueError, match="packings"):
+            study.with_packings(bad)
