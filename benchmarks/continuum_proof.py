@@ -24,6 +24,7 @@ from proof_args import calibrated_model, parser
 
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
+from pipeline.loop.plan import REPLICATES
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
 from pipeline.report.diagnosis_text import fitted_text, plan_text, sizes_text
 from pipeline.run.scheduler import open_client
@@ -93,7 +94,8 @@ def measured_next(s, diag, calibrated, client, csv, noise, seed):
         model = calibrated.with_packings(t["packings"])
     else:
         rows = measured_again(s, t["test"], t["angle_deg"], t["confinement_mpa"],
-                              t["quantities"], t.get("specimens", 3), noise, seed + 100)
+                              t["quantities"], t.get("specimens", REPLICATES), noise,
+                              seed + 100)
         if not rows:
             return dict(added=plan_text(t), verdict_after=None, turned=False,
                         why="the theory gives no value there")

@@ -131,10 +131,11 @@ def model_share_text(plan):
 
 def nothing_to_add_text(plan):
     """Why a plan recommends no test."""
-    n, k = plan["offered"], plan.get("repeated", 0)
+    n = plan["offered"]
     weighed = (f"{n} test point{'s' * (n != 1)} not yet measured (test x angle x "
                "confinement, on the grid and beyond it)")
     if "repeated" in plan:
+        k = plan["repeated"]
         weighed += (f", {k} measured point{'s' * (k != 1)} with more specimens and the "
                     "model on twice its packings")
     return (f"Nothing to add would {plan['criterion']}: of the {weighed}, none adds a "
