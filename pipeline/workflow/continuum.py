@@ -90,11 +90,20 @@ def jaeger_value(matrix, cw, phiw_deg):
     envelope."""
     c_ref, phi_ref = matrix_envelope(matrix)
 
+    def strength(angle, conf):
+        m = matrix[conf] if conf in matrix else mohr_coulomb_strength(conf, c_ref, phi_ref)
+        return jaeger_strength(angle, conf, m, cw, phiw_deg)
+    return peak_stress_value(strength)
+
+
+def peak_stress_value(strength):
+    """value(test, angle, confinement, quantity) of a strength theory
+    ``strength(angle, confinement)`` [MPa]: the peak stress of UCS and biaxial
+    tests, None for anything else (the theory says nothing there)."""
     def value(test, angle, conf, quantity):
         if quantity != "peak_stress" or test not in ("ucs", "triaxial"):
             return None
-        m = matrix[conf] if conf in matrix else mohr_coulomb_strength(conf, c_ref, phi_ref)
-        return jaeger_strength(angle, conf, m, cw, phiw_deg)
+        return strength(angle, conf)
     return value
 
 
@@ -123,11 +132,8 @@ def mclamore_gray_value(matrix, c_ratio, phi_min_deg, beta_min_deg, n=6):
     tan_drop = (tan_ref - math.tan(math.radians(phi_min_deg))) / (1.0 - w0)
     c0, phi0 = c_ref + c_drop * w0, math.degrees(math.atan(tan_ref + tan_drop * w0))
 
-    def value(test, angle, conf, quantity):
-        if quantity != "peak_stress" or test not in ("ucs", "triaxial"):
-            return None
-        return mclamore_gray_strength(angle, conf, c0, phi0, c_drop, tan_drop, beta_min_deg, n)
-    return value
+    return peak_stress_value(lambda angle, conf: mclamore_gray_strength(
+        angle, conf, c0, phi0, c_drop, tan_drop, beta_min_deg, n))
 
 
 def ti_value(e_normal, e_parallel, shear, nu):
