@@ -72,15 +72,29 @@ class Sigma:
         the estimates): the model part correlated as ``model_corr`` says."""
         total = self.sigma ** 2 if total is None else total
         model = self.model ** 2 if model is None else model
-        sm = np.sqrt(model)
         corr = np.eye(len(self.sigma)) if self.model_corr is None else self.model_corr
-        off = corr - np.eye(len(self.sigma))
-        cov = sm[..., :, None] * off * sm[..., None, :]
-        return cov + total[..., :, None] * np.eye(len(self.sigma))
+        return covariance(total, model, corr)
 
     def whitener(self):
         """W with W cov W' = I (the inverse of cov's Cholesky factor)."""
         return np.linalg.inv(np.linalg.cholesky(self.covariance()))
+
+
+def covariance(total, model, corr):
+    """(..., n, n) covariance of residuals whose variances are ``total``, of
+    which the model's part ``model`` errs correlated as ``corr`` (n, n) says."""
+    n = corr.shape[-1]
+    sm = np.sqrt(model)
+    cov = sm[..., :, None] * (corr - np.eye(n)) * sm[..., None, :]
+    return cov + total[..., :, None] * np.eye(n)
+
+
+def key_correlation(keys, rho):
+    """(n, n) correlation of the model's errors between the points named by
+    ``keys``: ``rho[key]`` between two points of one key, none across keys."""
+    n = len(keys)
+    return np.array([[1.0 if i == j else rho.get(keys[i], 0.0) if keys[i] == keys[j] else 0.0
+                      for j in range(n)] for i in range(n)])
 
 
 def effective_dof(dof, keys, counts, rho):
@@ -169,12 +183,10 @@ def residual_sigma(keys, model_mean, model_std, packings, measured, measured_std
     total = known + sum((var[c] * w for c, w in weights.items()), np.zeros(n))
     safe = np.where(total > 0, total, 1.0)
     inv = sum(float(np.mean(var[c] * w / safe)) ** 2 / dof[c] for c, w in weights.items())
-    corr = np.array([[1.0 if i == j else rho.get(keys[i], 0.0) if keys[i] == keys[j] else 0.0
-                      for j in range(n)] for i in range(n)])
     return Sigma(sigma=np.sqrt(total), model=np.sqrt(var_model),
                  measured=np.sqrt(total - var_model),
                  packing_scatter=np.sqrt([p_var.get(k, 0.0) for k in keys]) * np.abs(model_mean),
                  dof=1.0 / inv if inv > 0 else math.inf, known=known,
                  parts=tuple((var[c], dof[c], w, c[0] == "packings")
                              for c, w in weights.items()),
-                 model_corr=corr)
+                 model_corr=key_correlation(keys, rho))

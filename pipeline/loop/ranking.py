@@ -148,7 +148,7 @@ def rank(residual, sigma, cal_sens, candidates, bounds=None, noise=None, alpha=A
     # order is by the evidence, the tail of the misfit explained with q dof
     rows.sort(key=lambda r: log_tail(r["score"], r["dof"], nu) if r["score"] > 0 else 0.0)
     verdict = dict(points=len(y), calibration_parameters=int(p), misfit=ss0,
-                   dof=dof0, sigma_dof=nu, p_lack_of_fit=p_lof)
+                   dof=dof0, sigma_dof=nu, p_lack_of_fit=p_lof, level=alpha)
     decide(verdict, rows, alpha)
     return verdict, rows
 

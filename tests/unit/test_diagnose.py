@@ -5,7 +5,7 @@ remains'."""
 import numpy as np
 import pytest
 
-from pipeline.loop.ranking import projector, rank
+from pipeline.loop.ranking import ALPHA, projector, rank
 from pipeline.loop.verdict import UNDECIDED
 
 N = 35                      # e.g. 7 angles x 5 measured quantities
@@ -212,3 +212,19 @@ def test_an_extra_parameter_that_explains_nothing_costs_the_effect_nothing():
     assert pad["score"] == pytest.approx(one["score"], rel=1e-9)
     assert pad["p_value"] == pytest.approx(one["p_value"], rel=1e-9)
     assert pad["implied_change"][0] == pytest.approx(one["implied_change"][0], rel=1e-9)
+
+
+def test_the_verdict_records_the_level_it_was_decided_at():
+    """improve tests its re-run at the diagnosis' own level (1 %, or half
+    that beside a scatter test), so the verdict carries it: a lack of fit of
+    p is 'nothing is missing' at a level just below p, and not just above."""
+    rng, cal, cands = world(7)
+    sigma = np.full(N, 0.03)
+    residual = sigma * rng.normal(size=N)
+    verdict, _ = rank(residual, sigma, cal, cands)
+    assert verdict["level"] == ALPHA
+    p = verdict["p_lack_of_fit"]
+    for level in (p * 0.99, p * 1.01):
+        v, _ = rank(residual, sigma, cal, cands, alpha=level)
+        assert v["level"] == level
+        assert (v["verdict"] == "nothing is missing at this noise level") == (p > level)
