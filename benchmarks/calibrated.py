@@ -42,6 +42,33 @@ def require(resolution):
         sys.exit(2)
 
 
+def sweep_parser(doc, name, packings, **lists):
+    """The command line of a sweep over paired packings: a float list option
+    --key per ``lists`` entry (its default the value), --packings (default
+    ``packings``), --resolution, --workers and where its table and figure go
+    (results/quartz_schist/``name``.csv/.png)."""
+    import argparse
+    ap = argparse.ArgumentParser(description=doc,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    for key, default in lists.items():
+        ap.add_argument(f"--{key}", type=float, nargs="+", default=default)
+    ap.add_argument("--packings", type=int, nargs="+", default=packings)
+    ap.add_argument("--resolution", default="quick")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--csv", default=str(RESULTS / f"{name}.csv"))
+    ap.add_argument("--figure", default=str(RESULTS / f"{name}.png"))
+    return ap
+
+
+def check_sweep(ap, args):
+    """Exit 2 with one line, before any work, where the scatter over
+    packings cannot be had or the calibration is missing."""
+    if len(args.packings) < 2:
+        ap.exit(2, "error: --packings needs at least two packings (the scatter is "
+                "over packings)\n")
+    require(args.resolution)
+
+
 def run_jobs(one, jobs, workers, line):
     """[one(job) for job in jobs] on ``workers`` processes, in order, printing
     line(row) for each as it arrives."""

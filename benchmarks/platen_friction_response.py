@@ -9,13 +9,13 @@ Usage: python benchmarks/platen_friction_response.py [--frictions 0 0.1 0.2 0.3 
        [--slenderness 2 1] [--angles 0 60] [--packings 0 1 2] [--resolution quick]
        [--csv results/quartz_schist/platen_friction_response.csv] [--figure PNG]
 """
-import argparse
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from calibrated import RESULTS, require, run_jobs, study_and_material, write_rows
+from calibrated import (check_sweep, run_jobs, study_and_material, sweep_parser,
+                        write_rows)
 
 
 def _one(job):
@@ -77,23 +77,14 @@ def figure(rows, frictions, path):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--frictions", type=float, nargs="+", default=[0.0, 0.1, 0.2, 0.3, 0.5, 0.8])
-    ap.add_argument("--slenderness", type=float, nargs="+", default=[2.0, 1.0])
-    ap.add_argument("--angles", type=float, nargs="+", default=[0.0, 60.0])
-    ap.add_argument("--packings", type=int, nargs="+", default=[0, 1, 2])
-    ap.add_argument("--resolution", default="quick")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--csv", default=str(RESULTS / "platen_friction_response.csv"))
-    ap.add_argument("--figure", default=str(RESULTS / "platen_friction_response.png"))
+    ap = sweep_parser(__doc__, "platen_friction_response", [0, 1, 2],
+                      frictions=[0.0, 0.1, 0.2, 0.3, 0.5, 0.8],
+                      slenderness=[2.0, 1.0],
+                      angles=[0.0, 60.0])
     args = ap.parse_args()
     if min(args.frictions) < 0 or max(args.frictions) > 1:
         ap.exit(2, "error: --frictions must lie in [0, 1]\n")
-    if len(args.packings) < 2:
-        ap.exit(2, "error: --packings needs at least two packings (the scatter is "
-                "over packings)\n")
-    require(args.resolution)
+    check_sweep(ap, args)
     frictions = sorted(set(args.frictions))
     jobs = [(args.resolution, f, s, a, p) for s in args.slenderness for a in args.angles
             for p in args.packings for f in frictions]

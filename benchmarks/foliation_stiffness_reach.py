@@ -1,0 +1,116 @@
+"""How far the foliation_stiffness effect can bend the calibrated quartz
+schist's Young's modulus against the layering angle: E(angle) / E(0 deg) of
+UCS tests over a grid of its parameters (each packing run at every grid point,
+paired), beside a transversely isotropic solid's curve. Shows which shapes of
+E(angle) the effect can reach at all, so that a diagnosis against such data is
+read against the effect's reach and not only its statistics.
+
+Usage: python benchmarks/foliation_stiffness_reach.py [--anisotropy 1 2 4]
+       [--shear 1 0.3 0.05] [--angles 0 30 45 60 90] [--packings 0 1]
+       [--resolution quick] [--csv results/quartz_schist/foliation_stiffness_reach.csv]
+       [--figure PNG]
+"""
+from pathlib import Path
+
+import numpy as np
+
+from calibrated import (check_sweep, run_jobs, study_and_material, sweep_parser,
+                        write_rows)
+
+EFFECT = "foliation_stiffness"
+
+
+def _one(job):
+    from dem_core.model import Model
+    from pipeline.run.experiment import run
+    resolution, anisotropy, shear, angle, packing = job
+    study, material = study_and_material(resolution)
+    values = {"anisotropy_ratio": anisotropy, "shear_ratio": shear}
+    rec, _ = run(study.spec("ucs", angle, 0.0, packing), Model.of(material, {EFFECT: values}))
+    return dict(anisotropy_ratio=anisotropy, shear_ratio=shear, angle=angle, packing=packing,
+                modulus_gpa=rec["youngs_modulus_gpa"], peak_mpa=rec["peak_stress_mpa"],
+                steps=rec["steps"], wall_s=rec["wall_time_s"])
+
+
+def ratios(rows):
+    """{(anisotropy, shear): (angles, mean, std)} of E(angle) / E(0 deg), each
+    packing divided by its own 0 deg modulus (paired), over packings."""
+    out = {}
+    for key in sorted({(r["anisotropy_ratio"], r["shear_ratio"]) for r in rows}):
+        by = {(r["angle"], r["packing"]): r["modulus_gpa"] for r in rows
+              if (r["anisotropy_ratio"], r["shear_ratio"]) == key}
+        angles = sorted({a for a, _ in by})
+        packings = sorted({p for _, p in by})
+        rel = np.array([[by[(a, p)] / by[(angles[0], p)] for p in packings] for a in angles])
+        out[key] = (np.array(angles), rel.mean(1), rel.std(1, ddof=1))
+    return out
+
+
+def theory(angles):
+    """E(angle) / E(0) of the continuum proof's transversely isotropic solid
+    (E along the foliation twice E across it, nu 0.25, the shear modulus on
+    it 0.6 of Saint-Venant's)."""
+    from pipeline.workflow.continuum import saint_venant_shear, ti_modulus
+    e_n, nu = 1.0, 0.25
+    e_p = 2.0 * e_n
+    g = 0.6 * saint_venant_shear(e_n, e_p, nu)
+    return np.array([ti_modulus(a, e_n, e_p, g, nu) for a in angles])
+
+
+def figure(table, path):
+    from pipeline.report.canvas import new_figure, save
+    fig = new_figure(figsize=(6.4, 4.2))
+    ax = fig.subplots()
+    fine = np.linspace(0.0, 90.0, 91)
+    ax.plot(fine, theory(fine), "k-", lw=2, label="transversely isotropic solid "
+            "(E_p = 2 E_n, G = 0.6 Saint-Venant)")
+    for i, ((a, s), (angles, mean, std)) in enumerate(table.items()):
+        ax.errorbar(angles, mean, std, marker="o", ms=3, capsize=2, color=f"C{i % 10}",
+                    ls="-" if s == 1.0 else "--", label=f"anisotropy {a:g}, shear {s:g}")
+    ax.set_xlabel("layering angle [deg]")
+    ax.set_ylabel("E(angle) / E(0 deg) [1]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6, ncol=2)
+    ax.set_title(f"Quartz schist (quick calibration) with {EFFECT}: reach of E(angle) "
+                 "(mean +- std over packings)", fontsize=8)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def main():
+    ap = sweep_parser(__doc__, "foliation_stiffness_reach", [0, 1],
+                      anisotropy=[1.0, 2.0, 4.0],
+                      shear=[1.0, 0.3, 0.05],
+                      angles=[0.0, 30.0, 45.0, 60.0, 90.0])
+    args = ap.parse_args()
+    from dem_core.effects import get
+    for name, vals in (("anisotropy_ratio", args.anisotropy), ("shear_ratio", args.shear)):
+        p = next(q for q in get(EFFECT).parameters if q.name == name)
+        try:
+            [p.check(v, f"--{name.split('_')[0]}") for v in vals]
+        except ValueError as err:
+            ap.exit(2, f"error: {err}\n")
+    if 0.0 not in args.angles:
+        ap.exit(2, "error: --angles must include 0 (the moduli are relative to 0 deg)\n")
+    check_sweep(ap, args)
+    jobs = [(args.resolution, a, s, angle, p) for a in args.anisotropy for s in args.shear
+            for p in args.packings for angle in sorted(set(args.angles))]
+    rows = run_jobs(_one, jobs, args.workers, lambda row: (
+        f"anisotropy {row['anisotropy_ratio']:4.2f} shear {row['shear_ratio']:4.2f} "
+        f"{row['angle']:4.0f} deg packing {row['packing']}: E {row['modulus_gpa']:6.2f} GPa, "
+        f"peak {row['peak_mpa']:7.2f} MPa, {row['wall_s']:5.1f} s"))
+    write_rows(rows, args.csv)
+    table = ratios(rows)
+    angles = next(iter(table.values()))[0]
+    print("\nE(angle) / E(0 deg), mean +- std over packings, at " +
+          ", ".join(f"{a:g}" for a in angles) + " deg")
+    print("theory: " + ", ".join(f"{v:.3f}" for v in theory(angles)))
+    for (a, s), (_, mean, std) in table.items():
+        print(f"anisotropy {a:g}, shear {s:g}: " +
+              ", ".join(f"{m:.3f} +- {d:.3f}" for m, d in zip(mean, std)))
+    figure(table, Path(args.figure))
+    print(f"wrote {args.csv} and {args.figure}")
+
+
+if __name__ == "__main__":
+    main()
