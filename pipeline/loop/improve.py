@@ -7,9 +7,10 @@ from scipy import optimize
 
 from dem_core.effects import get
 from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evaluate,
-                                    trial_settings)
+                                    noise_key, trial_settings)
+from pipeline.loop.noise import covariance, key_correlation
 from pipeline.loop.profile import PROBES, profile
-from pipeline.loop.ranking import errors, joint, projector
+from pipeline.loop.ranking import errors, joint, projector, tail
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import knob_range, scaled_material
@@ -128,6 +129,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                             draws=lambda x: run(x)[2]),
                     parameter=params[0].name)
     values = np.clip(best_x[:q], lo[:q], hi[:q])
+    # the knobs and the effect's parameters the fit moved, as many as the data see
+    left = None if kept_start else rerun_lack_of_fit(
+        best_r * sigma, residual_covariance(diagnosis, rows), diagnosis["verdict"],
+        int(np.linalg.matrix_rank(jac[:, free])))
     return dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
                 value_se={p.name: float(e) for p, e in zip(params, se)},
                 correlation=corr.tolist(), profile=prof,
@@ -138,8 +143,34 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                 rel_error_after=(best_r * sigma / measured).tolist(),
                 z_after=best_r.tolist(),
                 evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
-                kept_start=kept_start,
+                kept_start=kept_start, lack_of_fit_after=left,
                 sized_by="the scatter between specimens" if by_scatter else "the means")
+
+
+def rerun_lack_of_fit(residual, cov, verdict, fitted):
+    """The lack-of-fit test of the re-run fit's ``residual`` (model -
+    measured) with the diagnosis' covariance ``cov`` of the residuals, as the
+    diagnosis tests the linearised one (``verdict``: its verdict): ``fitted``
+    parameters (knobs and the effect's) use up degrees of freedom, the sigmas
+    are estimated on its sigma_dof (F), at its level (the means'). {misfit,
+    dof, p_value, within_noise}; None where nothing is left to test."""
+    dof = len(residual) - fitted
+    if dof < 1:
+        return None
+    ss = float(residual @ np.linalg.solve(cov, residual))
+    p = tail(ss, dof, verdict["sigma_dof"])
+    return dict(misfit=ss, dof=dof, p_value=p, within_noise=bool(p > verdict["level"]))
+
+
+def residual_covariance(diagnosis, rows):
+    """The covariance of the residuals at the diagnosis' points (``rows``
+    their measurements), as the diagnosis weighed them: its sigmas, and where
+    the model's packings are shared, the model parts of one test and
+    quantity correlated as it measured."""
+    keys = [" ".join(noise_key(m)) for m in rows]
+    model = np.array([p["sigma_model"] for p in diagnosis["points"]])
+    return covariance(np.array(diagnosis["sigma"]) ** 2, model ** 2, key_correlation(
+        keys, diagnosis["verdict"].get("packing_correlation", {})))
 
 
 def parameter_errors(jac, q):

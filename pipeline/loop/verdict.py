@@ -50,3 +50,22 @@ def decide(verdict, rows, alpha):
     else:
         verdict.update(verdict="structure remains that no candidate explains", effect=None)
     return verdict
+
+
+def loop_answer(diagnosis, improved):
+    """The loop's answer after the diagnosis and improve of its leading
+    candidate: the diagnosis' verdict, except where that says structure
+    remains and the candidate, re-run and fitted, leaves a misfit within the
+    noise (improve's lack_of_fit_after). The diagnosis scales an effect's
+    signature linearly from one trial setting, far from the off-value; a
+    response that curves (a soft foliation shear) explains less there than
+    re-run. The knobs' signatures are small steps, so their linearisation is
+    not what is in doubt."""
+    v = diagnosis["verdict"]
+    left = improved.get("lack_of_fit_after")
+    lead = diagnosis["ranking"][0]["effect"] if diagnosis["ranking"] else None
+    if (v["verdict"] == NOTHING or v.get("effect") or improved["effect"] != lead
+            or left is None or not left["within_noise"]):
+        return v["verdict"]
+    return (f"missing effect: {lead} (re-run, it leaves the misfit within the noise, "
+            f"p = {left['p_value']:.2g}; its linearised signature did not)")

@@ -10,7 +10,7 @@ from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            probes_text, profile_text, scatter_lines,
+                                            probes_text, profile_text, rerun_text, scatter_lines,
                                             screening_lines, sigma_text, sizes_text,
                                             unmeasured_lines, verdict_text)
 from pipeline.spec.measurements import shape_text
@@ -220,12 +220,15 @@ def write_improve_report(res, folder):
                        "re-fitted, has risen by 1 and by twice what re-running the same "
                        "packings scatters it (where it departs from +- 1 s.e., the response "
                        f"is not linear in the size). Re-runs: {probes_text(res['profile'])}.")
+    rerun = rerun_text(res)
     lines = ["", f"## What was added: {effect}", "", fitted,
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "
              f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "
              f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests run, "
-             f"{res['runs_cached']} from the task cache).",
+             f"{res['runs_cached']} from the task cache)."
+             + (f" The {rerun} (the diagnosis' verdict above comes from the linearised "
+                "signatures; this test re-ran the effect)." if rerun else ""),
              "", "![error fall](error_fall.png)", "", "![before](before.png) "
              "![after](after.png)", "",
              "| test | angle [deg] | confinement [MPa] | quantity | error before | error after |",

@@ -167,6 +167,20 @@ def fitted_text(res):
                    [res["value_se"][n] for n in names], res["correlation"])
 
 
+def rerun_text(res):
+    """The re-run fit's own lack of fit in words, or None where improve
+    has none (the model without the effect kept, or no degree of freedom
+    left to test)."""
+    left = res.get("lack_of_fit_after")
+    if left is None:
+        return None
+    said = ("within the noise: the effect explains the misfit" if left["within_noise"]
+            else "structure remains after the re-run")
+    return (f"lack of fit after the re-run: weighted misfit {left['misfit']:.1f} on "
+            f"{left['dof']} degrees of freedom (knobs and the effect's fitted parameters "
+            f"counted), p = {left['p_value']:.2g}: {said}")
+
+
 def profile_text(res):
     """improve's 68 % profile interval of the effect's first parameter, e.g.
     "68 % profile interval of friction from re-runs: 0.13 to 1 (the end of its

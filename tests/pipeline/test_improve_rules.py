@@ -47,7 +47,9 @@ def _as_runs(label, mean):
 def _diagnosis(implied, signature):
     return dict(ranking=[dict(effect="platen_friction",
                               parameters=[dict(name="friction", implied_value=implied)])],
-                sigma=SIGMA.tolist(), residual=BEFORE.tolist(), points=[{}] * 3,
+                sigma=SIGMA.tolist(), residual=BEFORE.tolist(),
+                points=[dict(sigma_model=0.0)] * 3,
+                verdict=dict(sigma_dof=np.inf, level=0.01),
                 effect_sensitivity={"platen_friction": [signature.tolist()]},
                 knob_sensitivity=[KNOB.tolist()])
 
@@ -77,6 +79,10 @@ def test_the_fit_starts_from_the_better_start_and_finds_the_size(tiny_study, mea
     assert calls[:2] == [0.9, 0.5] and not res["kept_start"]
     assert res["values"]["friction"] == pytest.approx(0.4, abs=0.01)
     assert res["weighted_rmse_after"] < 0.05 * res["weighted_rmse_before"]
+    # 3 points, the E knob and the friction fitted: one degree of freedom left
+    after = res["lack_of_fit_after"]
+    assert after["dof"] == 1 and after["within_noise"]
+    assert after["misfit"] == pytest.approx(3 * res["weighted_rmse_after"] ** 2)
 
 
 def test_parameter_errors_are_the_inverse_information_with_the_knobs_free():
@@ -228,3 +234,44 @@ def test_no_profile_is_drawn_when_asked_for_none(tiny_study, measurements, monke
                                  knobs=["emod_scale"], diagnosis=_diagnosis(0.9, helps),
                                  probes=0)
     assert res["profile"] is None and res["evaluations"] == len(set(calls))
+
+
+def test_the_rerun_lack_of_fit_counts_what_was_fitted_and_the_sigmas_dof():
+    from scipy import stats
+    sigma = np.array([1.0, 2.0, 0.5, 1.0, 4.0, 1.0, 2.0, 1.0])
+    r = 1.5 * sigma                                # misfit 18
+    cov = np.diag(sigma ** 2)
+    verdict = dict(sigma_dof=np.inf, level=0.01)
+    known = improve_module.rerun_lack_of_fit(r, cov, verdict, 5)
+    assert known["dof"] == 3 and known["misfit"] == pytest.approx(18.0)
+    assert known["p_value"] == pytest.approx(stats.chi2.sf(18.0, 3), rel=1e-12)
+    assert not known["within_noise"]               # p 4e-4
+    estimated = improve_module.rerun_lack_of_fit(r, cov, dict(verdict, sigma_dof=12.0), 5)
+    assert estimated["p_value"] == pytest.approx(stats.f.sf(6.0, 3, 12.0), rel=1e-12)
+    # p 0.0074: beyond the noise at 1 %, within it at the 0.5 % the means get
+    # beside a scatter test
+    r12 = np.sqrt(12.0 / 8) * sigma
+    assert not improve_module.rerun_lack_of_fit(r12, cov, verdict, 5)["within_noise"]
+    assert improve_module.rerun_lack_of_fit(r12, cov, dict(verdict, level=0.005),
+                                            5)["within_noise"]
+    assert improve_module.rerun_lack_of_fit(r, cov, verdict, 8) is None
+
+
+def test_shared_packings_correlate_the_residuals_of_one_test_and_quantity(tmp_path):
+    """Two UCS peaks on the same packings, their model parts correlated by 0.5,
+    and a Brazilian: the covariance carries rho sm_i sm_j between the peaks
+    only, and a residual of (1, 1) at unit sigmas weighs 2 / (1 + rho s^2)."""
+    path = tmp_path / "m.csv"
+    path.write_text("test,angle_deg,confinement_mpa,quantity,value,std\n"
+                    "ucs,0,0,peak_stress,60,\nucs,45,0,peak_stress,40,\n"
+                    "brazilian,0,,tensile_strength,6.6,\n")
+    rows = load_measurements(path)
+    diagnosis = dict(sigma=[1.0, 1.0, 1.0],
+                     points=[dict(sigma_model=0.8), dict(sigma_model=0.6), dict(sigma_model=0.5)],
+                     verdict=dict(packing_correlation={"ucs peak_stress": 0.5}))
+    cov = improve_module.residual_covariance(diagnosis, rows)
+    assert cov == pytest.approx(np.array([[1.0, 0.24, 0.0], [0.24, 1.0, 0.0],
+                                          [0.0, 0.0, 1.0]]), rel=1e-12)
+    left = improve_module.rerun_lack_of_fit(np.array([1.0, 1.0, 0.0]), cov,
+                                            dict(sigma_dof=np.inf, level=0.01), 1)
+    assert left["misfit"] == pytest.approx(2.0 / 1.24, rel=1e-12)

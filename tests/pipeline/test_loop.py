@@ -149,6 +149,12 @@ def test_the_improve_command_writes_before_and_after(hidden_friction, work):
     # the diagnosis above wrote the report; improve adds what was added and the error fall
     assert "**Verdict:" in report and "## What was added: platen_friction" in report
     assert "68 % profile interval of friction from re-runs: " in report
+    # the re-run is tested as the diagnosis tests the linearised fit: its
+    # misfit, whitened with the shared packings' correlation, on the points
+    # left after the knobs and the friction
+    left = out["lack_of_fit_after"]
+    assert left["misfit"] > 0 and 1 <= left["dof"] <= 12 - 2 and 0 < left["p_value"] <= 1
+    assert "lack of fit after the re-run: " in report
     assert report.count("## What was added") == 1 and "![error fall](error_fall.png)" in report
     assert len(out["figures"]) == 3
 
