@@ -1,7 +1,8 @@
 """The diagnosis loop on measurements from continuum theory (pipeline.workflow.
 continuum), not from the engine: each set written, diagnosed against the
-calibrated model and improved with the top-ranked effect; its verdict set
-against the one the theory implies.
+calibrated model and improved with the top-ranked effect of its last
+diagnosis; the loop's answer (pipeline.loop.verdict.loop_answer) set against
+the one the theory implies.
 
 When a set's verdict is not the expected one and the diagnosis recommends
 something to add, that is done and the set diagnosed again: more specimens
@@ -25,6 +26,7 @@ from proof_args import calibrated_model, parser
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
 from pipeline.loop.plan import REPLICATES
+from pipeline.loop.verdict import loop_answer
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
 from pipeline.report.diagnosis_text import fitted_text, plan_text, sizes_text
 from pipeline.run.scheduler import open_client
@@ -50,17 +52,21 @@ def run_set(s, calibrated, client, folder, noise, seed):
     wall = time.perf_counter() - t0
     write_diagnosis_report(diag, folder / s["name"], csv.name, calibrated)
     t0 = time.perf_counter()
-    after = measured_next(s, diag, calibrated, client, csv, noise, seed)
+    after, follow = measured_next(s, diag, calibrated, client, csv, noise, seed)
     wall_next = time.perf_counter() - t0
     if after:
         print(f"{s['name']}: {diag['verdict']['verdict']}; {after['added']}: "
               f"{after['verdict_after']}", file=sys.stderr, flush=True)
-    top = diag["ranking"][0]
+    # improve the leading candidate of the last diagnosis, on what it compared
+    model, last_measured, last, last_folder = follow or (calibrated, measured, diag,
+                                                         folder / s["name"])
+    top = last["ranking"][0]
     t0 = time.perf_counter()
-    imp = improve(calibrated, measured, top["effect"], client, folder.parent / "tasks",
-                  diagnosis=diag, progress=True)
-    wall += time.perf_counter() - t0
-    write_improve_report(imp, folder / s["name"])
+    imp = improve(model, last_measured, top["effect"], client, folder.parent / "tasks",
+                  diagnosis=last, progress=True)
+    wall_improve = time.perf_counter() - t0
+    write_improve_report(imp, last_folder)
+    answer = loop_answer(last, imp)
     expected = next(r for r in diag["ranking"] if r["effect"] == s["expected"])
     return dict(name=s["name"], theory=s["theory"], expected=s["expected"],
                 verdict=diag["verdict"]["verdict"],
@@ -71,11 +77,14 @@ def run_set(s, calibrated, client, folder, noise, seed):
                 ranking=[(r["effect"], r["score"], r["p_value"], r["verdict"])
                          for r in diag["ranking"]],
                 improved=fitted_text(imp), kept_start=imp["kept_start"],
+                improved_on="the diagnosis after the plan" if follow else "the diagnosis",
                 rmse_before=imp["weighted_rmse_before"],
                 rmse_after=imp["weighted_rmse_after"],
-                got_expected=diag["verdict"]["verdict"] == f"missing effect: {s['expected']}",
+                lack_of_fit_after=imp["lack_of_fit_after"], answer=answer,
+                got_expected=answer.startswith(f"missing effect: {s['expected']}"),
                 runs=diag["runs_computed"] + imp["runs_computed"],
-                tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)), wall_s=wall,
+                tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)),
+                wall_s=wall, wall_improve_s=wall_improve,
                 measured_next=after and dict(after, wall_s=wall_next))
 
 
@@ -83,11 +92,12 @@ def measured_next(s, diag, calibrated, client, csv, noise, seed):
     """Where the verdict is not the expected one, the first thing the plan
     recommends, done (more specimens or a new test from the theory, with
     noise seeds of their own; or the model on more packings), and the set
-    diagnosed again: a dict, or None when the verdict is right or the plan
-    empty."""
+    diagnosed again: (a dict of what was done and found, (model, measurements,
+    diagnosis, report folder) of the new diagnosis), or (None, None) when the
+    verdict is right or the plan empty."""
     plan = diag["next_tests"]
     if diag["verdict"]["verdict"] == f"missing effect: {s['expected']}" or not plan["tests"]:
-        return None
+        return None, None
     t = plan["tests"][0]
     model, both = calibrated, csv
     if t["kind"] == "packings":
@@ -98,20 +108,21 @@ def measured_next(s, diag, calibrated, client, csv, noise, seed):
                               seed + 100)
         if not rows:
             return dict(added=plan_text(t), verdict_after=None, turned=False,
-                        why="the theory gives no value there")
+                        why="the theory gives no value there"), None
         extra = write_csv(rows, csv.with_name(f"{s['name']}_added.csv"),
                           f"{plan_text(t)}, made by the set's theory: {s['theory']}; relative "
                           f"noise {noise:g}, seed {seed + 100}")
         both = with_rows_of(csv, extra, csv.with_name(f"{s['name']}_and_added.csv"))
-    after = diagnose(model, load_measurements(both), client, csv.parent.parent / "tasks",
-                     progress=True)
-    write_diagnosis_report(after, csv.parent / f"{s['name']}_measured_next", both.name, model)
+    measured = load_measurements(both)
+    after = diagnose(model, measured, client, csv.parent.parent / "tasks", progress=True)
+    out = csv.parent / f"{s['name']}_measured_next"
+    write_diagnosis_report(after, out, both.name, model)
     return dict(added=plan_text(t), criterion=plan["criterion"],
                 expected_rise=t["lack_of_fit_rise"], verdict_after=after["verdict"]["verdict"],
                 p_lack_of_fit_after=after["verdict"]["p_lack_of_fit"],
                 top_after=after["ranking"][0]["effect"],
                 turned=after["verdict"]["verdict"] == f"missing effect: {s['expected']}",
-                runs=after["runs_computed"])
+                runs=after["runs_computed"]), (model, measured, after, out)
 
 
 def summary_markdown(cases, design, noise):
@@ -119,17 +130,26 @@ def summary_markdown(cases, design, noise):
              f"Model: {design.name}, {design.resolution} resolution, {design.packings} "
              f"packings; {noise:g} relative noise. Each set is made by a published theory, "
              "not by the engine (pipeline/workflow/continuum.py).", "",
+             "The loop's answer is the diagnosis' verdict, except where that says "
+             "structure remains and the leading candidate, re-run and fitted by improve, "
+             "leaves the misfit within the noise (pipeline.loop.verdict.loop_answer). "
+             "Improve runs on the last diagnosis: the one after the plan's recommendation "
+             "where that was followed (below).", "",
              "| set | expected | verdict | expected effect ranked | its sizes | "
-             "weighted RMSE before -> after improve (top effect) | loop tests (run now) | "
-             "loop wall |",
-             "|---|---|---|---|---|---|---|---|"]
+             "weighted RMSE before -> after improve (top effect) | lack of fit after the "
+             "re-run | loop's answer | loop tests (run now) | loop wall |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
+        left = c.get("lack_of_fit_after")
+        rerun = (f"{left['misfit']:.1f} on {left['dof']} dof, p {left['p_value']:.2g}"
+                 if left else "-")
         lines.append(f"| {c['name']} | {c['expected']} | {c['verdict']} | "
                      f"{c['expected_rank']} ({c['expected_verdict']}) | "
                      f"{c['expected_sizes']} | {c['rmse_before']:.2f} -> "
-                     f"{c['rmse_after']:.2f} ({c['top']}: {c['improved']}) | "
-                     f"{c['tests']} ({c['runs']}) | "
-                     f"{c['wall_s'] / 60:.1f} min |")
+                     f"{c['rmse_after']:.2f} ({c['top']}: {c['improved']}; on "
+                     f"{c.get('improved_on', 'the diagnosis')}) | {rerun} | "
+                     f"{c.get('answer', c['verdict'])} | {c['tests']} ({c['runs']}) | "
+                     f"{(c['wall_s'] + c.get('wall_improve_s', 0.0)) / 60:.1f} min |")
     lines += [""] + [f"- {c['name']}: {c['theory']}." for c in cases]
     followed = [c for c in cases if c.get("measured_next")]
     if followed:
