@@ -4,10 +4,11 @@ calibrated model and improved with the top-ranked effect of its last
 diagnosis; the loop's answer (pipeline.loop.verdict.loop_answer) set against
 the one the theory implies.
 
-When a set's verdict is not the expected one and the diagnosis recommends
-something to add, that is done and the set diagnosed again: more specimens
-or a new test made by the set's theory (each specimen its own noise draw),
-or the model on more packings.
+When a set's verdict is not the expected one, or is and leaves a parameter of
+the effect undetermined, and the diagnosis recommends something to add, that
+is done and the set diagnosed again: more specimens or a new test made by the
+set's theory (each specimen its own noise draw), or the model on more
+packings.
 
 Writes <results>/<study>/continuum_proof/: each set's CSV, its diagnosis report
 folder (and <set>_measured_next/ where the recommendation was followed),
@@ -96,7 +97,8 @@ def measured_next(s, diag, calibrated, client, csv, noise, seed):
     diagnosis, report folder) of the new diagnosis), or (None, None) when the
     verdict is right or the plan empty."""
     plan = diag["next_tests"]
-    if diag["verdict"]["verdict"] == f"missing effect: {s['expected']}" or not plan["tests"]:
+    right = diag["verdict"]["verdict"] == f"missing effect: {s['expected']}"
+    if (right and not plan.get("sized")) or not plan["tests"]:
         return None, None
     t = plan["tests"][0]
     model, both = calibrated, csv
@@ -122,7 +124,18 @@ def measured_next(s, diag, calibrated, client, csv, noise, seed):
                 p_lack_of_fit_after=after["verdict"]["p_lack_of_fit"],
                 top_after=after["ranking"][0]["effect"],
                 turned=after["verdict"]["verdict"] == f"missing effect: {s['expected']}",
+                sized=plan.get("sized") and dict(
+                    name=plan["sized"], before=parameter_of(diag, s["expected"], plan["sized"]),
+                    after=parameter_of(after, s["expected"], plan["sized"])),
                 runs=after["runs_computed"]), (model, measured, after, out)
+
+
+def parameter_of(diagnosis, effect, name):
+    """(implied value, its s.e., determined) of ``effect``'s parameter
+    ``name`` in ``diagnosis``."""
+    row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
+    p = next(q for q in row["parameters"] if q["name"] == name)
+    return p["implied_value"], p["implied_se"], p["determined"]
 
 
 def summary_markdown(cases, design, noise):
@@ -153,19 +166,31 @@ def summary_markdown(cases, design, noise):
     lines += [""] + [f"- {c['name']}: {c['theory']}." for c in cases]
     followed = [c for c in cases if c.get("measured_next")]
     if followed:
-        lines += ["", "## Where the verdict was not the expected one: what the plan "
-                  "recommended, done", "",
+        lines += ["", "## Where the verdict was not the expected one, or a parameter of the "
+                  "expected effect was not determined: what the plan recommended, done", "",
                   "| set | verdict | recommended (criterion) | diagnosed again | "
-                  "right verdict | virtual tests run | wall |", "|---|---|---|---|---|---|---|"]
+                  "right verdict | the parameter sized: before -> after | virtual tests run | "
+                  "wall |", "|---|---|---|---|---|---|---|---|"]
         for c in followed:
             m = c["measured_next"]
             again = (f"{m['verdict_after']} (lack of fit p {m['p_lack_of_fit_after']:.2g})"
                      if m["verdict_after"] else m["why"])
             lines.append(f"| {c['name']} | {c['verdict']} | {m['added']} ({m.get('criterion')}; "
                          f"expected lack-of-fit rise {m.get('expected_rise', 0):.1f}) | "
-                         f"{again} | {'yes' if m['turned'] else 'no'} | {m.get('runs', 0)} | "
+                         f"{again} | {'yes' if m['turned'] else 'no'} | "
+                         f"{sized_text(m.get('sized'))} | {m.get('runs', 0)} | "
                          f"{m['wall_s'] / 60:.1f} min |")
     return "\n".join(lines) + "\n"
+
+
+def sized_text(sized):
+    """"joint_friction 1.34 +- 0.3 (not determined) -> 0.62 +- 0.1", or "-"."""
+    if not sized:
+        return "-"
+
+    def one(value, se, determined):
+        return f"{value:.3g} +- {se:.2g}" + ("" if determined else " (not determined)")
+    return f"{sized['name']} {one(*sized['before'])} -> {one(*sized['after'])}"
 
 
 def main():

@@ -273,7 +273,7 @@ def planned(study, result, ev, variants, trials, steps):
     on the study's first packing, for the model, its knobs (``steps``: {knob:
     the log step of its sensitivity}) and the three leading candidates (the
     vectors pipeline.loop.plan.next_tests takes)."""
-    cols = leading(result["ranking"])
+    cols = leading(result["ranking"], result["verdict"])
     points = result["points"]
     tests = planned_tests(points, study.confinements_mpa)
     rows = [Measurement(t, a, c, q, math.nan, math.nan, 0, slenderness=s)

@@ -34,7 +34,9 @@ Things a test can do:
 
 - shrink the standard error of the leading candidate's size (its first
   parameter, fitted jointly with the knobs): the information the test adds
-  to the linearised fit, x x' / sigma^2 per quantity;
+  to the linearised fit, x x' / sigma^2 per quantity; of a named effect, with
+  every one of its parameters free, and where one of them these data do not
+  determine, that one's (so that it can be sized);
 - separate the two leading candidates: each fitted with the knobs, the two
   predict different values at the new point; ((pred_1 - pred_2) / sigma)^2
   is the chi-square by which the test would tell them apart (Atkinson and
@@ -51,14 +53,16 @@ noise level but the leading candidate is significant on its own, by the
 lack of fit it would add (the test most likely to decide the case); when
 nothing is missing and no candidate stands out, by the mean relative gain in
 the standard errors of the three leading candidates' sizes (a test that
-could reveal any of them); when an effect is named, by its standard error.
+could reveal any of them); when an effect is named, by its standard error, or
+by that of its first parameter these data do not determine. A rival to
+separate from explains the misfit, or part of it, in its own right.
 """
 import math
 
 import numpy as np
 
 from pipeline.loop.ranking import ALPHA
-from pipeline.loop.plan_points import candidates, predicted_row, quantities_of
+from pipeline.loop.plan_points import candidates, interpolated, quantities_of
 from pipeline.spec.points import SLENDERNESS
 
 SHOWN = 3
@@ -72,13 +76,24 @@ NEGLIGIBLE_CHI2 = 0.1
 NEGLIGIBLE_GAIN = 1e-3
 
 
-def leading(ranking, k=3):
-    """{effect: the columns its size is scored on} of the ``k`` leading
-    candidates, or {} when the first has no size."""
+def leading(ranking, verdict, k=3):
+    """{effect: its columns the plan weighs} of the ``k`` leading candidates:
+    those its size is scored on, and every one of the effect the ``verdict``
+    names (so that a parameter these data do not determine can be sized);
+    {} when the first has no size."""
     if not ranking or not ranking[0]["determined"][0]:
         return {}
-    return {r["effect"]: [j for j, d in enumerate(r["determined"]) if d] or [0]
-            for r in ranking[:k]}
+    return {r["effect"]: list(range(len(r["determined"])))
+            if r["effect"] == verdict.get("effect") else
+            [j for j, d in enumerate(r["determined"]) if d] or [0] for r in ranking[:k]}
+
+
+def to_size(ranking, verdict):
+    """The column of the named effect's first parameter these data do not
+    determine, or None (no effect named, or all of its parameters are)."""
+    if not ranking or ranking[0]["effect"] != verdict.get("effect"):
+        return None
+    return next((j for j, d in enumerate(ranking[0]["determined"]) if not d), None)
 
 
 def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
@@ -97,7 +112,7 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     at candidate points (vector: model value, relative sigma, knob columns,
     the leading candidates' columns), used instead of interpolation."""
     ranking = diagnosis["ranking"]
-    cols = leading(ranking)
+    cols = leading(ranking, diagnosis["verdict"])
     if not cols:
         return dict(criterion=None, tests=[])
     points = diagnosis["points"]
@@ -122,16 +137,26 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
         x = np.column_stack([knobs, effects[n]]) / sigma[:, None]
         info0[n] = x.T @ x
         fits[n] = -np.linalg.pinv(x) @ residual
-    se0 = {n: _se(info0[n], p) for n in names}
     lead = ranking[0]
+    se0 = {n: _se(info0[n], p) for n in names}
     undecided = diagnosis["verdict"]["verdict"].startswith("nothing is missing")
     # a leading candidate significant on its own: the test that would most
     # raise the lack of fit if it is real, at the size the data imply
     suspect = undecided and diagnosis["verdict"].get("leading") == names[0]
     size = fits[names[0]][p:]
     signal0 = _signal(info0[names[0]], p, size)
+    # a rival is one that explains the misfit, or part of it, in its own
+    # right: one whose size lies outside its range is no alternative
+    rival = len(names) > 1 and ranking[1]["p_value"] <= ALPHA and ranking[1][
+        "verdict"].startswith("explains")
     separate = len(names) > 1 and not undecided and (
-        ranking[1]["p_value"] <= ALPHA or lead.get("aliased", False) or bool(lead["indistinct"]))
+        rival or lead.get("aliased", False) or bool(lead["indistinct"]))
+    # the parameter whose standard error the plan reports: the named effect's
+    # first undetermined one where the plan sizes it, else the leading
+    # candidate's first
+    sized = None if separate or undecided else to_size(ranking, diagnosis["verdict"])
+    target = p + (0 if sized is None else cols[names[0]].index(sized))
+    sized_se0 = _se(info0[names[0]], target)
 
     def weighed(where, quantities, rows):
         """The entry of a candidate adding ``rows`` [(vector, weight)]: the
@@ -148,9 +173,9 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
                 sep += w * (pred[0] - pred[1]) ** 2
         se = {n: _se(info[n], p) for n in names}
         return dict(where, quantities=quantities,
-                    parameter=lead["parameters"][cols[names[0]][0]]["name"]
+                    parameter=lead["parameters"][cols[names[0]][target - p]]["name"]
                     if "parameters" in lead else None,
-                    se_before=se0[names[0]], se_after=se[names[0]],
+                    se_before=sized_se0, se_after=_se(info[names[0]], target),
                     se={n: (se0[n], se[n]) for n in names},
                     gain=float(np.mean([_gain(se0[n], se[n]) for n in names])),
                     separation=float(sep),
@@ -159,7 +184,7 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     out = []
     for test, angle, conf, shape in (computed or candidates(points, confinements)):
         rows = computed[(test, angle, conf, shape)] if computed else [
-            (q, predicted_row(points, vectors, test, angle, conf, q, shape))
+            (q, interpolated(points, vectors, sigma, test, angle, conf, q, shape))
             for q in quantities_of(points, test)]
         rows = [(q, v) for q, v in rows if v is not None and v[0] != 0 and np.isfinite(v).all()]
         if rows:
@@ -183,6 +208,10 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     elif undecided:
         value, floor = (lambda t: t["gain"]), NEGLIGIBLE_GAIN
         criterion = "sharpen the sizes of " + ", ".join(names)
+    elif sized is not None:
+        value, floor = (lambda t: _gain(t["se_before"], t["se_after"])), NEGLIGIBLE_GAIN
+        criterion = (f"size {names[0]}'s {lead['parameters'][sized]['name']}, which these "
+                     "data do not determine")
     else:
         value, floor = (lambda t: _gain(t["se_before"], t["se_after"])), NEGLIGIBLE_GAIN
         criterion = f"shrink the standard error of {names[0]}"
@@ -190,6 +219,7 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     # a test that adds nothing by the criterion is no recommendation
     useful = [t for t in out if value(t) >= floor]
     return dict(criterion=criterion, effects=names, tests=useful[:shown],
+                sized=None if sized is None else lead["parameters"][sized]["name"],
                 offered=sum(t["kind"] == "new" for t in out),
                 sensitivities="computed" if computed else "interpolated", **split)
 
@@ -248,15 +278,15 @@ def _gain(before, after):
     return math.log(before / after) if after > 0 else 0.0
 
 
-def _se(info, p):
-    """Standard error of the first effect column (after the p knob columns)
+def _se(info, k):
+    """Standard error of column ``k`` (an effect's: after the knob columns)
     with every other column free: the inverse square root of what is left of
     its information once the others are projected out. A column the others
     mimic exactly has no size these tests can give (inf): the pseudo-inverse
     would invent a small, finite one."""
-    others = [i for i in range(len(info)) if i != p]
-    cross = info[p, others]
-    left = info[p, p] - cross @ np.linalg.pinv(info[np.ix_(others, others)]) @ cross
-    if left <= ALIASED_INFO * info[p, p]:
+    others = [i for i in range(len(info)) if i != k]
+    cross = info[k, others]
+    left = info[k, k] - cross @ np.linalg.pinv(info[np.ix_(others, others)]) @ cross
+    if left <= ALIASED_INFO * info[k, k]:
         return math.inf
     return 1.0 / math.sqrt(left)

@@ -57,6 +57,21 @@ def predicted_row(points, vectors, test, angle, confinement, quantity,
     return _in_angle(same, angle) if same else None
 
 
+def interpolated(points, vectors, sigma, test, angle, confinement, quantity,
+                 slenderness=SLENDERNESS):
+    """predicted_row with the pooled relative sigma of its test and quantity
+    (relative_sigma) in place of the interpolated one: extrapolated along the
+    envelope, a relative sigma that falls with the confinement would run
+    towards zero. None where either is."""
+    vector = predicted_row(points, vectors, test, angle, confinement, quantity, slenderness)
+    rel = relative_sigma(points, sigma, test, quantity, slenderness)
+    if vector is None or rel is None:
+        return None
+    vector = vector.copy()
+    vector[1] = rel
+    return vector
+
+
 def candidates(points, confinements=()):
     """Candidate tests (test, angle, confinement, slenderness) not yet measured."""
     measured = {(p["test"], p["angle_deg"], p["confinement_mpa"], _shape(p)) for p in points}

@@ -109,7 +109,7 @@ def next_tests_lines(plan):
                 "them at each candidate instead)")
              + "; a new test is assumed measured like the others, more specimens at a "
              "measured point as its own were." + model_share_text(plan), "",
-             "| what to add | quantities | s.e. of the leading size before -> after | "
+             "| what to add | quantities | s.e. of the size it sharpens, before -> after | "
              "separation of the two leading candidates (chi-square) | lack of fit it adds "
              "if the leading one is real (chi-square) |", "|---|---|---|---|---|"]
     for t in plan["tests"]:

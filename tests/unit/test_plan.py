@@ -20,7 +20,7 @@ def _diagnosis(points, effects, residual, sigma=None, knobs=(), second_p=1.0,
                verdict="missing effect: the first"):
     n = len(points)
     ranking = [dict(effect=name, determined=[True], p_value=p, indistinct=[], aliased=False,
-                    parameters=[dict(name=f"{name}_size")])
+                    verdict="explains the misfit", parameters=[dict(name=f"{name}_size")])
                for name, p in zip(effects, (1e-6, second_p, 1.0))]
     return dict(verdict=dict(verdict=verdict), points=points, ranking=ranking,
                 residual=list(residual),
@@ -248,3 +248,65 @@ def test_more_specimens_where_the_lab_limits_more_packings_where_the_model_does(
     assert "3 more specimens, UCS at 60 deg" in text
     assert "the model on 4 packings per point" in text
     assert f"{100 * model_var:.0f} % of the residuals' variance" in text
+
+
+@pytest.mark.parametrize("determined, rival", [
+    ([True, False], None), ([True, True], None),
+    ([True, False], "implied size outside the effect's range"),
+    ([True, False], "explains the misfit")])
+def test_a_named_effects_undetermined_parameter_is_sized_where_it_acts_most(determined, rival):
+    """A plane of weakness named, its strength acting on every peak (unit
+    signature), its friction in proportion to the confinement (a per 4 MPa):
+    UCS and 4 MPa peaks at 0 and 90 deg give the friction se 1 / a with the
+    strength free. Undetermined, the plan sizes the friction: a 8 MPa test
+    (1, 2a) gives se sqrt(5 / 14) / a, more than any other candidate.
+    Determined, it shrinks the strength's se as before, with the friction
+    free: 4 MPa peaks leave it 1 / sqrt(2). A significant second candidate
+    whose size lies outside its range is no rival to separate from; one that
+    explains the misfit is."""
+    a = 0.5
+    points = [_point(t, angle, c, "peak_stress", 100) for t, c in (("ucs", 0), ("triaxial", 4))
+              for angle in (0, 90)]
+    friction = np.array([0.0, 0.0, a, a])
+    ranking = [dict(effect="bedding", determined=determined, p_value=1e-6, indistinct=[],
+                    aliased=False, verdict="explains the misfit",
+                    parameters=[dict(name="strength_ratio"), dict(name="joint_friction")])]
+    effects = {"bedding": [list(np.ones(4)), list(friction)]}
+    if rival:
+        ranking.append(dict(effect="stiff", determined=[True], p_value=1e-3, indistinct=[],
+                            aliased=False, verdict=rival, parameters=[dict(name="ratio")]))
+        effects["stiff"] = [[1.0, -1.0, 1.0, -1.0]]
+    diagnosis = dict(
+        verdict=dict(verdict="missing effect: bedding", effect="bedding"), points=points,
+        ranking=ranking, residual=[0.0] * 4, sigma=[1.0] * 4, knob_sensitivity=[],
+        effect_sensitivity=effects)
+    plan = next_tests(diagnosis, shown=50)
+    best = plan["tests"][0] if plan["tests"] else None
+    if rival == "explains the misfit":
+        assert plan["criterion"] == "separate bedding from stiff" and plan["sized"] is None
+    elif not all(determined):
+        assert plan["criterion"] == ("size bedding's joint_friction, which these data do "
+                                     "not determine")
+        assert plan["sized"] == best["parameter"] == "joint_friction"
+        assert (best["test"], best["confinement_mpa"]) == ("triaxial", 8.0)
+        assert best["se_before"] == pytest.approx(1 / a, rel=1e-9)
+        assert best["se_after"] == pytest.approx(math.sqrt(5 / 14) / a, rel=1e-9)
+        assert all(t["se_after"] >= best["se_after"] * (1 - 1e-12) for t in plan["tests"])
+    else:
+        assert plan["criterion"] == "shrink the standard error of bedding"
+        assert best["parameter"] == "strength_ratio" and plan["sized"] is None
+        assert best["se_before"] == pytest.approx(1 / math.sqrt(2), rel=1e-9)
+
+
+def test_a_test_beyond_the_confinements_measured_has_its_tests_pooled_relative_sigma():
+    """UCS peaks of 60 MPa and 4 MPa peaks of 100 MPa, each +- 1 MPa, a unit
+    signature: the relative sigma falls from 1/60 to 1/100 with the
+    confinement, and extrapolated would run to 1/300 at 8 MPa. The triaxial
+    tests' pooled 1/100 of the 140 MPa extrapolated there is 1.4 MPa, so the
+    test adds 1 / 1.4^2 to the information of 4."""
+    points = [_point(t, angle, c, "peak_stress", m)
+              for t, c, m in (("ucs", 0, 60), ("triaxial", 4, 100)) for angle in (0, 90)]
+    plan = next_tests(_diagnosis(points, {"soft": np.ones(4)}, np.zeros(4)), shown=50)
+    at8 = next(t for t in plan["tests"] if t["test"] == "triaxial" and t["angle_deg"] == 0
+               and t["confinement_mpa"] == 8.0)
+    assert at8["se_after"] == pytest.approx(1 / math.sqrt(4 + 1 / 1.4 ** 2), rel=1e-9)
