@@ -12,8 +12,8 @@ packings.
 
 Writes <results>/<study>/continuum_proof/: each set's CSV, its diagnosis report
 folder (and <set>_measured_next/ where the recommendation was followed),
-proof.json and proof.md. ``--sets`` re-runs only the sets named and keeps the
-others' cases from the proof.json already there.
+proof.json and proof.md, re-written after each set. ``--sets`` re-runs only the
+sets named and keeps the others' cases from the proof.json already there.
 
 Usage: python benchmarks/continuum_proof.py [STUDY] [--resolution quick]
        [--packings 2] [--noise 0.03] [--seed 0] [--out results] [--sets A,B]
@@ -211,30 +211,35 @@ def main():
         print(f"error: --sets: unknown set {unknown[0]!r}; the sets are {', '.join(names)}",
               file=sys.stderr)
         sys.exit(2)
-    kept = {}
+    # {set: case}: with --sets, the proof.json already written holds the others'
+    cases = {}
     if args.sets and (folder / "proof.json").exists():
-        kept = {c["name"]: c for c in json.loads((folder / "proof.json").read_text())}
+        cases = {c["name"]: c for c in json.loads((folder / "proof.json").read_text())}
     client, cluster = open_client(args.workers)
     try:
         calibrated = calibrated_model(args, design, base, client)
-        cases = []
         for s in sets:
             if s["name"] not in chosen:
-                if s["name"] in kept:
-                    cases.append(kept[s["name"]])
                 continue
-            cases.append(run_set(s, calibrated, client, folder, args.noise, args.seed))
-            c = cases[-1]
+            cases[s["name"]] = c = run_set(s, calibrated, client, folder, args.noise, args.seed)
             print(f"{c['name']}: {c['verdict']} (expected {c['expected']}, ranked "
                   f"{c['expected_rank']}: {c['expected_sizes']}); {c['runs']} runs, "
                   f"{c['wall_s'] / 60:.1f} min", file=sys.stderr, flush=True)
+            # written after each set, so that an interrupted proof keeps the sets done
+            text = write_pages(folder, [cases[n] for n in names if n in cases], design,
+                               args.noise)
     finally:
         client.close()
         cluster.close()
-    (folder / "proof.json").write_text(json.dumps(cases, indent=1, default=str))
-    text = summary_markdown(cases, design, args.noise)
-    (folder / "proof.md").write_text(text)
     print(text)
+
+
+def write_pages(folder, cases, design, noise):
+    """proof.json and proof.md of ``cases``; the page's text."""
+    (folder / "proof.json").write_text(json.dumps(cases, indent=1, default=str))
+    text = summary_markdown(cases, design, noise)
+    (folder / "proof.md").write_text(text)
+    return text
 
 
 if __name__ == "__main__":
