@@ -137,8 +137,8 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
         x = np.column_stack([knobs, effects[n]]) / sigma[:, None]
         info0[n] = x.T @ x
         fits[n] = -np.linalg.pinv(x) @ residual
-    lead = ranking[0]
     se0 = {n: _se(info0[n], p) for n in names}
+    lead = ranking[0]
     undecided = diagnosis["verdict"]["verdict"].startswith("nothing is missing")
     # a leading candidate significant on its own: the test that would most
     # raise the lack of fit if it is real, at the size the data imply
@@ -208,13 +208,11 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     elif undecided:
         value, floor = (lambda t: t["gain"]), NEGLIGIBLE_GAIN
         criterion = "sharpen the sizes of " + ", ".join(names)
-    elif sized is not None:
-        value, floor = (lambda t: _gain(t["se_before"], t["se_after"])), NEGLIGIBLE_GAIN
-        criterion = (f"size {names[0]}'s {lead['parameters'][sized]['name']}, which these "
-                     "data do not determine")
     else:
         value, floor = (lambda t: _gain(t["se_before"], t["se_after"])), NEGLIGIBLE_GAIN
-        criterion = f"shrink the standard error of {names[0]}"
+        criterion = (f"shrink the standard error of {names[0]}" if sized is None else
+                     f"size {names[0]}'s {lead['parameters'][sized]['name']}, which these "
+                     "data do not determine")
     out.sort(key=lambda t: -value(t))
     # a test that adds nothing by the criterion is no recommendation
     useful = [t for t in out if value(t) >= floor]

@@ -60,7 +60,8 @@ def loop_answer(diagnosis, improved):
     signature linearly from one trial setting, far from the off-value; a
     response that curves (a soft foliation shear) explains less there than
     re-run. The knobs' signatures are small steps, so their linearisation is
-    not what is in doubt."""
+    not what is in doubt. A re-run that leaves structure does not take back a
+    named effect: a few evaluations of noisy runs bound its reach from above."""
     v = diagnosis["verdict"]
     left = improved.get("lack_of_fit_after")
     lead = diagnosis["ranking"][0]["effect"] if diagnosis["ranking"] else None
