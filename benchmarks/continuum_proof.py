@@ -90,12 +90,13 @@ def run_set(s, calibrated, client, folder, noise, seed):
 
 
 def measured_next(s, diag, calibrated, client, csv, noise, seed):
-    """Where the verdict is not the expected one, the first thing the plan
+    """Where the verdict is not the expected one, or is and the plan sizes a
+    parameter these data do not determine, the first thing the plan
     recommends, done (more specimens or a new test from the theory, with
     noise seeds of their own; or the model on more packings), and the set
     diagnosed again: (a dict of what was done and found, (model, measurements,
     diagnosis, report folder) of the new diagnosis), or (None, None) when the
-    verdict is right or the plan empty."""
+    verdict is right and nothing is to be sized, or the plan is empty."""
     plan = diag["next_tests"]
     right = diag["verdict"]["verdict"] == f"missing effect: {s['expected']}"
     if (right and not plan.get("sized")) or not plan["tests"]:
