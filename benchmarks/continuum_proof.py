@@ -27,7 +27,6 @@ from proof_args import calibrated_model, parser
 from pipeline.loop.diagnose import diagnose
 from pipeline.loop.improve import improve
 from pipeline.loop.plan import REPLICATES
-from pipeline.loop.verdict import loop_answer
 from pipeline.report.diagnosis import write_diagnosis_report, write_improve_report
 from pipeline.report.diagnosis_text import fitted_text, plan_text, sizes_text
 from pipeline.run.scheduler import open_client
@@ -67,7 +66,6 @@ def run_set(s, calibrated, client, folder, noise, seed):
                   diagnosis=last, progress=True)
     wall_improve = time.perf_counter() - t0
     write_improve_report(imp, last_folder)
-    answer = loop_answer(last, imp)
     expected = next(r for r in diag["ranking"] if r["effect"] == s["expected"])
     return dict(name=s["name"], theory=s["theory"], expected=s["expected"],
                 verdict=diag["verdict"]["verdict"],
@@ -81,8 +79,8 @@ def run_set(s, calibrated, client, folder, noise, seed):
                 improved_on="the diagnosis after the plan" if follow else "the diagnosis",
                 rmse_before=imp["weighted_rmse_before"],
                 rmse_after=imp["weighted_rmse_after"],
-                lack_of_fit_after=imp["lack_of_fit_after"], answer=answer,
-                got_expected=answer.startswith(f"missing effect: {s['expected']}"),
+                lack_of_fit_after=imp["lack_of_fit_after"], answer=imp["answer"],
+                got_expected=imp["answer"].startswith(f"missing effect: {s['expected']}"),
                 runs=diag["runs_computed"] + imp["runs_computed"],
                 tests=sum(r["runs_computed"] + r["runs_cached"] for r in (diag, imp)),
                 wall_s=wall, wall_improve_s=wall_improve,

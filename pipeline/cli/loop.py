@@ -241,7 +241,7 @@ def improve_cmd(args):
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
         f"{res['runs_computed']} virtual tests run, {res['runs_cached']} from the cache)\n"
-        + (f"{rerun}\n" if rerun else "") +
+        + (f"{rerun}\n" if rerun else "") + f"the loop's answer: {res['answer']}\n"
         f"report: {paths['report']}\ntable: {paths['table']}\n"
         f"figures: {', '.join(paths['figures'])}")
     emit(args, text, dict(res, **paths))

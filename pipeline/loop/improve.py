@@ -12,6 +12,7 @@ from pipeline.loop.noise import covariance, key_correlation
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
 from pipeline.loop.scatter import EXPLAINS_SCATTER
+from pipeline.loop.verdict import loop_answer
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import knob_range, scaled_material
 from pipeline.spec.microparameters import to_model
@@ -35,7 +36,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     ``diagnosis`` its own rows are compared (``calibration_data`` applies to
     the diagnosis made here without one). ``probes``: re-runs per side for
     the profile interval of the effect's first parameter
-    (pipeline.loop.profile; 0: none), which also count as evaluations."""
+    (pipeline.loop.profile; 0: none), which also count as evaluations.
+    ``answer``: the loop's answer after the diagnosis and this re-run
+    (pipeline.loop.verdict.loop_answer)."""
     params = get(effect).parameters
     q = len(params)
     knobs = knobs or list(REFIT_KNOBS)
@@ -133,18 +136,20 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     left = None if kept_start else rerun_lack_of_fit(
         best_r * sigma, residual_covariance(diagnosis, rows), diagnosis["verdict"],
         int(np.linalg.matrix_rank(jac[:, free])))
-    return dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
-                value_se={p.name: float(e) for p, e in zip(params, se)},
-                correlation=corr.tolist(), profile=prof,
-                knobs={k: math.exp(v) for k, v in zip(knobs, best_x[q:])},
-                weighted_rmse_before=float(np.sqrt(np.mean(before ** 2))),
-                weighted_rmse_after=float(np.sqrt(np.mean(best_r ** 2))),
-                points_before=diagnosis["points"],
-                rel_error_after=(best_r * sigma / measured).tolist(),
-                z_after=best_r.tolist(),
-                evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
-                kept_start=kept_start, lack_of_fit_after=left,
-                sized_by="the scatter between specimens" if by_scatter else "the means")
+    res = dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
+               value_se={p.name: float(e) for p, e in zip(params, se)},
+               correlation=corr.tolist(), profile=prof,
+               knobs={k: math.exp(v) for k, v in zip(knobs, best_x[q:])},
+               weighted_rmse_before=float(np.sqrt(np.mean(before ** 2))),
+               weighted_rmse_after=float(np.sqrt(np.mean(best_r ** 2))),
+               points_before=diagnosis["points"],
+               rel_error_after=(best_r * sigma / measured).tolist(),
+               z_after=best_r.tolist(),
+               evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
+               kept_start=kept_start, lack_of_fit_after=left,
+               sized_by="the scatter between specimens" if by_scatter else "the means")
+    res["answer"] = loop_answer(diagnosis, res)
+    return res
 
 
 def rerun_lack_of_fit(residual, cov, verdict, fitted):

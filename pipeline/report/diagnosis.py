@@ -228,7 +228,8 @@ def write_improve_report(res, folder):
              f"({res['evaluations']} evaluations, {res['runs_computed']} virtual tests run, "
              f"{res['runs_cached']} from the task cache)."
              + (f" The {rerun} (the diagnosis' verdict above comes from the linearised "
-                "signatures; this test re-ran the effect)." if rerun else ""),
+                "signatures; this test re-ran the effect)." if rerun else "")
+             + f" **The loop's answer: {res['answer']}.**",
              "", "![error fall](error_fall.png)", "", "![before](before.png) "
              "![after](after.png)", "",
              "| test | angle [deg] | confinement [MPa] | quantity | error before | error after |",

@@ -49,7 +49,8 @@ def _diagnosis(implied, signature):
                               parameters=[dict(name="friction", implied_value=implied)])],
                 sigma=SIGMA.tolist(), residual=BEFORE.tolist(),
                 points=[dict(sigma_model=0.0)] * 3,
-                verdict=dict(sigma_dof=np.inf, level=0.01),
+                verdict=dict(verdict="missing effect: platen_friction", effect="platen_friction",
+                             sigma_dof=np.inf, level=0.01),
                 effect_sensitivity={"platen_friction": [signature.tolist()]},
                 knob_sensitivity=[KNOB.tolist()])
 
@@ -83,6 +84,8 @@ def test_the_fit_starts_from_the_better_start_and_finds_the_size(tiny_study, mea
     after = res["lack_of_fit_after"]
     assert after["dof"] == 1 and after["within_noise"]
     assert after["misfit"] == pytest.approx(3 * res["weighted_rmse_after"] ** 2)
+    # a named effect stays named: the loop's answer is the diagnosis' verdict
+    assert res["answer"] == "missing effect: platen_friction"
 
 
 def test_parameter_errors_are_the_inverse_information_with_the_knobs_free():

@@ -155,6 +155,7 @@ def test_the_improve_command_writes_before_and_after(hidden_friction, work):
     left = out["lack_of_fit_after"]
     assert left["misfit"] > 0 and 1 <= left["dof"] <= 12 - 2 and 0 < left["p_value"] <= 1
     assert "lack of fit after the re-run: " in report
+    assert f"**The loop's answer: {out['answer']}.**" in report
     assert report.count("## What was added") == 1 and "![error fall](error_fall.png)" in report
     assert len(out["figures"]) == 3
 
