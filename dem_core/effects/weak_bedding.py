@@ -13,11 +13,13 @@ class WeakBedding(Effect):
     # both redefine the bonds of the foliation-parallel interfaces
     conflicts = ("foliation_microcracks",)
     SMOOTH_WITHIN_DEG = 60.0
-    version = 2
+    version = 3
     summary = ("Weak bedding planes: the contacts that cross a mica-quartz layer "
                "interface get a fraction r of the mica-quartz bond strength, and a share "
                "(1 - r) / 0.95 of them, drawn once per packing, becomes the bedding joint: "
-               "they get the joint's sliding friction, and those whose centre line lies "
+               "their shear strength is r c_b plus the joint's friction times the normal "
+               "compression, and that friction is also their sliding friction once "
+               "broken; those whose centre line lies "
                "within 60 deg of the layering normal become smooth joints, whose normal is "
                "the layering normal instead of the line of centres, so the discs slide "
                "along the bedding plane rather than climbing over one another. The weaker "
@@ -32,7 +34,9 @@ class WeakBedding(Effect):
                   "the mica-quartz bond's; it also sets the jointed share (1 - r) / 0.95 of "
                   "the interface (all of it at 0.05, none at 1)"),
         Parameter("joint_friction", 0.5, 0.0, 1.5, "1",
-                  "sliding friction coefficient of the jointed contacts"),
+                  "friction coefficient of the bedding joint: the slope of its bonded "
+                  "contacts' shear strength against normal stress, and their sliding "
+                  "friction once broken"),
     )
 
     def is_off(self, values):
@@ -64,4 +68,8 @@ class WeakBedding(Effect):
             g0=np.where(smooth, np.abs(proj), fj.g0),
             sigb=np.where(crossing, r * fj.sigb, fj.sigb),
             cb=np.where(crossing, r * fj.cb, fj.cb),
+            # Jaeger's plane has one friction, before and after it slips: with the
+            # matrix bond's friction angle the peak on the plane would barely feel
+            # the joint's, and its strength minimum would not move with it
+            tanphi=np.where(jointed, values["joint_friction"], fj.tanphi),
             mu=np.where(jointed, values["joint_friction"], fj.mu))

@@ -41,6 +41,19 @@ def test_weak_bedding_lowers_strength_most_at_intermediate_angles():
     assert drop[45] > drop[0] + 0.3 and drop[45] > drop[90] + 0.15, drop
 
 
+def test_a_rougher_bedding_joint_holds_more_where_the_plane_slides():
+    """Jaeger: the plane slips at 2 (c_w + mu sigma_3) / ((1 - mu cot beta) sin 2 beta).
+    Unconfined at 45 deg a plane of friction 0.1 fails at 2.2 c_w; one of friction 1
+    cannot slip at all (1 - mu cot beta = 0), so the matrix governs. The bedding joint
+    is many short contacts, not one plane: a rough one must win back at least a third
+    of what a smooth one loses against the matrix."""
+    def peak(mu):
+        return ucs(45, effect("weak_bedding", strength_ratio=0.3, joint_friction=mu))[0][
+            "peak_stress_mpa"]
+    matrix, smooth, rough = ucs(45)[0]["peak_stress_mpa"], peak(0.1), peak(1.0)
+    assert rough - smooth > (matrix - smooth) / 3.0, (matrix, smooth, rough)
+
+
 def test_weak_bedding_fades_out_towards_its_off_value():
     """A bedding 5 % weaker than the boundaries it replaces changes the strength by
     little at every angle: the diagnosis scales the signature it measures at one

@@ -63,3 +63,15 @@ def test_the_joint_friction_acts_on_the_jointed_contacts_only():
     jointed = fj.mu == MARK
     np.testing.assert_array_equal(fj.mu[~jointed], BASE.mu[~jointed])
     assert np.array_equal(table(0.6, friction=0.2).mu == 0.2, jointed)
+
+
+def test_the_joint_friction_is_the_slope_of_the_jointed_bonds_strength():
+    """Jaeger's plane has one friction: the bonded joint's shear strength is
+    r c_b + mu sigma_n (the kernel's Coulomb criterion with tan phi_b = mu), and
+    mu is its sliding friction once broken."""
+    fj = table(0.6)
+    jointed = fj.mu == MARK
+    assert jointed.any()
+    np.testing.assert_array_equal(fj.tanphi[jointed], MARK)
+    np.testing.assert_array_equal(fj.tanphi[~jointed], BASE.tanphi[~jointed])
+    assert not np.any(BASE.tanphi == MARK)
