@@ -130,11 +130,11 @@ def measured_next(s, diag, calibrated, client, csv, noise, seed):
 
 
 def parameter_of(diagnosis, effect, name):
-    """(implied value, its s.e., determined) of ``effect``'s parameter
+    """(implied value, its s.e., determined, sized) of ``effect``'s parameter
     ``name`` in ``diagnosis``."""
     row = next(r for r in diagnosis["ranking"] if r["effect"] == effect)
     p = next(q for q in row["parameters"] if q["name"] == name)
-    return p["implied_value"], p["implied_se"], p["determined"]
+    return p["implied_value"], p["implied_se"], p["determined"], p["sized"]
 
 
 def summary_markdown(cases, design, noise):
@@ -187,8 +187,9 @@ def sized_text(sized):
     if not sized:
         return "-"
 
-    def one(value, se, determined):
-        return f"{value:.3g} +- {se:.2g}" + ("" if determined else " (not determined)")
+    def one(value, se, determined, sized=False):
+        return f"{value:.3g} +- {se:.2g}" + (
+            "" if determined else " (sized)" if sized else " (not determined)")
     return f"{sized['name']} {one(*sized['before'])} -> {one(*sized['after'])}"
 
 

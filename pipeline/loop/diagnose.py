@@ -204,9 +204,10 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
         params = effects[r["effect"]].parameters
         names = [p.name for p in params]
         r["parameters"] = [dict(name=p.name, implied_value=p.default + change, implied_se=se,
-                                determined=det)
-                           for p, change, se, det in zip(params, r["implied_change"],
-                                                         r["implied_se"], r["determined"])]
+                                determined=det, sized=s)
+                           for p, change, se, det, s in zip(params, r["implied_change"],
+                                                            r["implied_se"], r["determined"],
+                                                            r["sized"])]
         r["indistinct"] = [(names[a], names[b], c) for a, b, c in r["indistinct"]]
         if "scatter_change" in r:
             r["scatter_value"] = params[0].default + r["scatter_change"]

@@ -89,11 +89,15 @@ def leading(ranking, verdict, k=3):
 
 
 def to_size(ranking, verdict):
-    """The column of the named effect's first parameter these data do not
-    determine, or None (no effect named, or all of its parameters are)."""
+    """The column of the named effect's first parameter these data neither
+    determine nor size (ranking.sized), or None (no effect named, or none is
+    left)."""
     if not ranking or ranking[0]["effect"] != verdict.get("effect"):
         return None
-    return next((j for j, d in enumerate(ranking[0]["determined"]) if not d), None)
+    row = ranking[0]
+    pinned = row.get("sized") or [False] * len(row["determined"])
+    return next((j for j, (d, s) in enumerate(zip(row["determined"], pinned))
+                 if not d and not s), None)
 
 
 def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):

@@ -50,6 +50,10 @@ ALIASED = 0.9           # aliasing index above which an effect is flagged as mim
 # |correlation| of two parameters' sizes above which these data cannot tell them
 # apart: a change of one is mostly undone by a change of the other
 INDISTINCT = 0.95
+# a parameter the score leaves out (it adds nothing significant beside the
+# first) may still be pinned down: sized when its 95 % interval, +- 2 s.e.,
+# spans at most this share of its range
+SIZED_SHARE = 0.25
 DRAWS = 4000            # null draws of a lack-of-fit test with estimated sigmas
 RESOLVED = 20           # below RESOLVED / DRAWS the draws cannot resolve p: F instead
 
@@ -194,6 +198,12 @@ def _determined(u, py, seen, ss0, dof0):
     return used
 
 
+def sized(se, lo, hi):
+    """Whether a standard error ``se`` pins down a parameter of range lo-hi:
+    its 95 % interval spans at most SIZED_SHARE of the range."""
+    return bool(np.isfinite(se) and 4.0 * se <= SIZED_SHARE * (hi - lo))
+
+
 def _row(name, raw, w, cal, proj, py, ss0, dof0, p, bounds, noise):
     """One candidate's statistics from its signature columns ``raw`` (n, q),
     whitened by ``w``, against the projected whitened residual ``py``."""
@@ -205,6 +215,7 @@ def _row(name, raw, w, cal, proj, py, ss0, dof0, p, bounds, noise):
     seen, cov = joint(u, s)
     row = dict(effect=name, dof=1, score=0.0, p_value=1.0,
                implied_change=[np.nan] * q, implied_se=[np.inf] * q, determined=[False] * q,
+               sized=[False] * q,
                correlation=np.eye(q).tolist(), condition_number=np.inf, indistinct=[],
                explained_share=0.0, aliasing=1.0, aliased=True)
     if not len(seen):
@@ -244,6 +255,7 @@ def _row(name, raw, w, cal, proj, py, ss0, dof0, p, bounds, noise):
                explained_share=dss / ss0 if ss0 > 0 else 0.0, p_lack_of_fit_after=p_after,
                aliasing=alias, aliased=alias > ALIASED)
     reach = bounds or [(-np.inf, np.inf)] * q
+    row["sized"] = [sized(se_j, *reach[j]) for j, se_j in enumerate(row["implied_se"])]
     if row["p_value"] > ALPHA:
         row["verdict"] = ("not identifiable from these measurements" if alias > ALIASED
                           else "not supported")

@@ -8,6 +8,7 @@ import numpy as np
 
 from pipeline.calibrate.saved import misfit_list
 from pipeline.loop.compare import FAIL_Z
+from pipeline.loop.ranking import SIZED_SHARE
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
                                             probes_text, profile_text, rerun_text, scatter_lines,
@@ -135,7 +136,10 @@ def write_diagnosis_report(result, folder, measurements_name, study):
               "candidates are ordered by its tail probability. s.e.: the standard error of "
               "each implied value with the knobs free, and r the correlation of two "
               "parameters' sizes; an effect whose s.e. is comparable to its range cannot be "
-              "pinned down by these measurements, whatever its score.", "",
+              "pinned down by these measurements, whatever its score. A further parameter "
+              "that adds nothing significant is left out of the score, and is sized all the "
+              f"same when its +- 2 s.e. spans at most {100 * SIZED_SHARE:g} % of its "
+              "range.", "",
               *scatter_lines(result),
               *next_tests_lines(result.get("next_tests")),
               f"{result['runs_computed']} virtual tests run for this diagnosis, "

@@ -145,8 +145,8 @@ def nothing_to_add_text(plan):
 def sizes_text(row):
     """An effect's implied values with their standard errors (and the
     correlation of two), e.g. "strength_ratio = 0.41 +- 0.05, joint_friction
-    = 0.9 +- 0.3 (r -0.42)"; a parameter the data do not determine is said to
-    be so (it has its joint-fit value, but the effect is not scored on it), and
+    = 0.9 +- 0.3 (r -0.42)"; a parameter the score leaves out is said to be
+    sized or not determined (it has its joint-fit value), and
     so is a size the effect cannot take (a linear extrapolation past its
     parameter's range)."""
     params = row["parameters"]
@@ -154,10 +154,20 @@ def sizes_text(row):
     parts = [f"{p['name']}: no size from these data" if not math.isfinite(p["implied_se"])
              else _value(p["name"], p["implied_value"], p["implied_se"])
              + _outside(p["implied_value"], *ranges[p["name"]])
-             + ("" if p.get("determined", True) else " (not determined by these data)")
+             + _undetermined(p, params[0]["name"])
              for p in params]
     return _values(parts, [p["implied_se"] for p in params],
                    row.get("correlation") or [[1.0]])
+
+
+def _undetermined(p, first):
+    """What a parameter the score leaves out is: pinned down all the same, or
+    not determined."""
+    if p.get("determined", True):
+        return ""
+    if p.get("sized"):
+        return f" (sized, not scored: it adds nothing significant beside {first})"
+    return " (not determined by these data)"
 
 
 def fitted_text(res):

@@ -5,7 +5,7 @@ remains'."""
 import numpy as np
 import pytest
 
-from pipeline.loop.ranking import ALPHA, projector, rank
+from pipeline.loop.ranking import ALPHA, SIZED_SHARE, projector, rank, sized
 from pipeline.loop.verdict import UNDECIDED
 
 N = 35                      # e.g. 7 angles x 5 measured quantities
@@ -228,3 +228,22 @@ def test_the_verdict_records_the_level_it_was_decided_at():
         v, _ = rank(residual, sigma, cal, cands, alpha=level)
         assert v["level"] == level
         assert (v["verdict"] == "nothing is missing at this noise level") == (p > level)
+
+
+def test_a_parameter_left_out_of_the_score_is_sized_when_its_interval_is_narrow():
+    """Sized: +- 2 s.e. spans at most SIZED_SHARE of the range, whether or not
+    the parameter adds to the score (friction 0-1.5: s.e. 0.09 is, 0.1 is not)."""
+    assert sized(0.09, 0.0, 1.5) and not sized(0.1, 0.0, 1.5)
+    assert not sized(np.inf, 0.0, 1.5)
+    assert SIZED_SHARE == 0.25
+    rng, cal, cands = world(12)
+    sigma = np.full(N, 0.03)
+    s = cands["effect_1"] * 0.09
+    residual = -0.2 * s + sigma * rng.normal(size=N)
+    padded = {"padded": np.column_stack([s, rng.normal(size=N) * 0.09])}
+    se = rank(residual, sigma, cal, padded)[1][0]["implied_se"][1]
+    # half-width w of the range: sized once 2 w >= 16 s.e.
+    for w, expected in ((8.01 * se, True), (7.99 * se, False)):
+        _, rows = rank(residual, sigma, cal, padded, {"padded": [(-1.0, 1.0), (-w, w)]})
+        assert rows[0]["determined"][1] is False
+        assert rows[0]["sized"][1] is expected

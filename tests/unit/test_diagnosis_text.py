@@ -18,6 +18,15 @@ def test_a_size_the_effect_cannot_take_is_said_to_be_outside_its_range():
     assert "joint_friction = 0.31 +- 0.09 (not determined by these data)" in text
 
 
+def test_a_parameter_left_out_of_the_score_but_pinned_down_is_said_to_be_sized():
+    row = weak_bedding_row(0.3)
+    row["parameters"][1].update(implied_value=0.68, implied_se=0.085, sized=True)
+    text = sizes_text(row)
+    assert ("joint_friction = 0.68 +- 0.085 (sized, not scored: it adds nothing "
+            "significant beside strength_ratio)") in text
+    assert "not determined" not in text
+
+
 def test_a_size_within_the_range_carries_no_warning():
     assert "outside" not in sizes_text(weak_bedding_row(0.6))
     # beyond the end only in a digit that is not printed

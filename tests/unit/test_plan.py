@@ -250,11 +250,13 @@ def test_more_specimens_where_the_lab_limits_more_packings_where_the_model_does(
     assert f"{100 * model_var:.0f} % of the residuals' variance" in text
 
 
-@pytest.mark.parametrize("determined, rival", [
-    ([True, False], None), ([True, True], None),
-    ([True, False], "implied size outside the effect's range"),
-    ([True, False], "explains the misfit")])
-def test_a_named_effects_undetermined_parameter_is_sized_where_it_acts_most(determined, rival):
+@pytest.mark.parametrize("determined, rival, pinned", [
+    ([True, False], None, False), ([True, True], None, False),
+    ([True, False], None, True),
+    ([True, False], "implied size outside the effect's range", False),
+    ([True, False], "explains the misfit", False)])
+def test_a_named_effects_undetermined_parameter_is_sized_where_it_acts_most(determined, rival,
+                                                                            pinned):
     """A plane of weakness named, its strength acting on every peak (unit
     signature), its friction in proportion to the confinement (a per 4 MPa):
     UCS and 4 MPa peaks at 0 and 90 deg give the friction se 1 / a with the
@@ -263,12 +265,14 @@ def test_a_named_effects_undetermined_parameter_is_sized_where_it_acts_most(dete
     Determined, it shrinks the strength's se as before, with the friction
     free: 4 MPa peaks leave it 1 / sqrt(2). A significant second candidate
     whose size lies outside its range is no rival to separate from; one that
-    explains the misfit is."""
+    explains the misfit is. A parameter left out of the score that the data
+    pin down all the same (ranking.sized) needs no sizing."""
     a = 0.5
     points = [_point(t, angle, c, "peak_stress", 100) for t, c in (("ucs", 0), ("triaxial", 4))
               for angle in (0, 90)]
     friction = np.array([0.0, 0.0, a, a])
-    ranking = [dict(effect="bedding", determined=determined, p_value=1e-6, indistinct=[],
+    ranking = [dict(effect="bedding", determined=determined, sized=[True, pinned],
+                    p_value=1e-6, indistinct=[],
                     aliased=False, verdict="explains the misfit",
                     parameters=[dict(name="strength_ratio"), dict(name="joint_friction")])]
     effects = {"bedding": [list(np.ones(4)), list(friction)]}
@@ -284,7 +288,7 @@ def test_a_named_effects_undetermined_parameter_is_sized_where_it_acts_most(dete
     best = plan["tests"][0] if plan["tests"] else None
     if rival == "explains the misfit":
         assert plan["criterion"] == "separate bedding from stiff" and plan["sized"] is None
-    elif not all(determined):
+    elif not all(determined) and not pinned:
         assert plan["criterion"] == ("size bedding's joint_friction, which these data do "
                                      "not determine")
         assert plan["sized"] == best["parameter"] == "joint_friction"
