@@ -187,7 +187,7 @@ def sized_text(sized):
     if not sized:
         return "-"
 
-    def one(value, se, determined, sized=False):
+    def one(value, se, determined, sized):
         return f"{value:.3g} +- {se:.2g}" + (
             "" if determined else " (sized)" if sized else " (not determined)")
     return f"{sized['name']} {one(*sized['before'])} -> {one(*sized['after'])}"

@@ -9,7 +9,8 @@ verdict a rock mechanician would expect of it.
   project's convention: 0 deg, layers across the load), the plane slips when
   sigma_1 - sigma_3 = 2 (c_w + sigma_3 tan phi_w) / ((1 - tan phi_w cot beta)
   sin 2 beta); the rock fails at the lower of that and the matrix strength.
-  Expected: a weak bedding plane, its friction sized.
+  Expected: a weak bedding plane. A second set adds biaxial tests where the
+  plane slides, at higher confinement: expected, the plane's friction sized.
 - A transversely isotropic elastic solid (Lekhnitskii S G, 1963, Theory of
   elasticity of an anisotropic elastic body, Holden-Day): loaded at beta to
   the symmetry axis (the foliation normal), 1 / E(beta) = cos^4 beta / E_n
@@ -31,6 +32,12 @@ from pipeline.workflow.synthesize import noisy, write_csv
 
 ANGLES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 TRIAXIAL_ANGLES = (0.0, 30.0, 60.0, 90.0)
+# biaxial tests where Jaeger's plane slides (beta between phi_w and 90 deg) at
+# confinements beyond the set's: the plane's friction acts in proportion to the
+# normal stress on it, so these are what size it; three specimens each
+SLIDING_POINTS = tuple(("triaxial", a, c, "peak_stress") for c in (8.0, 12.0)
+                       for a in (45.0, 60.0))
+SLIDING_SPECIMENS = 3
 # the strength sets' design: UCS at every angle, 4 MPa biaxial tests at four
 STRENGTH_POINTS = ([("ucs", a, 0.0, "peak_stress") for a in ANGLES]
                    + [("triaxial", a, 4.0, "peak_stress") for a in TRIAXIAL_ANGLES])
@@ -166,6 +173,13 @@ def continuum_sets(lab, noise=0.03, seed=0):
                      f"isotropic matrix ({matrix[0.0]:g} MPa in UCS, {matrix[4.0]:g} MPa at "
                      f"4 MPa), a plane with c_w = {cw:g} MPa, phi_w = {phiw:g} deg"),
              rows=noisy(rows_of(jaeger, STRENGTH_POINTS), noise, seed), value=jaeger),
+        dict(name="jaeger_confined_sliding", expected="weak_bedding",
+             theory=(f"Jaeger's set (the same rows and noise) and biaxial peaks at 45 and "
+                     f"60 deg at 8 and 12 MPa, {SLIDING_SPECIMENS} specimens each (their noise "
+                     f"seed {seed + 3})"),
+             rows=noisy(rows_of(jaeger, STRENGTH_POINTS), noise, seed) + noisy(
+                 [r for r in rows_of(jaeger, SLIDING_POINTS) for _ in range(SLIDING_SPECIMENS)],
+                 noise, seed + 3), value=jaeger),
         dict(name="transversely_isotropic", expected="foliation_stiffness",
              theory=(f"transversely isotropic elasticity: E across the foliation {e_n:g} GPa "
                      f"(the lab's), along it {e_p:g} GPa, nu {nu:g}, shear modulus on it "

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.workflow.continuum import (ANGLES, STRENGTH_POINTS, TRIAXIAL_ANGLES,
-                                         continuum_sets, jaeger_strength,
+from pipeline.workflow.continuum import (ANGLES, SLIDING_POINTS, STRENGTH_POINTS,
+                                         TRIAXIAL_ANGLES, continuum_sets, jaeger_strength,
                                          mclamore_gray_strength, mclamore_gray_value,
                                          measured_again, mohr_coulomb_strength, rows_of,
                                          saint_venant_shear, ti_modulus)
@@ -58,9 +58,9 @@ def test_saint_venants_shear_modulus_interpolates_the_compliance():
 
 def test_the_sets_are_the_lab_at_zero_degrees_and_repeat_with_their_seed():
     sets = continuum_sets(LAB, noise=0.0)
-    jaeger, ti, mg = sets
-    assert [s["expected"] for s in sets] == ["weak_bedding", "foliation_stiffness",
-                                             "weak_bedding"]
+    jaeger, _, ti, mg = sets
+    assert [s["expected"] for s in sets] == ["weak_bedding", "weak_bedding",
+                                             "foliation_stiffness", "weak_bedding"]
     assert len(jaeger["rows"]) == len(mg["rows"]) == len(ANGLES) + len(TRIAXIAL_ANGLES)
     for rows in (jaeger["rows"] + ti["rows"], mg["rows"] + ti["rows"]):
         first = {(t, c, q): v for t, a, c, q, v, _ in rows if a == 0.0}
@@ -71,6 +71,26 @@ def test_the_sets_are_the_lab_at_zero_degrees_and_repeat_with_their_seed():
         clean, (value, std) = clean_row[4], row[4:]
         assert std == pytest.approx(0.03 * clean)
         assert abs(value / clean - 1) < 0.15
+
+
+def test_the_confined_set_is_jaegers_and_tests_where_the_plane_slides():
+    """The same rows and noise as Jaeger's set, and three specimens of each
+    biaxial test at 45 and 60 deg at 8 and 12 MPa. At 60 deg and 8 MPa the
+    plane (c_w 9 MPa, phi_w 30 deg) slips at sigma_1 = 8 + 2 (9 + 8 tan 30)
+    / ((1 - tan 30 cot 60) sin 120) = 55.18 MPa, far below the matrix."""
+    for noise in (0.0, 0.03):
+        jaeger, confined = continuum_sets(LAB, noise=noise, seed=2)[:2]
+        n = len(jaeger["rows"])
+        assert confined["rows"][:n] == jaeger["rows"]
+        extra = confined["rows"][n:]
+        assert [r[:4] for r in extra] == [p for p in SLIDING_POINTS for _ in range(3)]
+    clean = {r[:3]: r[4] for r in continuum_sets(LAB, noise=0.0)[1]["rows"][n:]}
+    tan = math.tan(math.radians(30.0))
+    slip = 8.0 + 2 * (9.0 + 8.0 * tan) / ((1 - tan / math.tan(math.radians(60.0)))
+                                          * math.sin(math.radians(120.0)))
+    assert slip == pytest.approx(55.18, abs=0.01)
+    assert clean[("triaxial", 60.0, 8.0)] == pytest.approx(slip, rel=1e-12)
+    assert len({r[4] for r in extra}) == len(extra)
 
 
 def test_the_mohr_coulomb_envelope_through_two_strengths_gives_them_back():
@@ -110,7 +130,7 @@ def test_a_set_measures_again_where_its_theory_has_a_value():
     Jaeger matrix is on the envelope through its 0 and 4 MPa strengths (no
     slip across the layers); the TI set has a modulus only; each row a
     specimen with its own noise."""
-    jaeger, ti, _ = continuum_sets(LAB, noise=0.0)
+    jaeger, _, ti, _ = continuum_sets(LAB, noise=0.0)
     c, phi = mohr_coulomb([0.0, 4.0], [59.84, 102.66])[:2]
     assert jaeger["value"]("triaxial", 0.0, 8.0, "peak_stress") == pytest.approx(
         mohr_coulomb_strength(8.0, c, phi), rel=1e-12)
