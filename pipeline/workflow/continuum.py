@@ -165,6 +165,7 @@ def continuum_sets(lab, noise=0.03, seed=0):
     mg_c_ratio, mg_phi_min, mg_beta_min = 0.7, 30.0, 60.0
     c_ref, phi_ref = matrix_envelope(matrix)
     jaeger = jaeger_value(matrix, cw, phiw)
+    jaeger_rows = noisy(rows_of(jaeger, STRENGTH_POINTS), noise, seed)
     ti = ti_value(e_n, e_p, shear, nu)
     mg = mclamore_gray_value(matrix, mg_c_ratio, mg_phi_min, mg_beta_min)
     return [
@@ -172,12 +173,12 @@ def continuum_sets(lab, noise=0.03, seed=0):
              theory=(f"Jaeger's single plane of weakness: the lab's 0 deg strength as an "
                      f"isotropic matrix ({matrix[0.0]:g} MPa in UCS, {matrix[4.0]:g} MPa at "
                      f"4 MPa), a plane with c_w = {cw:g} MPa, phi_w = {phiw:g} deg"),
-             rows=noisy(rows_of(jaeger, STRENGTH_POINTS), noise, seed), value=jaeger),
+             rows=jaeger_rows, value=jaeger),
         dict(name="jaeger_confined_sliding", expected="weak_bedding",
              theory=(f"Jaeger's set (the same rows and noise) and biaxial peaks at 45 and "
                      f"60 deg at 8 and 12 MPa, {SLIDING_SPECIMENS} specimens each (their noise "
                      f"seed {seed + 3})"),
-             rows=noisy(rows_of(jaeger, STRENGTH_POINTS), noise, seed) + noisy(
+             rows=jaeger_rows + noisy(
                  [r for r in rows_of(jaeger, SLIDING_POINTS) for _ in range(SLIDING_SPECIMENS)],
                  noise, seed + 3), value=jaeger),
         dict(name="transversely_isotropic", expected="foliation_stiffness",
