@@ -220,7 +220,7 @@ def _screen_study(args, study):
 def improve_cmd(args):
     from pipeline.loop.improve import improve
     from pipeline.report.diagnosis import write_improve_report
-    from pipeline.report.diagnosis_text import fitted_text, profile_text, rerun_text
+    from pipeline.report.diagnosis_text import fitted_text, profile_text, refined_text, rerun_text
     checked("--profile-probes", args.profile_probes, 0, 4, integer=True)
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
@@ -241,7 +241,8 @@ def improve_cmd(args):
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
         f"{res['runs_computed']} virtual tests run, {res['runs_cached']} from the cache)\n"
-        + (f"{rerun}\n" if rerun else "") + f"the loop's answer: {res['answer']}\n"
+        + "".join(f"{line}\n" for line in (refined_text(res), rerun) if line)
+        + f"the loop's answer: {res['answer']}\n"
         f"report: {paths['report']}\ntable: {paths['table']}\n"
         f"figures: {', '.join(paths['figures'])}")
     emit(args, text, dict(res, **paths))

@@ -22,6 +22,8 @@ from pipeline.loop.plan_points import (candidates as planned_tests, quantities_o
                                        relative_sigma)
 from pipeline.loop.ranking import ALPHA, rank
 from pipeline.loop.scatter import implied_size, scatter_test, with_scatter
+from pipeline.loop.trials import (bounds as coordinate_bounds, implied, label as trial_label,
+                                  signatures, trial_settings, trial_step, trial_values)
 from pipeline.run.evaluator import Evaluator, packing_values
 from pipeline.spec.knobs import knob_range, scaled_material
 from pipeline.spec.measurements import Measurement, load_measurements, shape_text
@@ -70,41 +72,6 @@ def diagnosis_rows(study, measurements, calibration_data=True):
                  for m in direct_rows(load_measurements(study.calibration["measurements"]))
                  if (m.point, m.quantity) not in have]
     return rows
-
-
-def trial_values(effect):
-    """{parameter name: value} each parameter is moved to, one at a time, to
-    measure its signature: halfway from its off-value to the farther bound."""
-    out = {}
-    for p in effect.parameters:
-        far = p.lo if abs(p.lo - p.default) > abs(p.hi - p.default) else p.hi
-        out[p.name] = p.default + 0.5 * (far - p.default)
-    return out
-
-
-def trial_settings(effect):
-    """[(parameter, {settings})]: the effect's setting that measures each
-    parameter's signature. The first parameter switches the effect on; each
-    further one moves from there (weak_bedding's joint friction acts only
-    once its strength ratio is below 1), so its signature is the difference
-    from the first's setting."""
-    trial = trial_values(effect)
-    first = effect.parameters[0].name
-    return [(p, {first: trial[first], p.name: trial[p.name]}) for p in effect.parameters]
-
-
-def signatures(out, base, effect_name, settings):
-    """(n, q) d model / d parameter of one effect from its trial runs."""
-    cols = []
-    first = out[f"effect:{effect_name}"][0]
-    for k, (p, values) in enumerate(settings):
-        ref = base if k == 0 else first
-        cols.append((out[_label(effect_name, k, p)][0] - ref) / (values[p.name] - p.default))
-    return np.column_stack(cols)
-
-
-def _label(effect_name, k, p):
-    return f"effect:{effect_name}" if k == 0 else f"effect:{effect_name}:{p.name}"
 
 
 def evaluate(evaluator, rows, variants):
@@ -166,8 +133,8 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     trials = {n: trial_settings(e) for n, e in effects.items()}
     for n, settings in trials.items():
         for k, (p, values) in enumerate(settings):
-            variants[_label(n, k, p)] = to_model(study.material,
-                                                 dict(base_effects, **{n: values}))
+            variants[trial_label(n, k, p)] = to_model(study.material,
+                                                      dict(base_effects, **{n: values}))
     out = evaluate(ev, rows, variants)
     if model_seed is not None:
         out["drawn"] = evaluate_beside(ev, replace(study, seed=model_seed), rows,
@@ -184,7 +151,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     sigma = noise.sigma
     cal = np.column_stack([(out[f"knob:{k}"][0] - ref[0]) / steps[k] for k in knobs])
     sens = {n: signatures(out, ref[0], n, settings) for n, settings in trials.items()}
-    bounds = {n: [(p.lo - p.default, p.hi - p.default) for p, _ in settings]
+    bounds = {n: [coordinate_bounds(n, p) for p, _ in settings]
               for n, settings in trials.items()}
     spread = scatter_test(keys, (measured, [m.scatter for m in rows], [m.n for m in rows]),
                           (base, packing_std, packings), [m.own_std for m in rows], rho)
@@ -195,7 +162,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     if both:
         first = {n: settings[0] for n, settings in trials.items()}
         sizes = {n: implied_size(spread, keys, out[f"effect:{n}"][:3],
-                                 values[p.name] - p.default, ref[:3])
+                                 trial_step(n, p, values), ref[:3])
                  for n, (p, values) in first.items()}
         verdict, ranking = with_scatter(verdict, ranking, spread, sizes,
                                         {n: b[0] for n, b in bounds.items()}, ALPHA)
@@ -203,14 +170,15 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     for r in ranking:
         params = effects[r["effect"]].parameters
         names = [p.name for p in params]
-        r["parameters"] = [dict(name=p.name, implied_value=p.default + change, implied_se=se,
-                                determined=det, sized=s)
-                           for p, change, se, det, s in zip(params, r["implied_change"],
-                                                            r["implied_se"], r["determined"],
-                                                            r["sized"])]
+        r["parameters"] = []
+        for p, change, se, det, s in zip(params, r["implied_change"], r["implied_se"],
+                                         r["determined"], r["sized"]):
+            value, value_se = implied(r["effect"], p, change, se)
+            r["parameters"].append(dict(name=p.name, implied_value=value, implied_se=value_se,
+                                        determined=det, sized=s))
         r["indistinct"] = [(names[a], names[b], c) for a, b, c in r["indistinct"]]
         if "scatter_change" in r:
-            r["scatter_value"] = params[0].default + r["scatter_change"]
+            r["scatter_value"] = implied(r["effect"], params[0], r["scatter_change"], 0.0)[0]
         if r["indistinct"] and r["verdict"].startswith("explains"):
             r["verdict"] += "; " + "; ".join(
                 f"{a} and {b} cannot be told apart from these data (correlation {c:+.2f})"
@@ -280,7 +248,7 @@ def planned(study, result, ev, variants, trials, steps):
     rows = [Measurement(t, a, c, q, math.nan, math.nan, 0, slenderness=s)
             for t, a, c, s in tests for q in quantities_of(points, t)]
     labels = ["base"] + [f"knob:{k}" for k in steps] + list(dict.fromkeys(
-        _label(n, j, trials[n][j][0]) for n, js in cols.items() for j in range(max(js) + 1)))
+        trial_label(n, j, trials[n][j][0]) for n, js in cols.items() for j in range(max(js) + 1)))
     out = evaluate_beside(ev, study, rows, {label: variants[label] for label in labels},
                           packings=lambda point: 1)
     base = out["base"][0]

@@ -6,12 +6,13 @@ import numpy as np
 from scipy import optimize
 
 from dem_core.effects import get
-from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evaluate,
-                                    noise_key, trial_settings)
+from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, diagnosis_rows, evaluate, noise_key
 from pipeline.loop.noise import covariance, key_correlation
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
+from pipeline.loop.refine import EVALS, search
 from pipeline.loop.scatter import EXPLAINS_SCATTER
+from pipeline.loop.trials import coordinate, per_coordinate, trial_settings, value_at
 from pipeline.loop.verdict import loop_answer
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import knob_range, scaled_material
@@ -20,7 +21,7 @@ from pipeline.spec.microparameters import to_model
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
             max_evals=6, default_rel_std=0.05, progress=False, calibration_data=True,
-            probes=PROBES):
+            probes=PROBES, refine_evals=EVALS):
     """Switch ``effect`` on, fit all its parameters together with the
     calibration knobs to the measurements (weighted least squares, scipy,
     reusing the diagnosis' sensitivities as the Jacobian, from the better of
@@ -37,6 +38,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     the diagnosis made here without one). ``probes``: re-runs per side for
     the profile interval of the effect's first parameter
     (pipeline.loop.profile; 0: none), which also count as evaluations.
+    Where the fit leaves structure beyond the noise, the effect's parameters
+    are searched by at most ``refine_evals`` re-runs more (pipeline.loop.
+    refine; 0: none), the fit the better of the two (``refined``: what the
+    linearised fit left, or None where no search ran).
     ``answer``: the loop's answer after the diagnosis and this re-run
     (pipeline.loop.verdict.loop_answer)."""
     params = get(effect).parameters
@@ -62,15 +67,22 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     sigma = np.array(diagnosis["sigma"])
     base_effects = dict(study.effects or {})
     ranges = [knob_range(k, study.material) for k in knobs]
-    lo = np.array([p.lo for p in params] + [math.log(a) for a, _ in ranges])
-    hi = np.array([p.hi for p in params] + [math.log(b) for _, b in ranges])
+    # the effect's parameters in the coordinates the diagnosis sized them in
+    # (pipeline.loop.trials), the knobs in their logarithms
+    lo = np.array([coordinate(effect, p, p.lo) for p in params]
+                  + [math.log(a) for a, _ in ranges])
+    hi = np.array([coordinate(effect, p, p.hi) for p in params]
+                  + [math.log(b) for _, b in ranges])
+
+    def coordinates(values):
+        return [coordinate(effect, p, v) for p, v in zip(params, values)]
 
     def variant(x):
         x = np.clip(x, lo, hi)
         material = scaled_material(study.material, {k: math.exp(v) for k, v in
                                                     zip(knobs, x[q:])})
         return to_model(material, dict(base_effects, **{
-            effect: {p.name: float(v) for p, v in zip(params, x[:q])}}))
+            effect: {p.name: value_at(effect, p, v) for p, v in zip(params, x[:q])}}))
 
     seen = {}
 
@@ -93,16 +105,17 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         tries = [[float(np.clip(row["scatter_value"], params[0].lo, params[0].hi))]
                  + [p.default for p in params[1:]]]
     else:
-        # a parameter the data do not determine starts at its off-value
-        implied = [r["implied_value"] if r.get("determined", True) else p.default
-                   for r, p in zip(row["parameters"], params)]
+        # a parameter the data neither score nor size starts at its off-value
+        implied = [r["implied_value"] if r.get("determined", True) or r.get("sized")
+                   else p.default for r, p in zip(row["parameters"], params)]
         first = trial_settings(get(effect))[0][1]
         # the first trial setting's runs are the diagnosis' own (the task cache has them)
         tries = [[first.get(p.name, p.default) for p in params]]
         if math.isfinite(implied[0]):
             tries.insert(0, [x if math.isfinite(x) else p.default
                              for x, p in zip(implied, params)])
-    starts = [np.clip(np.concatenate([v, np.zeros(len(knobs))]), lo, hi) for v in tries]
+    starts = [np.clip(np.concatenate([coordinates(v), np.zeros(len(knobs))]), lo, hi)
+              for v in tries]
     x0 = min(starts, key=lambda x: float(fun(x) @ fun(x)))
 
     def with_free(z):
@@ -113,6 +126,18 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     optimize.least_squares(lambda z: fun(with_free(z)), x0[free], jac=lambda z: jac[:, free],
                            bounds=(lo[free], hi[free]), max_nfev=max_evals, xtol=1e-3,
                            ftol=1e-3)
+    cov = residual_covariance(diagnosis, rows)
+    seen_rank = int(np.linalg.matrix_rank(jac[:, free]))
+    refined = None
+    if refine_evals and not by_scatter:
+        x1, r1, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+        linear = rerun_lack_of_fit(r1 * sigma, cov, diagnosis["verdict"], seen_rank)
+        # structure left may be the linearisation's: the effect searched by re-runs
+        if linear is not None and not linear["within_noise"]:
+            n0 = len(seen)
+            fun(search(fun, x1, jac[:, q:], q, lo, hi, refine_evals))
+            refined = dict(evaluations=len(seen) - n0, lack_of_fit_linear=linear,
+                           weighted_rmse_linear=float(np.sqrt(np.mean(r1 ** 2))))
     if by_scatter:
         # the first parameter's error is the scatter's; the rest are fitted with the knobs
         se, corr = np.full(q, row["scatter_se"]), np.eye(q)
@@ -125,17 +150,20 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     kept_start = float(before @ before) <= float(best_r @ best_r)
     prof = None
     if kept_start:
-        best_x, best_r = np.array([p.default for p in params] + [0.0] * len(knobs)), before
+        best_x = np.array(coordinates([p.default for p in params]) + [0.0] * len(knobs))
+        best_r = before
     elif probes and not by_scatter:
         # its re-runs bound the size; the fit stays the optimiser's
-        prof = dict(profile(fun, best_x, jac, free, lo, hi, se[0], probes,
-                            draws=lambda x: run(x)[2]),
+        prof = dict(in_values(profile(fun, best_x, jac, free, lo, hi, se[0], probes,
+                                      draws=lambda x: run(x)[2]),
+                              lambda x: value_at(effect, params[0], x)),
                     parameter=params[0].name)
-    values = np.clip(best_x[:q], lo[:q], hi[:q])
+    values = [value_at(effect, p, v) for p, v in zip(params, np.clip(best_x[:q], lo[:q],
+                                                                     hi[:q]))]
+    se = [e * per_coordinate(effect, p.name, v) for p, e, v in zip(params, se, values)]
     # the knobs and the effect's parameters the fit moved, as many as the data see
-    left = None if kept_start else rerun_lack_of_fit(
-        best_r * sigma, residual_covariance(diagnosis, rows), diagnosis["verdict"],
-        int(np.linalg.matrix_rank(jac[:, free])))
+    left = None if kept_start else rerun_lack_of_fit(best_r * sigma, cov, diagnosis["verdict"],
+                                                     seen_rank)
     res = dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
                value_se={p.name: float(e) for p, e in zip(params, se)},
                correlation=corr.tolist(), profile=prof,
@@ -146,10 +174,18 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                rel_error_after=(best_r * sigma / measured).tolist(),
                z_after=best_r.tolist(),
                evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
-               kept_start=kept_start, lack_of_fit_after=left,
+               kept_start=kept_start, lack_of_fit_after=left, refined=refined,
                sized_by="the scatter between specimens" if by_scatter else "the means")
     res["answer"] = loop_answer(diagnosis, res)
     return res
+
+
+def in_values(prof, value):
+    """A profile of a parameter's coordinate (pipeline.loop.profile) in the
+    parameter's values, ``value(x)`` the value at coordinate x."""
+    return dict(prof, interval=tuple(value(x) for x in prof["interval"]),
+                points=[(value(x), rise) for x, rise in prof["points"]],
+                scatter=[(value(x), sd) for x, sd in prof["scatter"]])
 
 
 def rerun_lack_of_fit(residual, cov, verdict, fitted):

@@ -63,6 +63,7 @@ import numpy as np
 
 from pipeline.loop.ranking import ALPHA
 from pipeline.loop.plan_points import candidates, interpolated, quantities_of
+from pipeline.loop.trials import row_unit
 from pipeline.spec.points import SLENDERNESS
 
 SHOWN = 3
@@ -160,7 +161,10 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
     # candidate's first
     sized = None if separate or undecided else to_size(ranking, diagnosis["verdict"])
     target = p + (0 if sized is None else cols[names[0]].index(sized))
-    sized_se0 = _se(info0[names[0]], target)
+    # the errors are the coordinates' (pipeline.loop.trials); reported in values
+    unit = {n: row_unit(next(r for r in ranking if r["effect"] == n), cols[n][0]) for n in names}
+    unit_target = row_unit(lead, cols[names[0]][target - p])
+    sized_se0 = _se(info0[names[0]], target) * unit_target
 
     def weighed(where, quantities, rows):
         """The entry of a candidate adding ``rows`` [(vector, weight)]: the
@@ -179,8 +183,8 @@ def next_tests(diagnosis, confinements=(), shown=SHOWN, computed=None):
         return dict(where, quantities=quantities,
                     parameter=lead["parameters"][cols[names[0]][target - p]]["name"]
                     if "parameters" in lead else None,
-                    se_before=sized_se0, se_after=_se(info[names[0]], target),
-                    se={n: (se0[n], se[n]) for n in names},
+                    se_before=sized_se0, se_after=_se(info[names[0]], target) * unit_target,
+                    se={n: (se0[n] * unit[n], se[n] * unit[n]) for n in names},
                     gain=float(np.mean([_gain(se0[n], se[n]) for n in names])),
                     separation=float(sep),
                     lack_of_fit_rise=_signal(info[names[0]], p, size) - signal0)

@@ -11,8 +11,8 @@ from pipeline.loop.compare import FAIL_Z
 from pipeline.loop.ranking import SIZED_SHARE
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            probes_text, profile_text, rerun_text, scatter_lines,
-                                            screening_lines, sigma_text, sizes_text,
+                                            probes_text, profile_text, refined_text, rerun_text,
+                                            scatter_lines, screening_lines, sigma_text, sizes_text,
                                             unmeasured_lines, verdict_text)
 from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
@@ -225,7 +225,8 @@ def write_improve_report(res, folder):
                        "packings scatters it (where it departs from +- 1 s.e., the response "
                        f"is not linear in the size). Re-runs: {probes_text(res['profile'])}.")
     rerun = rerun_text(res)
-    lines = ["", f"## What was added: {effect}", "", fitted,
+    searched = refined_text(res)
+    lines = ["", f"## What was added: {effect}", "", fitted + (f" {searched}" if searched else ""),
              f"Weighted RMSE (root mean square of z): {res['weighted_rmse_before']:.2f} -> "
              f"{res['weighted_rmse_after']:.2f}; failing points "
              f"{sum(p['fails'] for p in before)} -> {sum(p['fails'] for p in after)} "

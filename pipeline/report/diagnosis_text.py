@@ -191,6 +191,22 @@ def rerun_text(res):
             f"counted), p = {left['p_value']:.2g}: {said}")
 
 
+def refined_text(res):
+    """What the linearised fit left and the search by re-runs that followed
+    (pipeline.loop.refine), in words; None where no search ran."""
+    ref = res.get("refined")
+    if not ref:
+        return None
+    left = ref["lack_of_fit_linear"]
+    found = ("ended lower" if res["weighted_rmse_after"] < ref["weighted_rmse_linear"]
+             else "found no better point")
+    return (f"The fit on the diagnosis' signatures left weighted RMSE "
+            f"{ref['weighted_rmse_linear']:.2f} (misfit {left['misfit']:.1f} on {left['dof']} "
+            f"degrees of freedom, p = {left['p_value']:.2g}); a search of the effect's "
+            f"parameters by re-runs, the knobs re-fitted linearly to each, {found} "
+            f"({ref['evaluations']} evaluations).")
+
+
 def profile_text(res):
     """improve's 68 % profile interval of the effect's first parameter, e.g.
     "68 % profile interval of friction from re-runs: 0.13 to 1 (the end of its

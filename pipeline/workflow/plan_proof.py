@@ -96,7 +96,8 @@ def planned_case(as_is, calibrated, hidden, values, folder, base, client, addres
                      calibration_data=False)
 
     def se(d, name):
-        return next(r for r in d["ranking"] if r["effect"] == name)["implied_se"][0]
+        row = next(r for r in d["ranking"] if r["effect"] == name)
+        return row["parameters"][0]["implied_se"]
 
     planned_for = case["plan"]["effects"][0]
     case.update(added=t, verdict_after=after["verdict"]["verdict"],

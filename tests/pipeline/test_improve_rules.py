@@ -1,6 +1,8 @@
 """improve's own rules on a model whose response is written down (no DEM runs):
 it never ends worse than it started, and it starts from the better of the
 diagnosis' implied value and its trial value."""
+import math
+
 import numpy as np
 import pytest
 
@@ -63,7 +65,7 @@ def test_an_effect_that_only_hurts_leaves_the_model_as_it_was(tiny_study, measur
     _written_model(monkeypatch, tiny_study, lambda f: f * hurts)
     res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
                                  knobs=["emod_scale"], diagnosis=_diagnosis(0.5, hurts),
-                                 max_evals=1)
+                                 max_evals=1, refine_evals=0)
     assert res["kept_start"] and res["values"] == {"friction": 0.0}
     assert res["weighted_rmse_after"] == res["weighted_rmse_before"]
 
@@ -278,3 +280,100 @@ def test_shared_packings_correlate_the_residuals_of_one_test_and_quantity(tmp_pa
     left = improve_module.rerun_lack_of_fit(np.array([1.0, 1.0, 0.0]), cov,
                                             dict(sigma_dof=np.inf, level=0.01), 1)
     assert left["misfit"] == pytest.approx(2.0 / 1.24, rel=1e-12)
+
+
+def test_a_ratio_sized_in_its_logarithm_is_fitted_there(tiny_study, measurements,
+                                                        monkeypatch):
+    """A response linear in log(shear ratio) with the data at a shear ratio of
+    0.2: the diagnosis' column is per unit of the logarithm, so the fit lands
+    on 0.2 from a start at 0.6, and its standard error is the logarithm's
+    times 0.2. (A secant per unit of the ratio from 1 to 0.6 would put the
+    same misfit at 1 - 0.4 ln 0.2 / ln 0.6 = -0.26, outside the range.)"""
+    per_log = -BEFORE / math.log(0.2)
+    e0 = tiny_study.model().material.mica_mica.emod
+    calls = []
+
+    def evaluate(ev, rows, variants):
+        (label, model), = variants.items()
+        shear = model.effect_values().get("foliation_stiffness", {}).get("shear_ratio", 1.0)
+        calls.append(shear)
+        knob = np.log(model.material.mica_mica.emod / e0)
+        return _as_runs(label, MEASURED + BEFORE + per_log * math.log(shear) + KNOB * knob)
+    monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    diagnosis = _diagnosis(0.6, per_log)
+    diagnosis["ranking"] = [dict(effect="foliation_stiffness", parameters=[
+        dict(name="anisotropy_ratio", implied_value=1.0),
+        dict(name="shear_ratio", implied_value=0.6)])]
+    diagnosis["effect_sensitivity"] = {"foliation_stiffness": [[0.0] * 3, per_log.tolist()]}
+    res = improve_module.improve(tiny_study, measurements, "foliation_stiffness", None, None,
+                                 knobs=["emod_scale"], diagnosis=diagnosis, probes=0)
+    assert calls[0] == pytest.approx(0.6)
+    assert res["values"]["shear_ratio"] == pytest.approx(0.2, rel=0.01)
+    assert res["weighted_rmse_after"] < 0.01 * res["weighted_rmse_before"]
+    assert res["value_se"]["shear_ratio"] == pytest.approx(
+        res["values"]["shear_ratio"] * _linear_se(per_log), rel=1e-6)
+
+
+@pytest.mark.parametrize("sized, start", [(True, 0.6), (False, 1.0)])
+def test_a_parameter_sized_but_not_scored_starts_at_its_size(tiny_study, measurements,
+                                                             monkeypatch, sized, start):
+    """A shear ratio the data pin down (sized) though it adds nothing
+    significant to the score starts where the diagnosis sized it; one the
+    data do not determine starts at its off-value."""
+    per_log = -BEFORE / math.log(0.2)
+    calls = []
+
+    def evaluate(ev, rows, variants):
+        (label, model), = variants.items()
+        calls.append(model.effect_values().get("foliation_stiffness", {}).get("shear_ratio"))
+        return _as_runs(label, MEASURED + BEFORE)
+    monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    diagnosis = _diagnosis(0.6, per_log)
+    diagnosis["ranking"] = [dict(effect="foliation_stiffness", parameters=[
+        dict(name="anisotropy_ratio", implied_value=1.5, determined=True),
+        dict(name="shear_ratio", implied_value=0.6, determined=False, sized=sized)])]
+    diagnosis["effect_sensitivity"] = {"foliation_stiffness": [per_log.tolist()] * 2}
+    improve_module.improve(tiny_study, measurements, "foliation_stiffness", None, None,
+                           knobs=["emod_scale"], diagnosis=diagnosis, max_evals=1, probes=0)
+    assert calls[0] == pytest.approx(start)
+
+
+def test_where_the_response_changes_shape_the_search_by_re_runs_finds_the_best_fit(
+        tiny_study, measurements, monkeypatch):
+    """A response whose shape changes with the friction (its square moves the
+    tensile strength against its first power) and no friction that fits
+    every point: the fit on the secant signature stops where the secant says
+    it is done, the search by re-runs at the friction where the weighted
+    misfit, with the E knob re-fitted, is least."""
+    before = np.array([9.0, -1.5, 3.0])
+    u, w = np.array([-20.0, 0.0, 12.0]), np.array([-4.0, 0.0, -19.0])
+    e0 = tiny_study.model().material.mica_mica.emod
+
+    def response(f):
+        return f * u + f * f * w
+
+    def evaluate(ev, rows, variants):
+        (label, model), = variants.items()
+        friction = model.effect_values().get("platen_friction", {}).get("friction", 0.0)
+        knob = np.log(model.material.mica_mica.emod / e0)
+        return _as_runs(label, MEASURED + before + response(friction) + KNOB * knob)
+    monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    grid = np.linspace(0.0, 1.0, 100001)
+    left = (before[[0, 2]] + np.outer(grid, u[[0, 2]]) + np.outer(grid ** 2, w[[0, 2]]))
+    misfit = np.sum((left / SIGMA[[0, 2]]) ** 2, axis=1)
+    best = grid[np.argmin(misfit)]
+    diagnosis = dict(_diagnosis(0.5, response(0.5) / 0.5), residual=before.tolist())
+
+    def fit(**kw):
+        return improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                      knobs=["emod_scale"], diagnosis=diagnosis, probes=0, **kw)
+    linear = fit(refine_evals=0)
+    assert abs(linear["values"]["friction"] - best) > 0.1 and linear["refined"] is None
+    res = fit()
+    assert res["values"]["friction"] == pytest.approx(best, abs=0.01)
+    # the search ran from the linear fit's best point, which left structure
+    assert res["refined"]["weighted_rmse_linear"] >= linear["weighted_rmse_after"]
+    assert not res["refined"]["lack_of_fit_linear"]["within_noise"]
+    # the E knob takes its row; the other two keep the least misfit there is
+    assert res["weighted_rmse_after"] == pytest.approx(np.sqrt(misfit.min() / 3), rel=0.01)
+    assert res["refined"]["evaluations"] <= improve_module.EVALS + 1

@@ -11,7 +11,8 @@ import sys
 
 import pytest
 
-from pipeline.loop.diagnose import diagnose, trial_settings
+from pipeline.loop.diagnose import diagnose
+from pipeline.loop.trials import trial_settings
 from pipeline.spec.measurements import load_measurements
 from pipeline.run.scheduler import open_client
 from pipeline.spec.study import load_study
