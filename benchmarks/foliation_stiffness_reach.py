@@ -57,6 +57,18 @@ def theory(angles):
     return np.array([ti_modulus(a, e_n, e_p, g, nu) for a in angles])
 
 
+def ti_form_miss(angles, modulus):
+    """The largest relative miss, over ``angles`` [deg], of the closest curve
+    of the form every transversely isotropic solid's 1 / E(angle) takes,
+    a0 + a2 cos 2 angle + a4 cos 4 angle (Lekhnitskii), fitted to 1 / modulus
+    by least squares: 0 for a curve a transversely isotropic solid can make."""
+    b = np.radians(np.asarray(angles, float))
+    x = np.column_stack([np.ones_like(b), np.cos(2 * b), np.cos(4 * b)])
+    compliance = 1.0 / np.asarray(modulus, float)
+    fit = x @ np.linalg.lstsq(x, compliance, rcond=None)[0]
+    return float(np.max(np.abs(compliance / fit - 1.0)))
+
+
 def figure(table, path):
     from pipeline.report.canvas import new_figure, save
     fig = new_figure(figsize=(6.4, 4.2))
@@ -107,7 +119,9 @@ def main():
     print("theory: " + ", ".join(f"{v:.3f}" for v in theory(angles)))
     for (a, s), (_, mean, std) in table.items():
         print(f"anisotropy {a:g}, shear {s:g}: " +
-              ", ".join(f"{m:.3f} +- {d:.3f}" for m, d in zip(mean, std)))
+              ", ".join(f"{m:.3f} +- {d:.3f}" for m, d in zip(mean, std)) +
+              (f"; misses the closest transversely isotropic form by "
+               f"{100 * ti_form_miss(angles, mean):.1f} %" if len(angles) > 3 else ""))
     figure(table, Path(args.figure))
     print(f"wrote {args.csv} and {args.figure}")
 

@@ -142,3 +142,24 @@ def test_a_set_measures_again_where_its_theory_has_a_value():
     drawn = [r[4] for r in measured_again(ti, "ucs", 45.0, 0.0, ["youngs_modulus"], 3, 0.03, 1)]
     assert len(set(drawn)) == 3
     assert measured_again(ti, "brazilian", 0.0, math.nan, ["tensile_strength"], 3, 0.03, 1) == []
+
+
+def test_a_transversely_isotropic_curve_has_the_form_the_reach_map_measures_against():
+    """Every transversely isotropic solid's 1 / E(beta) is a0 + a2 cos 2b +
+    a4 cos 4b, so the reach benchmark's miss is nil on one (a soft foliation
+    shear, as in the continuum set); a term in cos 6b, which no such solid
+    has, is missed at the five angles by what least squares leaves of it."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    from foliation_stiffness_reach import ti_form_miss
+    angles = np.array([0.0, 30.0, 45.0, 60.0, 90.0])
+    g = 0.6 * saint_venant_shear(33.0, 66.0, 0.25)
+    solid = [ti_modulus(a, 33.0, 66.0, g, 0.25) for a in angles]
+    assert ti_form_miss(angles, solid) < 1e-12
+    b = np.radians(angles)
+    x = np.column_stack([np.ones(5), np.cos(2 * b), np.cos(4 * b)])
+    extra = 0.1 * np.cos(6 * b)
+    left = extra - x @ np.linalg.lstsq(x, extra, rcond=None)[0]
+    assert ti_form_miss(angles, 1.0 / (1.0 + extra)) == pytest.approx(
+        np.max(np.abs(left / (1.0 + extra - left))), rel=1e-9)
