@@ -29,8 +29,9 @@ def search(fun, x, knob_jac, q, lo, hi, evals=EVALS):
     """The point to run after searching the effect's coordinates x[:q] from
     ``x``, the knobs x[q:] (columns ``knob_jac`` of the weighted Jacobian)
     held in the runs and re-fitted linearly to each: ``fun(x)`` the weighted
-    residuals of a run. Returns x with the best coordinates found and the
-    knobs re-fitted to their run."""
+    residuals of a run (NaN where it gave no value: such a trial scores
+    inf). Returns x with the best coordinates found and the knobs re-fitted
+    to their run (left as they were where it gave no value)."""
     keep = projector(knob_jac)
     span = hi[:q] - lo[:q]
 
@@ -47,5 +48,7 @@ def search(fun, x, knob_jac, q, lo, hi, evals=EVALS):
     found = optimize.minimize(misfit, start, method="COBYQA", bounds=[(0.0, 1.0)] * q,
                               options=dict(maxfev=evals, initial_tr_radius=RADIUS))
     out = point(found.x if found.fun <= misfit(start) else start)
-    out[q:] = np.clip(out[q:] - np.linalg.pinv(knob_jac) @ fun(out), lo[q:], hi[q:])
+    r = fun(out)
+    if np.isfinite(r).all():
+        out[q:] = np.clip(out[q:] - np.linalg.pinv(knob_jac) @ r, lo[q:], hi[q:])
     return out

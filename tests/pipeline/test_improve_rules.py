@@ -377,3 +377,18 @@ def test_where_the_response_changes_shape_the_search_by_re_runs_finds_the_best_f
     # the E knob takes its row; the other two keep the least misfit there is
     assert res["weighted_rmse_after"] == pytest.approx(np.sqrt(misfit.min() / 3), rel=0.01)
     assert res["refined"]["evaluations"] <= improve_module.EVALS + 1
+
+
+def test_a_search_trial_that_gives_no_value_scores_worst_and_breaks_nothing():
+    """A run that gave no value (NaN) is the worst trial there is; the search
+    ends at the best finite one, its knobs re-fitted to it."""
+    from pipeline.loop.refine import search
+    knob = np.array([[1.0], [0.0], [0.0]])
+
+    def fun(x):
+        if x[0] > 0.6:
+            return np.full(3, np.nan)
+        return np.array([x[1] + 2.0, x[0] - 0.5, 0.0])
+    x = search(fun, np.array([0.2, 0.0]), knob, 1, np.array([0.0, -5.0]),
+               np.array([1.0, 5.0]))
+    assert x[0] == pytest.approx(0.5, abs=0.02) and x[1] == pytest.approx(-2.0)
