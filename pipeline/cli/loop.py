@@ -222,13 +222,14 @@ def improve_cmd(args):
     from pipeline.report.diagnosis import write_improve_report
     from pipeline.report.diagnosis_text import fitted_text, profile_text, refined_text, rerun_text
     checked("--profile-probes", args.profile_probes, 0, 4, integer=True)
+    checked("--search-runs", args.search_runs, 0, 16, integer=True)
     study, measurements, folder = _loop_inputs(args, [args.effect])
     res = _on_calibrated(args, study, folder, f"improving {study.name} with {args.effect}",
                          lambda st, client: improve(
                              st, measurements, args.effect, client(), folder / "tasks",
                              progress=not args.no_progress,
                              calibration_data=not args.no_calibration_data,
-                             probes=args.profile_probes))
+                             probes=args.profile_probes, refine_evals=args.search_runs))
     res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
     if res["kept_start"]:

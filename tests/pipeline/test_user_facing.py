@@ -68,6 +68,9 @@ def test_a_bad_option_value_is_refused_before_anything_runs(local_run, tmp_path)
     one_clear_line(cli("improve", str(STUDY), "--measurements", "x.csv", "--effect",
                        "platen_friction", "--profile-probes", "7", "--out",
                        str(tmp_path)), "--profile-probes = 7", "[0, 4]")
+    one_clear_line(cli("improve", str(STUDY), "--measurements", "x.csv", "--effect",
+                       "platen_friction", "--search-runs", "-1", "--out",
+                       str(tmp_path)), "--search-runs = -1", "[0, 16]")
     assert not (tmp_path / "tiny_study").exists()
 
 
