@@ -45,9 +45,10 @@ def search(fun, x, knob_jac, q, lo, hi, evals=EVALS):
         return float(np.sum((keep @ r) ** 2)) if np.isfinite(r).all() else np.inf
 
     start = (x[:q] - lo[:q]) / span
+    # COBYQA returns the best point it evaluated, the start among them
     found = optimize.minimize(misfit, start, method="COBYQA", bounds=[(0.0, 1.0)] * q,
                               options=dict(maxfev=evals, initial_tr_radius=RADIUS))
-    out = point(found.x if found.fun <= misfit(start) else start)
+    out = point(found.x)
     r = fun(out)
     if np.isfinite(r).all():
         out[q:] = np.clip(out[q:] - np.linalg.pinv(knob_jac) @ r, lo[q:], hi[q:])

@@ -49,7 +49,9 @@ def row_unit(row, j):
     if "parameters" not in row or not is_log(row["effect"], row["parameters"][j]["name"]):
         return 1.0
     value = row["parameters"][j]["implied_value"]
-    return value if math.isfinite(value) else get(row["effect"]).parameters[j].default
+    if not math.isfinite(value):
+        value = get(row["effect"]).parameters[j].default
+    return per_coordinate(row["effect"], row["parameters"][j]["name"], value)
 
 
 def bounds(effect_name, p):
