@@ -16,7 +16,7 @@ import numpy as np
 
 from dem_core.effects import EFFECTS, get
 from pipeline.loop.compare import FAIL_Z
-from pipeline.loop.noise import packing_correlation, residual_sigma
+from pipeline.loop.noise import key_name, packing_correlation, residual_sigma
 from pipeline.loop.plan import leading, next_tests
 from pipeline.loop.plan_points import (candidates as planned_tests, quantities_of,
                                        relative_sigma)
@@ -158,7 +158,7 @@ def diagnose(study, measurements, client, cache_dir, candidates=None, knobs=None
     both = spread["p_value"] is not None
     verdict, ranking = rank(base - measured, sigma, cal, sens, bounds, noise,
                             alpha=ALPHA / 2 if both else ALPHA)
-    verdict["packing_correlation"] = {" ".join(k): v for k, v in sorted(rho.items())}
+    verdict["packing_correlation"] = {key_name(k): v for k, v in sorted(rho.items())}
     if both:
         first = {n: settings[0] for n, settings in trials.items()}
         sizes = {n: implied_size(spread, keys, out[f"effect:{n}"][:3],

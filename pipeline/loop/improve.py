@@ -7,7 +7,7 @@ from scipy import optimize
 
 from dem_core.effects import get
 from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, diagnosis_rows, evaluate, noise_key
-from pipeline.loop.noise import covariance, key_correlation
+from pipeline.loop.noise import covariance, key_correlation, key_name
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
 from pipeline.loop.refine import EVALS, search
@@ -208,7 +208,7 @@ def residual_covariance(diagnosis, rows):
     their measurements), as the diagnosis weighed them: its sigmas, and where
     the model's packings are shared, the model parts of one test and
     quantity correlated as it measured."""
-    keys = [" ".join(noise_key(m)) for m in rows]
+    keys = [key_name(noise_key(m)) for m in rows]
     model = np.array([p["sigma_model"] for p in diagnosis["points"]])
     return covariance(np.array(diagnosis["sigma"]) ** 2, model ** 2, key_correlation(
         keys, diagnosis["verdict"].get("packing_correlation", {})))

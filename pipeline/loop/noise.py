@@ -89,6 +89,12 @@ def covariance(total, model, corr):
     return cov + total[..., :, None] * np.eye(n)
 
 
+def key_name(key):
+    """A noise key (test, quantity) as the diagnosis' JSON names it: the
+    packing correlations and the scatter test's rows are looked up by it."""
+    return " ".join(key)
+
+
 def key_correlation(keys, rho):
     """(n, n) correlation of the model's errors between the points named by
     ``keys``: ``rho[key]`` between two points of one key, none across keys."""

@@ -24,7 +24,7 @@ import math
 import numpy as np
 from scipy import stats
 
-from pipeline.loop.noise import effective_dof, pooled
+from pipeline.loop.noise import effective_dof, key_name, pooled
 from pipeline.loop.ranking import DRAWS
 
 # a candidate's verdict when it is the missing effect through the scatter alone
@@ -68,7 +68,7 @@ def scatter_test(keys, rock, model, own_std, model_rho=None):
         above = (1 + int((sim >= ratio).sum())) / (DRAWS + 1)
         below = (1 + int((sim <= ratio).sum())) / (DRAWS + 1)
         p = min(1.0, 2 * min(above, below))
-        per[" ".join(k)] = dict(specimen_rel_var=r_var[k], packing_rel_var=m_var[k],
+        per[key_name(k)] = dict(specimen_rel_var=r_var[k], packing_rel_var=m_var[k],
                                 measurement_rel_var=e, ratio=ratio, p_value=p,
                                 direction="more" if above < below else "less",
                                 dof=(r_dof[k], m_dof[k]))
