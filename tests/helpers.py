@@ -1,4 +1,9 @@
-"""Small specimens and materials built from first principles for the tests."""
+"""Small specimens and materials built from first principles for the tests,
+and the benchmark modules some tests check."""
+import importlib
+from pathlib import Path
+import sys
+
 import numpy as np
 
 from dem_core.flat_joints import build_flat_joints
@@ -8,6 +13,15 @@ from dem_core.simulation import Simulation
 GPa = 1e9
 MPa = 1e6
 UNBREAKABLE = dict(tensile_strength=1e12, cohesion=1e12)
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def benchmark_module(name):
+    """The module benchmarks/``name``.py; the scripts import one another as
+    siblings, so their folder goes on the path."""
+    if str(BENCHMARKS) not in sys.path:
+        sys.path.insert(0, str(BENCHMARKS))
+    return importlib.import_module(name)
 
 
 def family(**kw):

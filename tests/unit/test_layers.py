@@ -1,10 +1,11 @@
 """The pipeline's architecture, checked: imports point one way, from the
 command line down to the specification, and no module grows past the size a
 reader takes in at once."""
-import importlib.util
 from pathlib import Path
 
 import pytest
+
+from helpers import benchmark_module
 
 ROOT = Path(__file__).resolve().parents[2]
 # lower layers first; a package may import only packages of lower layers
@@ -14,11 +15,7 @@ MAX_LINES = 300
 
 
 def _graph():
-    spec = importlib.util.spec_from_file_location("import_graph",
-                                                  ROOT / "benchmarks" / "import_graph.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return benchmark_module("import_graph")
 
 
 def test_every_subpackage_has_a_layer():
