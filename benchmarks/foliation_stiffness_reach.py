@@ -5,8 +5,12 @@ paired), beside a transversely isotropic solid's curve. Shows which shapes of
 E(angle) the effect can reach at all, so that a diagnosis against such data is
 read against the effect's reach and not only its statistics.
 
+Two moduli per test: the reported one, E_t50 (40-60 % of the peak), and the
+elastic one over 10-30 % of the peak, before the cracking that sets in earlier
+where the foliation shears easily; with the cracks formed by half the peak.
+
 Usage: python benchmarks/foliation_stiffness_reach.py [--anisotropy 1 2 4]
-       [--shear 1 0.3 0.05] [--angles 0 30 45 60 90] [--packings 0 1]
+       [--shear 1 0.3 0.05] [--angles 0 15 30 45 60 75 90] [--packings 0 1]
        [--resolution quick] [--csv results/quartz_schist/foliation_stiffness_reach.csv]
        [--figure PNG]
 """
@@ -18,6 +22,27 @@ from calibrated import (check_sweep, run_jobs, study_and_material, sweep_parser,
                         write_rows)
 
 EFFECT = "foliation_stiffness"
+ELASTIC_WINDOW = (0.1, 0.3)     # share of the peak
+MODULI = {"modulus_gpa": "E_t50 (40-60 % of the peak, as reported)",
+          "elastic_modulus_gpa": "elastic E (10-30 % of the peak)"}
+
+
+def elastic_modulus(history):
+    """Slope [Pa] of axial stress on the central gauge's axial strain over
+    ELASTIC_WINDOW of the peak, on the pre-peak branch."""
+    from pipeline.run.properties import GAUGE_AXIAL
+    s = np.asarray(history["axial_stress"])
+    k = int(np.argmax(s))
+    lo, hi = ELASTIC_WINDOW
+    sel = np.flatnonzero((s[:k + 1] >= lo * s[k]) & (s[:k + 1] <= hi * s[k]))
+    return float(np.polyfit(np.asarray(history[GAUGE_AXIAL])[sel], s[sel], 1)[0])
+
+
+def cracks_by_half_peak(history):
+    """Cracks formed from the start of loading to the first record at half the peak."""
+    s = np.asarray(history["axial_stress"])
+    cracks = np.asarray(history["cracks"])
+    return int(cracks[int(np.argmax(s >= 0.5 * s.max()))] - cracks[0])
 
 
 def _one(job):
@@ -26,18 +51,21 @@ def _one(job):
     resolution, anisotropy, shear, angle, packing = job
     study, material = study_and_material(resolution)
     values = {"anisotropy_ratio": anisotropy, "shear_ratio": shear}
-    rec, _ = run(study.spec("ucs", angle, 0.0, packing), Model.of(material, {EFFECT: values}))
+    rec, res = run(study.spec("ucs", angle, 0.0, packing), Model.of(material, {EFFECT: values}))
     return dict(anisotropy_ratio=anisotropy, shear_ratio=shear, angle=angle, packing=packing,
-                modulus_gpa=rec["youngs_modulus_gpa"], peak_mpa=rec["peak_stress_mpa"],
-                steps=rec["steps"], wall_s=rec["wall_time_s"])
+                modulus_gpa=rec["youngs_modulus_gpa"],
+                elastic_modulus_gpa=elastic_modulus(res.history) / 1e9,
+                cracks_by_half_peak=cracks_by_half_peak(res.history),
+                peak_mpa=rec["peak_stress_mpa"], steps=rec["steps"], wall_s=rec["wall_time_s"])
 
 
-def ratios(rows):
-    """{(anisotropy, shear): (angles, mean, std)} of E(angle) / E(0 deg), each
-    packing divided by its own 0 deg modulus (paired), over packings."""
+def ratios(rows, modulus="modulus_gpa"):
+    """{(anisotropy, shear): (angles, mean, std)} of E(angle) / E(0 deg) of the
+    ``modulus`` column, each packing divided by its own 0 deg modulus (paired),
+    over packings."""
     out = {}
     for key in sorted({(r["anisotropy_ratio"], r["shear_ratio"]) for r in rows}):
-        by = {(r["angle"], r["packing"]): r["modulus_gpa"] for r in rows
+        by = {(r["angle"], r["packing"]): r[modulus] for r in rows
               if (r["anisotropy_ratio"], r["shear_ratio"]) == key}
         angles = sorted({a for a, _ in by})
         packings = sorted({p for _, p in by})
@@ -57,6 +85,15 @@ def theory(angles):
     return np.array([ti_modulus(a, e_n, e_p, g, nu) for a in angles])
 
 
+def mean_cracks(rows):
+    """{(anisotropy, shear): cracks by half the peak at each angle, mean over packings}."""
+    out = {}
+    for r in sorted(rows, key=lambda r: r["angle"]):
+        out.setdefault((r["anisotropy_ratio"], r["shear_ratio"]), {}).setdefault(
+            r["angle"], []).append(r["cracks_by_half_peak"])
+    return {key: [float(np.mean(v)) for v in by.values()] for key, by in sorted(out.items())}
+
+
 def ti_form_miss(angles, modulus):
     """The largest relative miss, over ``angles`` [deg], of the closest curve
     of the form every transversely isotropic solid's 1 / E(angle) takes,
@@ -69,22 +106,28 @@ def ti_form_miss(angles, modulus):
     return float(np.max(np.abs(compliance / fit - 1.0)))
 
 
-def figure(table, path):
+def figure(tables, path):
+    """One panel per modulus in ``tables`` ({column: ratios table})."""
     from pipeline.report.canvas import new_figure, save
-    fig = new_figure(figsize=(6.4, 4.2))
-    ax = fig.subplots()
+    fig = new_figure(figsize=(6.4 * len(tables), 4.4))
+    axes = np.atleast_1d(fig.subplots(1, len(tables), sharey=True))
     fine = np.linspace(0.0, 90.0, 91)
-    ax.plot(fine, theory(fine), "k-", lw=2, label="transversely isotropic solid "
-            "(E_p = 2 E_n, G = 0.6 Saint-Venant)")
-    for i, ((a, s), (angles, mean, std)) in enumerate(table.items()):
-        ax.errorbar(angles, mean, std, marker="o", ms=3, capsize=2, color=f"C{i % 10}",
-                    ls="-" if s == 1.0 else "--", label=f"anisotropy {a:g}, shear {s:g}")
-    ax.set_xlabel("layering angle [deg]")
-    ax.set_ylabel("E(angle) / E(0 deg) [1]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=6, ncol=2)
-    ax.set_title(f"Quartz schist (quick calibration) with {EFFECT}: reach of E(angle) "
-                 "(mean +- std over packings)", fontsize=8)
+    for ax, (column, table) in zip(axes, tables.items()):
+        ax.plot(fine, theory(fine), "k-", lw=2, label="transversely isotropic solid "
+                "(E_p = 2 E_n, G = 0.6 Saint-Venant)")
+        for i, ((a, s), (angles, mean, std)) in enumerate(table.items()):
+            miss = f", TI-form miss {100 * ti_form_miss(angles, mean):.0f} %" \
+                if len(angles) > 3 else ""
+            ax.errorbar(angles, mean, std, marker="o", ms=3, capsize=2, color=f"C{i % 10}",
+                        ls="-" if s == 1.0 else "--",
+                        label=f"anisotropy {a:g}, shear {s:g}{miss}")
+        ax.set_xlabel("layering angle [deg]")
+        ax.set_title(MODULI[column], fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+    axes[0].set_ylabel("E(angle) / E(0 deg) [1]")
+    fig.suptitle(f"Quartz schist (quick calibration) with {EFFECT}: reach of E(angle) "
+                 "(mean +- std over packings)", fontsize=9)
     fig.tight_layout()
     save(fig, path)
 
@@ -93,7 +136,7 @@ def main():
     ap = sweep_parser(__doc__, "foliation_stiffness_reach", [0, 1],
                       anisotropy=[1.0, 2.0, 4.0],
                       shear=[1.0, 0.3, 0.05],
-                      angles=[0.0, 30.0, 45.0, 60.0, 90.0])
+                      angles=[0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0])
     args = ap.parse_args()
     from dem_core.effects import get
     for name, vals in (("anisotropy_ratio", args.anisotropy), ("shear_ratio", args.shear)):
@@ -112,17 +155,21 @@ def main():
         f"{row['angle']:4.0f} deg packing {row['packing']}: E {row['modulus_gpa']:6.2f} GPa, "
         f"peak {row['peak_mpa']:7.2f} MPa, {row['wall_s']:5.1f} s"))
     write_rows(rows, args.csv)
-    table = ratios(rows)
-    angles = next(iter(table.values()))[0]
-    print("\nE(angle) / E(0 deg), mean +- std over packings, at " +
-          ", ".join(f"{a:g}" for a in angles) + " deg")
-    print("theory: " + ", ".join(f"{v:.3f}" for v in theory(angles)))
-    for (a, s), (_, mean, std) in table.items():
-        print(f"anisotropy {a:g}, shear {s:g}: " +
-              ", ".join(f"{m:.3f} +- {d:.3f}" for m, d in zip(mean, std)) +
-              (f"; misses the closest transversely isotropic form by "
-               f"{100 * ti_form_miss(angles, mean):.1f} %" if len(angles) > 3 else ""))
-    figure(table, Path(args.figure))
+    tables = {column: ratios(rows, column) for column in MODULI}
+    angles = next(iter(tables["modulus_gpa"].values()))[0]
+    for column, table in tables.items():
+        print(f"\n{MODULI[column]}: E(angle) / E(0 deg), mean +- std over packings, at " +
+              ", ".join(f"{a:g}" for a in angles) + " deg")
+        print("theory: " + ", ".join(f"{v:.3f}" for v in theory(angles)))
+        for (a, s), (_, mean, std) in table.items():
+            print(f"anisotropy {a:g}, shear {s:g}: " +
+                  ", ".join(f"{m:.3f} +- {d:.3f}" for m, d in zip(mean, std)) +
+                  (f"; misses the closest transversely isotropic form by "
+                   f"{100 * ti_form_miss(angles, mean):.1f} %" if len(angles) > 3 else ""))
+    print("\ncracks formed by half the peak, mean over packings, at the same angles")
+    for (a, s), counts in mean_cracks(rows).items():
+        print(f"anisotropy {a:g}, shear {s:g}: " + ", ".join(f"{n:.0f}" for n in counts))
+    figure(tables, Path(args.figure))
     print(f"wrote {args.csv} and {args.figure}")
 
 

@@ -14,6 +14,8 @@ from pipeline.workflow.continuum import (ANGLES, SLIDING_POINTS, STRENGTH_POINTS
                                          saint_venant_shear, ti_modulus)
 from pipeline.spec.envelope import mohr_coulomb
 
+from helpers import benchmark_module
+
 LAB = {("ucs", 0.0, "peak_stress"): 59.84, ("triaxial", 4.0, "peak_stress"): 102.66,
        ("ucs", 0.0, "youngs_modulus"): 33.0}
 
@@ -149,10 +151,7 @@ def test_a_transversely_isotropic_curve_has_the_form_the_reach_map_measures_agai
     a4 cos 4b, so the reach benchmark's miss is nil on one (a soft foliation
     shear, as in the continuum set); a term in cos 6b, which no such solid
     has, is missed at the five angles by what least squares leaves of it."""
-    import sys
-    from pathlib import Path
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    from foliation_stiffness_reach import ti_form_miss
+    ti_form_miss = benchmark_module("foliation_stiffness_reach").ti_form_miss
     angles = np.array([0.0, 30.0, 45.0, 60.0, 90.0])
     g = 0.6 * saint_venant_shear(33.0, 66.0, 0.25)
     solid = [ti_modulus(a, 33.0, 66.0, g, 0.25) for a in angles]
@@ -163,3 +162,31 @@ def test_a_transversely_isotropic_curve_has_the_form_the_reach_map_measures_agai
     left = extra - x @ np.linalg.lstsq(x, extra, rcond=None)[0]
     assert ti_form_miss(angles, 1.0 / (1.0 + extra)) == pytest.approx(
         np.max(np.abs(left / (1.0 + extra - left))), rel=1e-9)
+
+
+def _loading(e_elastic, e_cracking, knee, peak):
+    """A UCS history: stress rising at ``e_elastic`` [Pa] to ``knee`` [Pa], then
+    at ``e_cracking`` to ``peak`` [Pa] and falling after it, with one crack per
+    record from the knee on."""
+    strain = np.linspace(0.0, 4e-3, 401)
+    at_knee = knee / e_elastic
+    stress = np.where(strain <= at_knee, e_elastic * strain,
+                      knee + e_cracking * (strain - at_knee))
+    top = int(np.argmax(stress >= peak))
+    stress[top:] = peak - e_elastic * (strain[top:] - strain[top])
+    cracks = 5 + np.cumsum(strain > at_knee)
+    return {"axial_stress": stress, "gauge_axial_strain": strain, "axial_strain": strain,
+            "cracks": cracks}
+
+
+def test_the_reach_map_separates_the_elastic_modulus_from_the_reported_one():
+    """Cracking from 35 % of the peak on lowers E_t50 (40-60 %) to the cracked
+    slope; the elastic modulus (10-30 %) keeps the initial one, and the cracks
+    counted by half the peak are those since the knee, not the 5 before loading."""
+    from pipeline.run.properties import tangent_modulus
+    reach = benchmark_module("foliation_stiffness_reach")
+    h = _loading(40e9, 25e9, 35e6, 100e6)
+    assert reach.elastic_modulus(h) == pytest.approx(40e9, rel=1e-9)
+    assert tangent_modulus(h) == pytest.approx(25e9, rel=1e-9)
+    half = int(np.argmax(h["axial_stress"] >= 50e6))
+    assert reach.cracks_by_half_peak(h) == half - int(np.argmax(h["axial_stress"] > 35e6)) + 1
