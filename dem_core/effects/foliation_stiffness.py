@@ -5,6 +5,7 @@ from dem_core.parameters import Parameter
 
 class FoliationStiffness(Effect):
     name = "foliation_stiffness"
+    version = 2
     summary = ("Stiffness anisotropy of aligned mica: a contact's normal and shear "
                "stiffness grow with the alignment of its normal with the foliation, "
                "k = k0 (1 + (A - 1) cos^4 psi), psi the angle between the contact normal and "
@@ -32,8 +33,12 @@ class FoliationStiffness(Effect):
     def apply_joints(self, fj, ctx, values):
         if self.is_off(values):
             return fj
-        c = orientation_cos(fj, ctx)
-        f = 1.0 + (values["anisotropy_ratio"] - 1.0) * c ** 4
+        # powers as products: numpy's array power is CPU-dispatched (its AVX-512
+        # code rounds differently from libm), and a last-bit difference in one
+        # stiffness grows into a different test
+        c2 = orientation_cos(fj, ctx) ** 2
+        f = 1.0 + (values["anisotropy_ratio"] - 1.0) * (c2 * c2)
         # sin^4 psi: the interface is along the foliation when the normal is across it
-        g = 1.0 + (values["shear_ratio"] - 1.0) * (1.0 - c * c) ** 2
+        s2 = 1.0 - c2
+        g = 1.0 + (values["shear_ratio"] - 1.0) * (s2 * s2)
         return changed(fj, kn=fj.kn * f, ks=fj.ks * f * g)

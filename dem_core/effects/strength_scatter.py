@@ -25,6 +25,7 @@ def weibull_shape(cov):
 
 class StrengthScatter(Effect):
     name = "strength_scatter"
+    version = 2
     summary = ("Heterogeneous bond strength: each contact's tensile strength and "
                "cohesion are multiplied by one Weibull-distributed factor of mean 1 and "
                "the given coefficient of variation, instead of one value per mineral pair. "
@@ -40,5 +41,9 @@ class StrengthScatter(Effect):
             return fj
         m = weibull_shape(values["cov"])
         u = ctx.draws(self.name, len(fj))
-        factor = (-np.log1p(-u)) ** (1.0 / m) / math.gamma(1.0 + 1.0 / m)
+        # libm per contact, not numpy's log1p and power: those are CPU-dispatched
+        # (their AVX-512 code rounds differently), and a last-bit difference in
+        # one strength grows into a different test
+        scale = math.gamma(1.0 + 1.0 / m)
+        factor = np.array([math.pow(-math.log1p(-x), 1.0 / m) / scale for x in u.tolist()])
         return changed(fj, sigb=fj.sigb * factor, cb=fj.cb * factor)

@@ -1,5 +1,8 @@
 """The effects contract, over every effect of the library (Landlab-style: one
 test checks all components)."""
+from pathlib import Path
+import re
+
 import numpy as np
 import pytest
 
@@ -11,6 +14,8 @@ from pipeline.spec.microparameters import to_material
 from pipeline.spec.points import TestSpec
 
 from effects_material import MATERIAL
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_the_library_has_the_five_effects_of_the_issue():
@@ -93,19 +98,25 @@ def test_effects_are_part_of_the_task_hash():
         tid({"weak_bedding": {"strength_ratio": 0.5, "joint_friction": 0.5}})
 
 
+def _foliated(**values):
+    """A tiny specimen's packing and its contacts without effects and with
+    foliation_stiffness at ``values``, the layering at 30 deg."""
+    from dem_core.specimen import Layering, build_specimen
+    packing = experiment.make_packing(TestSpec(test="ucs", angle_deg=30.0, resolution="tiny"))
+    mat = to_material(MATERIAL)
+    layering = Layering(30.0, 0.012, 0.012)
+    base = build_specimen(packing, mat, layering).fj
+    fj = build_specimen(packing, mat, layering,
+                        Model.of(mat, {"foliation_stiffness": values})).fj
+    return packing, base, fj
+
+
 def test_foliation_stiffness_scales_each_contact_by_its_orientation():
     """k_n by 1 + (A - 1) cos^4 psi and k_s also by 1 + (S - 1) sin^4 psi, psi
     between the contact normal and the layering: a contact whose interface lies
     along the foliation (normal across it) keeps k_n and has k_s times S."""
-    from dem_core.specimen import Layering, build_specimen
-    spec = TestSpec(test="ucs", angle_deg=30.0, resolution="tiny")
-    packing = experiment.make_packing(spec)
-    mat = to_material(MATERIAL)
-    layering = Layering(30.0, 0.012, 0.012)
-    base = build_specimen(packing, mat, layering).fj
     a, s = 2.5, 0.3
-    fj = build_specimen(packing, mat, layering, Model.of(
-        mat, {"foliation_stiffness": {"anisotropy_ratio": a, "shear_ratio": s}})).fj
+    packing, base, fj = _foliated(anisotropy_ratio=a, shear_ratio=s)
     d = packing.pos[base.j] - packing.pos[base.i]
     cos = np.abs(d @ np.array([np.cos(np.radians(30.0)), np.sin(np.radians(30.0))])) \
         / np.hypot(d[:, 0], d[:, 1])
@@ -118,6 +129,37 @@ def test_foliation_stiffness_scales_each_contact_by_its_orientation():
     assert np.allclose(fj.ks[across] / base.ks[across], s, rtol=0.02)
     assert np.allclose(fj.kn[across], base.kn[across], rtol=1e-5)
     # the shear ratio alone leaves every normal stiffness as it was, bit for bit
-    shear_only = build_specimen(packing, mat, layering, Model.of(
-        mat, {"foliation_stiffness": {"shear_ratio": s}})).fj
-    assert np.array_equal(shear_only.kn, base.kn)
+    assert np.array_equal(_foliated(shear_ratio=s)[2].kn, base.kn)
+
+
+# numpy array functions whose code the CPU picks: their AVX-512 versions round
+# differently from libm in some per cent of values (squares are exact products)
+DISPATCHED = re.compile(r"\bnp\.(exp|expm1|exp2|log|log1p|log2|log10|power|float_power|"
+                        r"sin|cos|tan|arcsin|arccos|arctan|arctan2|sinh|cosh|tanh|cbrt)\("
+                        r"|[\w)\]]\s*\*\*(?!\s*2\b)")
+
+
+def test_effects_use_no_cpu_dispatched_array_functions():
+    """The same study gives the same numbers on every machine only if an
+    effect's per-contact values do: a last-bit difference in one stiffness or
+    strength grows into a different test (foliation_stiffness with A = 2 gave
+    E up to 20 % apart on two CPUs when it took cos^4 by numpy's power)."""
+    for path in sorted((ROOT / "dem_core" / "effects").glob("*.py")):
+        for no, line in enumerate(path.read_text().splitlines(), 1):
+            code = line.split("#")[0]
+            assert not DISPATCHED.search(code), f"{path.name}:{no}: {line.strip()}"
+
+
+def test_foliation_stiffness_factors_are_those_of_scalar_arithmetic():
+    """k_n (1 + (A - 1) cos^4 psi) with cos^4 as two exact products, bit for bit
+    what IEEE arithmetic on each contact alone gives, whatever the CPU."""
+    from dem_core.effects.base import SpecimenContext, orientation_cos
+    a, s = 2.5, 0.3
+    packing, base, fj = _foliated(anisotropy_ratio=a, shear_ratio=s)
+    angle = np.radians(30.0)
+    direction = np.array([np.cos(angle), np.sin(angle)])
+    cos = orientation_cos(base, SpecimenContext(packing.pos, packing.rad, direction, 0))
+    f = [1.0 + (a - 1.0) * ((c * c) * (c * c)) for c in cos.tolist()]
+    g = [1.0 + (s - 1.0) * ((1.0 - c * c) * (1.0 - c * c)) for c in cos.tolist()]
+    assert np.array_equal(fj.kn, [k * x for k, x in zip(base.kn.tolist(), f)])
+    assert np.array_equal(fj.ks, [k * x * y for k, x, y in zip(base.ks.tolist(), f, g)])
