@@ -14,6 +14,7 @@ Usage: python benchmarks/foliation_stiffness_reach.py [--anisotropy 1 2 4]
        [--resolution quick] [--csv results/quartz_schist/foliation_stiffness_reach.csv]
        [--figure PNG]
 """
+import math
 from pathlib import Path
 
 import numpy as np
@@ -29,12 +30,15 @@ MODULI = {"modulus_gpa": "E_t50 (40-60 % of the peak, as reported)",
 
 def elastic_modulus(history):
     """Slope [Pa] of axial stress on the central gauge's axial strain over
-    ELASTIC_WINDOW of the peak, on the pre-peak branch."""
+    ELASTIC_WINDOW of the peak, on the pre-peak branch; nan with fewer than 3
+    records there, as for E_t50."""
     from pipeline.run.properties import GAUGE_AXIAL
     s = np.asarray(history["axial_stress"])
     k = int(np.argmax(s))
     lo, hi = ELASTIC_WINDOW
     sel = np.flatnonzero((s[:k + 1] >= lo * s[k]) & (s[:k + 1] <= hi * s[k]))
+    if len(sel) < 3:
+        return math.nan
     return float(np.polyfit(np.asarray(history[GAUGE_AXIAL])[sel], s[sel], 1)[0])
 
 

@@ -190,3 +190,5 @@ def test_the_reach_map_separates_the_elastic_modulus_from_the_reported_one():
     assert tangent_modulus(h) == pytest.approx(25e9, rel=1e-9)
     half = int(np.argmax(h["axial_stress"] >= 50e6))
     assert reach.cracks_by_half_peak(h) == half - int(np.argmax(h["axial_stress"] > 35e6)) + 1
+    coarse = {k: v[::100] for k, v in h.items()}     # at most one record per window
+    assert math.isnan(reach.elastic_modulus(coarse)) and math.isnan(tangent_modulus(coarse))
