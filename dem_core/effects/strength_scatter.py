@@ -42,8 +42,8 @@ class StrengthScatter(Effect):
         m = weibull_shape(values["cov"])
         u = ctx.draws(self.name, len(fj))
         # libm per contact, not numpy's log1p and power: those are CPU-dispatched
-        # (their AVX-512 code rounds differently), and a last-bit difference in
-        # one strength grows into a different test
+        # (their AVX-512 code rounds differently), and where a stress comes within
+        # a strength's last bit, the bond breaks on one CPU and not on another
         scale = math.gamma(1.0 + 1.0 / m)
         factor = np.array([math.pow(-math.log1p(-x), 1.0 / m) / scale for x in u.tolist()])
         return changed(fj, sigb=fj.sigb * factor, cb=fj.cb * factor)
