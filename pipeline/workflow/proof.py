@@ -118,6 +118,7 @@ def prove(design, base, client, address, noise=0.03, seed=0, null_seeds=20, effe
                             calibration_data=False)
         case = dict(hidden=name, parameter=p.name, hidden_value=value,
                     verdict=verdict_text(diag["verdict"]), ranked_first=top == name,
+                    loop_answer=imp["answer"],
                     top=top, ranking=[(r["effect"], r["score"], r["verdict"])
                                       for r in diag["ranking"]],
                     points=len(diag["points"]),

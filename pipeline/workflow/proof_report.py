@@ -25,10 +25,13 @@ def summary_markdown(result, design):
              "and after improve (the top-ranked effect fitted with the knobs, re-run). "
              "Recovered: the fitted value +- its standard error with the knobs free, and "
              "its 68 % profile interval from re-runs (pipeline.loop.profile).", "",
-             "| hidden effect | value | ranked first | top | verdict | recovered | "
+             "The loop's answer: the verdict after improve re-ran the top-ranked effect "
+             "(pipeline.loop.verdict.loop_answer).", "",
+             "| hidden effect | value | ranked first | top | verdict | loop's answer | "
+             "recovered | "
              "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
              "| loop tests (run now) | loop wall [s] |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in result["cases"]:
         rec = "-" if c["recovered_value"] is None else (
             f"{c['recovered_value']:.3g} +- {c['recovered_se']:.2g} "
@@ -38,7 +41,8 @@ def summary_markdown(result, design):
             (low, high), ends = prof["interval"], prof["edges"]
             rec += f"; profile {low:.3g}{_END[ends[0]]} to {high:.3g}{_END[ends[1]]}"
         lines.append(f"| {c['hidden']} | {c['parameter']} = {c['hidden_value']:g} | "
-                     f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | {rec} | "
+                     f"{yes[c['ranked_first']]} | {c['top']} | {c['verdict']} | "
+                     f"{c['loop_answer']} | {rec} | "
                      f"{c['rmse_before']:.2f} / {c['rmse_recalibrated']:.2f} / "
                      f"{c['rmse_after']:.2f} | "
                      f"{100 * c['rmse_fall']:.0f} % | {c['left_out_verdict']} | "

@@ -70,4 +70,10 @@ def test_the_proof_leaves_its_data_reports_and_summary(proof):
         assert "**Verdict:" in (folder / name / "report.md").read_text()
     page = summary_markdown(res, design)
     assert "| weak_bedding | strength_ratio = 0.525 | yes |" in page
+    for case in res["cases"]:
+        # one rule: the diagnosis' verdict, or the top effect named once re-run
+        answer = case["loop_answer"]
+        assert case["verdict"].startswith(answer) or answer.startswith(
+            f"missing effect: {case['top']}")
+        assert f"| {case['verdict']} | {answer} |" in page
     assert f"{res['runs']} virtual tests run" in page
