@@ -141,9 +141,10 @@ DISPATCHED = re.compile(r"\bnp\.(exp|expm1|exp2|log|log1p|log2|log10|power|float
 
 def test_effects_use_no_cpu_dispatched_array_functions():
     """The same study gives the same numbers on every machine only if an
-    effect's per-contact values do: a last-bit difference in one stiffness or
-    strength grows into a different test (foliation_stiffness with A = 2 gave
-    E up to 20 % apart on two CPUs when it took cos^4 by numpy's power)."""
+    effect's per-contact values do: a last-bit difference in one stiffness grows
+    into a different test (foliation_stiffness with A = 2 gave E up to 20 % apart
+    on two CPUs when it took cos^4 by numpy's power), one in a strength wherever
+    a stress comes within it."""
     for path in sorted((ROOT / "dem_core" / "effects").glob("*.py")):
         for no, line in enumerate(path.read_text().splitlines(), 1):
             code = line.split("#")[0]
