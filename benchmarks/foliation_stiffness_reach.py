@@ -32,14 +32,14 @@ def elastic_modulus(history):
     """Slope [Pa] of axial stress on the central gauge's axial strain over
     ELASTIC_WINDOW of the peak, on the pre-peak branch; nan with fewer than 3
     records there, as for E_t50."""
-    from pipeline.run.properties import GAUGE_AXIAL
-    s = np.asarray(history["axial_stress"])
-    k = int(np.argmax(s))
-    lo, hi = ELASTIC_WINDOW
-    sel = np.flatnonzero((s[:k + 1] >= lo * s[k]) & (s[:k + 1] <= hi * s[k]))
+    # E_t50's own window rule, at other shares (properties.py is part of every
+    # task's digest, so its public modulus does not take a window)
+    from pipeline.run.properties import GAUGE_AXIAL, _window
+    sel = _window(history, 0.0, *ELASTIC_WINDOW)
     if len(sel) < 3:
         return math.nan
-    return float(np.polyfit(np.asarray(history[GAUGE_AXIAL])[sel], s[sel], 1)[0])
+    return float(np.polyfit(np.asarray(history[GAUGE_AXIAL])[sel],
+                            np.asarray(history["axial_stress"])[sel], 1)[0])
 
 
 def cracks_by_half_peak(history):
