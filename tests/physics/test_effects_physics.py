@@ -63,19 +63,24 @@ def test_weak_bedding_fades_out_towards_its_off_value():
     assert max(moved.values()) < 0.08, moved
 
 
-def test_foliation_stiffness_raises_E_along_the_layers_not_across():
-    """Stiff contacts along the foliation carry the load at 90 deg; at 0 deg the
-    load runs across the layers, through the unchanged contacts."""
+def test_foliation_stiffness_lowers_E_across_the_layers_not_along():
+    """Soft planes in series with the layers (Amadei and Goodman 1981): load
+    across them (0 deg) passes every plane and softens by their compliance; load
+    along them (90 deg) runs beside the planes, through contacts that keep their
+    normal stiffness."""
     eff = effect("foliation_stiffness", anisotropy_ratio=3.0)
-    gain = {a: change("youngs_modulus_gpa", a, eff) for a in (0, 90)}
-    assert gain[90] > 0.6, gain
-    assert 0.0 <= gain[0] < 0.25 * gain[90], gain
+    drop = {a: -change("youngs_modulus_gpa", a, eff) for a in (0, 90)}
+    assert drop[0] > 0.3, drop
+    assert 0.0 <= drop[90] < 0.25 * drop[0], drop
 
 
 def test_soft_foliation_shear_lowers_E_most_at_intermediate_angles():
     """A transversely isotropic solid with a soft shear modulus G on the
     foliation (Lekhnitskii 1963): 1/E(beta) gains (1/G) sin^2 beta cos^2 beta,
-    largest at 45 deg and nil across (0 deg) or along (90 deg) the layers."""
+    largest at 45 deg and nil across (0 deg) or along (90 deg) the layers. The
+    discs' contacts that resist that shear also carry some of the load at 0 and
+    90 deg, so E falls there too, but least: E(45) / E(0) and E(45) / E(90)
+    fall."""
     eff = effect("foliation_stiffness", shear_ratio=0.2)
     drops = [{a: -change("youngs_modulus_gpa", a, eff, k) for a in (0, 45, 90)}
              for k in range(3)]
@@ -83,7 +88,9 @@ def test_soft_foliation_shear_lowers_E_most_at_intermediate_angles():
         assert d[45] > max(d[0], d[90]), drops
     mean = {a: np.mean([d[a] for d in drops]) for a in (0, 45, 90)}
     assert mean[45] > 0.15, mean
-    assert mean[45] > mean[0] + 0.08 and mean[45] > mean[90] + 0.05, mean
+    # the relative dip: E(45) / E(angle) falls by at least a fifth
+    for a in (0, 90):
+        assert (1.0 - mean[45]) / (1.0 - mean[a]) < 0.8, mean
 
 
 def test_foliation_microcracks_soften_most_across_the_layers():

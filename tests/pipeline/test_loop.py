@@ -1,8 +1,8 @@
 """The diagnosis on DEM runs, reduced to tiny specimens: data synthesized with
 a hidden platen friction, diagnosed over the whole effects library with two
 calibration knobs free. At this size the ranking is not reliable (the
-signatures of two packings of 400 discs are noisy: here foliation_stiffness
-scores above the hidden effect), so only the lack of fit, the hidden effect's
+signatures of two packings of 400 discs are noisy: another effect can score
+above the hidden one), so only the lack of fit, the hidden effect's
 size and identifiability are asserted; ranking it first is the
 quick-resolution proof (benchmarks/diagnosis_proof.py)."""
 from pathlib import Path

@@ -111,25 +111,36 @@ def _foliated(**values):
     return packing, base, fj
 
 
-def test_foliation_stiffness_scales_each_contact_by_its_orientation():
-    """k_n by 1 + (A - 1) cos^4 psi and k_s also by 1 + (S - 1) sin^4 psi, psi
-    between the contact normal and the layering: a contact whose interface lies
-    along the foliation (normal across it) keeps k_n and has k_s times S."""
+def test_foliation_stiffness_adds_compliance_by_each_contact_orientation():
+    """With theta between the contact normal and the layering's normal, 1/k_n
+    grows by (A - 1) cos^4 theta + (1/S - 1) sin^2 2 theta and 1/k_s by
+    (1/S - 1) cos^2 2 theta: a contact across the layers (normal across them)
+    has k_n / A and k_s S, one along them keeps k_n and has k_s S, one at 45 deg
+    has k_n / (1 + (A - 1) / 4 + 1/S - 1) and keeps k_s."""
     a, s = 2.5, 0.3
     packing, base, fj = _foliated(anisotropy_ratio=a, shear_ratio=s)
     d = packing.pos[base.j] - packing.pos[base.i]
-    cos = np.abs(d @ np.array([np.cos(np.radians(30.0)), np.sin(np.radians(30.0))])) \
+    cos_layer = np.abs(d @ np.array([np.cos(np.radians(30.0)), np.sin(np.radians(30.0))])) \
         / np.hypot(d[:, 0], d[:, 1])
-    normal = 1.0 + (a - 1.0) * cos ** 4
-    assert np.allclose(fj.kn / base.kn, normal, rtol=1e-12)
-    assert np.allclose(fj.ks / base.ks, normal * (1.0 + (s - 1.0) * (1.0 - cos ** 2) ** 2),
+    theta = np.arccos(np.sqrt(1.0 - cos_layer ** 2))
+    assert np.allclose(base.kn / fj.kn, 1.0 + (a - 1.0) * np.cos(theta) ** 4
+                       + (1.0 / s - 1.0) * np.sin(2 * theta) ** 2, rtol=1e-12)
+    assert np.allclose(base.ks / fj.ks, 1.0 + (1.0 / s - 1.0) * np.cos(2 * theta) ** 2,
                        rtol=1e-12)
-    across = cos < 0.05
-    assert across.sum() > 10
+    across, along = cos_layer < 0.05, cos_layer > 0.9987
+    oblique = np.abs(cos_layer - np.sqrt(0.5)) < 0.02
+    for group in (across, along, oblique):
+        assert group.sum() > 10
+    assert np.allclose(fj.kn[across] / base.kn[across], 1.0 / a, rtol=0.02)
     assert np.allclose(fj.ks[across] / base.ks[across], s, rtol=0.02)
-    assert np.allclose(fj.kn[across], base.kn[across], rtol=1e-5)
-    # the shear ratio alone leaves every normal stiffness as it was, bit for bit
-    assert np.array_equal(_foliated(shear_ratio=s)[2].kn, base.kn)
+    # within 3 deg of the layering a normal's sin^2 2 theta is up to 0.011
+    assert np.allclose(fj.kn[along], base.kn[along], rtol=0.03)
+    assert np.allclose(fj.ks[along] / base.ks[along], s, rtol=0.02)
+    assert np.allclose(fj.kn[oblique] / base.kn[oblique],
+                       1.0 / (1.0 + (a - 1.0) / 4.0 + 1.0 / s - 1.0), rtol=0.05)
+    assert np.allclose(fj.ks[oblique], base.ks[oblique], rtol=0.05)
+    # the anisotropy ratio alone leaves every shear stiffness as it was, bit for bit
+    assert np.array_equal(_foliated(anisotropy_ratio=a)[2].ks, base.ks)
 
 
 # numpy array functions whose code the CPU picks: their AVX-512 versions round
@@ -152,15 +163,19 @@ def test_effects_use_no_cpu_dispatched_array_functions():
 
 
 def test_foliation_stiffness_factors_are_those_of_scalar_arithmetic():
-    """k_n (1 + (A - 1) cos^4 psi) with cos^4 as two exact products, bit for bit
-    what IEEE arithmetic on each contact alone gives, whatever the CPU."""
+    """Its compliance factors from the layering cosine by products and sums
+    only, bit for bit what IEEE arithmetic on each contact alone gives,
+    whatever the CPU."""
     from dem_core.effects.base import SpecimenContext, orientation_cos
     a, s = 2.5, 0.3
     packing, base, fj = _foliated(anisotropy_ratio=a, shear_ratio=s)
     angle = np.radians(30.0)
     direction = np.array([np.cos(angle), np.sin(angle)])
     cos = orientation_cos(base, SpecimenContext(packing.pos, packing.rad, direction, 0))
-    f = [1.0 + (a - 1.0) * ((c * c) * (c * c)) for c in cos.tolist()]
-    g = [1.0 + (s - 1.0) * ((1.0 - c * c) * (1.0 - c * c)) for c in cos.tolist()]
-    assert np.array_equal(fj.kn, [k * x for k, x in zip(base.kn.tolist(), f)])
-    assert np.array_equal(fj.ks, [k * x * y for k, x, y in zip(base.ks.tolist(), f, g)])
+    soft = 1.0 / s - 1.0
+    pair = [4.0 * (1.0 - c * c) * (c * c) for c in cos.tolist()]
+    normal = [1.0 + (a - 1.0) * ((1.0 - c * c) * (1.0 - c * c)) + soft * p
+              for c, p in zip(cos.tolist(), pair)]
+    assert np.array_equal(fj.kn, [k / x for k, x in zip(base.kn.tolist(), normal)])
+    assert np.array_equal(fj.ks, [k / (1.0 + soft * (1.0 - p))
+                                  for k, p in zip(base.ks.tolist(), pair)])
