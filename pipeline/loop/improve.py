@@ -10,7 +10,7 @@ from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, diagnosis_rows, evalua
 from pipeline.loop.noise import covariance, key_correlation, key_name
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
-from pipeline.loop.refine import EVALS, search
+from pipeline.loop.refine import EVALS, Knobs, search
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.loop.trials import coordinate, per_coordinate, trial_settings, value_at
 from pipeline.loop.verdict import loop_answer
@@ -98,6 +98,11 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
     jac = np.column_stack([np.array(c) for c in diagnosis["effect_sensitivity"][effect]]
                           + [np.array(c) for c in diagnosis["knob_sensitivity"]]) / sigma[:, None]
+    knob_action = Knobs(jac[:, q:], measured + np.array(diagnosis["residual"]), measured, sigma)
+
+    def jac_at(r):
+        # the effect's secant signatures, the knobs' at the run
+        return np.column_stack([jac[:, :q], knob_action.at(r)])
     by_scatter = row.get("verdict") == EXPLAINS_SCATTER
     free = np.ones(len(lo), bool)
     free[0] = not by_scatter
@@ -123,7 +128,8 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         x[free] = z
         return x
 
-    optimize.least_squares(lambda z: fun(with_free(z)), x0[free], jac=lambda z: jac[:, free],
+    optimize.least_squares(lambda z: fun(with_free(z)), x0[free],
+                           jac=lambda z: jac_at(fun(with_free(z)))[:, free],
                            bounds=(lo[free], hi[free]), max_nfev=max_evals, xtol=1e-3,
                            ftol=1e-3)
     cov = residual_covariance(diagnosis, rows)
@@ -135,17 +141,18 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         # structure left may be the linearisation's: the effect searched by re-runs
         if linear is not None and not linear["within_noise"]:
             n0 = len(seen)
-            fun(search(fun, x1, jac[:, q:], q, lo, hi, refine_evals))
+            fun(search(fun, x1, knob_action, q, lo, hi, refine_evals))
             refined = dict(evaluations=len(seen) - n0, lack_of_fit_linear=linear,
                            weighted_rmse_linear=float(np.sqrt(np.mean(r1 ** 2))))
+    best_x, best_r, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+    at_fit = jac_at(best_r)
     if by_scatter:
         # the first parameter's error is the scatter's; the rest are fitted with the knobs
         se, corr = np.full(q, row["scatter_se"]), np.eye(q)
         if q > 1:
-            se[1:], corr[1:, 1:] = parameter_errors(jac[:, 1:], q - 1)
+            se[1:], corr[1:, 1:] = parameter_errors(at_fit[:, 1:], q - 1)
     else:
-        se, corr = parameter_errors(jac, q)
-    best_x, best_r, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+        se, corr = parameter_errors(at_fit, q)
     before = np.array(diagnosis["residual"]) / sigma
     kept_start = float(before @ before) <= float(best_r @ best_r)
     prof = None
@@ -154,7 +161,7 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         best_r = before
     elif probes and not by_scatter:
         # its re-runs bound the size; the fit stays the optimiser's
-        prof = dict(in_values(profile(fun, best_x, jac, free, lo, hi, se[0], probes,
+        prof = dict(in_values(profile(fun, best_x, at_fit, free, lo, hi, se[0], probes,
                                       draws=lambda x: run(x)[2]),
                               lambda x: value_at(effect, params[0], x)),
                     parameter=params[0].name)

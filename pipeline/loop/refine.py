@@ -9,7 +9,7 @@ the best fit, and the fit stops where the secant says it is done. The search
 here trusts only re-runs for the effect's parameters: each trial runs the
 model with the calibration knobs where the fit left them, and scores the
 weighted misfit left once the knobs are re-fitted linearly to it (their
-signatures are small steps, so that part of the linearisation holds). The
+signatures are small steps, taken as elasticities: Knobs). The
 derivative-free optimiser builds quadratic models of the misfit from the
 trials (COBYQA: Ragonneau and Zhang 2023, scipy.optimize.minimize); the
 coordinates are scaled to their ranges so that one trust-region radius fits
@@ -25,14 +25,52 @@ EVALS = 8            # re-runs the search may take
 RADIUS = 0.15        # first trust-region radius, as a share of each range
 
 
-def search(fun, x, knob_jac, q, lo, hi, evals=EVALS):
+class Knobs:
+    """The calibration knobs' part of the weighted residuals r = (model -
+    measured) / sigma: ``jac`` their columns of the weighted Jacobian at the
+    model without the effect (values ``base``). A knob multiplies
+    microparameters, so its signature is taken as an elasticity, d ln(value)
+    / d ln(knob), the same at any run as at the base: for the stiffness knob
+    on a modulus that is exact in a quasi-static test (every stiffness times
+    k gives every modulus times k, whatever an effect did to it, and leaves
+    the stresses at failure as they were). The base's columns alone would
+    re-fit a modulus an effect has halved by half the step it needs. Rows
+    where a value is not positive keep their base columns, linear."""
+
+    def __init__(self, jac, base, measured, sigma):
+        self.jac, self.base, self.measured, self.sigma = jac, base, measured, sigma
+
+    def _model(self, r):
+        model = self.measured + r * self.sigma
+        return model, (self.base > 0) & (model > 0) & (self.measured > 0)
+
+    def at(self, r):
+        """Their columns at a run with residuals ``r``."""
+        model, ok = self._model(r)
+        ratio = np.ones(len(r))
+        ratio[ok] = model[ok] / self.base[ok]
+        return self.jac * ratio[:, None]
+
+    def step(self, r):
+        """The change of the knobs' logarithms that best cancels ``r``,
+        solved on the logarithms of the values (exact where each value is a
+        power of the knobs): rows weighted by measured / sigma, as r near the
+        fit."""
+        model, ok = self._model(r)
+        a, b = self.jac.copy(), r.copy()
+        a[ok] *= (self.measured[ok] / self.base[ok])[:, None]
+        b[ok] = self.measured[ok] / self.sigma[ok] * np.log(model[ok] / self.measured[ok])
+        return -np.linalg.pinv(a) @ b
+
+
+def search(fun, x, knobs, q, lo, hi, evals=EVALS):
     """The point to run after searching the effect's coordinates x[:q] from
-    ``x``, the knobs x[q:] (columns ``knob_jac`` of the weighted Jacobian)
-    held in the runs and re-fitted linearly to each: ``fun(x)`` the weighted
-    residuals of a run (NaN where it gave no value: such a trial scores
-    inf). Returns x with the best coordinates found and the knobs re-fitted
-    to their run (left as they were where it gave no value)."""
-    keep = projector(knob_jac)
+    ``x``, the knobs x[q:] held in the runs and re-fitted linearly to each:
+    ``fun(x)`` the weighted residuals of a run (NaN where it gave no value:
+    such a trial scores inf), ``knobs`` their action on the residuals
+    (Knobs, or any object with its ``at`` and ``step``). Returns x with the best
+    coordinates found and the knobs re-fitted to their run (left as they
+    were where it gave no value)."""
     span = hi[:q] - lo[:q]
 
     def point(u):
@@ -42,7 +80,9 @@ def search(fun, x, knob_jac, q, lo, hi, evals=EVALS):
 
     def misfit(u):
         r = fun(point(u))
-        return float(np.sum((keep @ r) ** 2)) if np.isfinite(r).all() else np.inf
+        if not np.isfinite(r).all():
+            return np.inf
+        return float(np.sum((projector(knobs.at(r)) @ r) ** 2))
 
     start = (x[:q] - lo[:q]) / span
     # COBYQA returns the best point it evaluated, the start among them
@@ -51,5 +91,5 @@ def search(fun, x, knob_jac, q, lo, hi, evals=EVALS):
     out = point(found.x)
     r = fun(out)
     if np.isfinite(r).all():
-        out[q:] = np.clip(out[q:] - np.linalg.pinv(knob_jac) @ r, lo[q:], hi[q:])
+        out[q:] = np.clip(out[q:] + knobs.step(r), lo[q:], hi[q:])
     return out

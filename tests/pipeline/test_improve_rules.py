@@ -379,6 +379,19 @@ def test_where_the_response_changes_shape_the_search_by_re_runs_finds_the_best_f
     assert res["refined"]["evaluations"] <= improve_module.EVALS + 1
 
 
+class _Linear:
+    """Knobs whose residuals are linear in them, columns ``jac``."""
+
+    def __init__(self, jac):
+        self.jac = jac
+
+    def at(self, r):
+        return self.jac
+
+    def step(self, r):
+        return -np.linalg.pinv(self.jac) @ r
+
+
 def test_a_search_trial_that_gives_no_value_scores_worst_and_breaks_nothing():
     """A run that gave no value (NaN) is the worst trial there is; the search
     ends at the best finite one, its knobs re-fitted to it."""
@@ -389,6 +402,60 @@ def test_a_search_trial_that_gives_no_value_scores_worst_and_breaks_nothing():
         if x[0] > 0.6:
             return np.full(3, np.nan)
         return np.array([x[1] + 2.0, x[0] - 0.5, 0.0])
-    x = search(fun, np.array([0.2, 0.0]), knob, 1, np.array([0.0, -5.0]),
+    x = search(fun, np.array([0.2, 0.0]), _Linear(knob), 1, np.array([0.0, -5.0]),
                np.array([1.0, 5.0]))
     assert x[0] == pytest.approx(0.5, abs=0.02) and x[1] == pytest.approx(-2.0)
+
+
+def _proportional(s, k):
+    """Moduli E* k g(s) at three angles (an effect that lowers them most at
+    45 deg), a strength h(s) the stiffness knob k leaves alone."""
+    return np.array([30.0 * k * (1 - 0.6 * s), 28.0 * k * (1 - 0.7 * s),
+                     60.0 * k * (1 - 0.5 * s), 60.0 * (1 - 0.3 * s)])
+
+
+def test_the_stiffness_knob_acts_on_a_modulus_in_proportion_to_it():
+    """With the effect at s = 0.9 the moduli are 0.37-0.55 of the base's:
+    the knob's signature there is the run's modulus (d E / d ln k = E), not
+    the base's, and one step on the logarithms re-fits k exactly (2.5 from
+    1), where a linear step on the base's signature leaves every modulus
+    20 % short."""
+    from pipeline.loop.refine import Knobs
+    sigma = np.array([1.0, 1.0, 2.0, 1.5])
+    base = _proportional(0.0, 1.0)
+    measured = _proportional(0.9, 2.5)
+    jac = np.array([[30.0], [28.0], [60.0], [0.0]]) / sigma[:, None]
+    knobs = Knobs(jac, base, measured, sigma)
+    r = (_proportional(0.9, 1.0) - measured) / sigma
+    at_run = np.append(_proportional(0.9, 1.0)[:3], 0.0) / sigma
+    assert knobs.at(r)[:, 0] == pytest.approx(at_run, rel=1e-12)
+    assert knobs.step(r) == pytest.approx([math.log(2.5)], rel=1e-12)
+    # a linear step on the base's signature: k 2.0, every modulus 20 % short
+    linear = -np.linalg.pinv(jac) @ r
+    short = _proportional(0.9, math.exp(linear[0]))[:3] / measured[:3] - 1.0
+    assert short == pytest.approx([-0.1977] * 3, abs=1e-3)
+    # a row with no positive value is weighed linearly, as a knob's column says
+    r_neg = r.copy()
+    r_neg[3] = -measured[3] / sigma[3] - 1.0
+    assert np.isfinite(knobs.step(r_neg)).all()
+    assert knobs.at(r_neg)[3, 0] == 0.0
+
+
+def test_the_search_re_fits_the_stiffness_knob_where_the_effect_left_the_moduli():
+    """Measurements at s = 0.8, k = 2.2; the search starts at s = 0.4, k = 1:
+    the strength row sizes s, the moduli's shape agrees, and the final run's
+    knob lands on 2.2 from one step."""
+    from pipeline.loop.refine import Knobs, search
+    sigma = np.array([1.0, 1.0, 2.0, 1.5])
+    measured = _proportional(0.8, 2.2)
+    jac = np.array([[30.0], [28.0], [60.0], [0.0]]) / sigma[:, None]
+    knobs = Knobs(jac, _proportional(0.0, 1.0), measured, sigma)
+
+    def fun(x):
+        return (_proportional(x[0], math.exp(x[1])) - measured) / sigma
+    x = search(fun, np.array([0.4, 0.0]), knobs, 1, np.array([0.0, -5.0]),
+               np.array([1.0, 5.0]))
+    assert x[0] == pytest.approx(0.8, abs=0.02)
+    assert math.exp(x[1]) == pytest.approx(2.2, rel=0.02)
+    rmse = [float(np.sqrt(np.mean(fun(y) ** 2))) for y in (np.array([0.4, 0.0]), x)]
+    assert rmse[1] < 0.02 * rmse[0]                # 10.6 -> 0.11
