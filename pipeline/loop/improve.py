@@ -10,7 +10,7 @@ from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, diagnosis_rows, evalua
 from pipeline.loop.noise import covariance, key_correlation, key_name
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
-from pipeline.loop.refine import EVALS, Knobs, search
+from pipeline.loop.refine import EVALS, Knobs, polish, search
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.loop.trials import coordinate, per_coordinate, trial_settings, value_at
 from pipeline.loop.verdict import loop_answer
@@ -39,9 +39,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     the profile interval of the effect's first parameter
     (pipeline.loop.profile; 0: none), which also count as evaluations.
     Where the fit leaves structure beyond the noise, the effect's parameters
-    are searched by at most ``refine_evals`` re-runs more (pipeline.loop.
-    refine; 0: none), the fit the better of the two (``refined``: what the
-    linearised fit left, or None where no search ran).
+    are searched by at most ``refine_evals`` re-runs more, then the knobs
+    re-fitted by a few re-runs with the effect held (pipeline.loop.refine;
+    0: neither), the fit the best run (``refined``: what the linearised fit
+    left, or None where no search ran).
     ``answer``: the loop's answer after the diagnosis and this re-run
     (pipeline.loop.verdict.loop_answer)."""
     params = get(effect).parameters
@@ -142,6 +143,8 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         if linear is not None and not linear["within_noise"]:
             n0 = len(seen)
             fun(search(fun, x1, knob_action, q, lo, hi, refine_evals))
+            polish(fun, min(seen.values(), key=lambda v: float(v[1] @ v[1]))[0], knob_action,
+                   q, lo, hi)
             refined = dict(evaluations=len(seen) - n0, lack_of_fit_linear=linear,
                            weighted_rmse_linear=float(np.sqrt(np.mean(r1 ** 2))))
     best_x, best_r, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))

@@ -14,7 +14,10 @@ derivative-free optimiser builds quadratic models of the misfit from the
 trials (COBYQA: Ragonneau and Zhang 2023, scipy.optimize.minimize); the
 coordinates are scaled to their ranges so that one trust-region radius fits
 them all. The point it ends at, with the knobs re-fitted, is run once more:
-that run, not the model of it, is the fit.
+that run, not the model of it, is the fit. A value that is not a power of
+the knobs (a peak stress of the friction knobs) leaves that one step off the
+knobs' fit, so the knobs are then fitted by re-runs with the effect held
+(polish), each step kept only where its run lowers the misfit.
 """
 import numpy as np
 from scipy import optimize
@@ -23,6 +26,7 @@ from pipeline.loop.ranking import projector
 
 EVALS = 8            # re-runs the search may take
 RADIUS = 0.15        # first trust-region radius, as a share of each range
+POLISH = 4           # runs the knobs' fit may take after the search, its start among them
 
 
 class Knobs:
@@ -93,3 +97,22 @@ def search(fun, x, knobs, q, lo, hi, evals=EVALS):
     if np.isfinite(r).all():
         out[q:] = np.clip(out[q:] + knobs.step(r), lo[q:], hi[q:])
     return out
+
+
+def polish(fun, x, knobs, q, lo, hi, evals=POLISH):
+    """``x`` with its knobs x[q:] fitted by re-runs, the effect's coordinates
+    x[:q] held: a trust-region least-squares fit (scipy's trf, which keeps a
+    step only where its run lowers the misfit and shrinks its region where a
+    run gives no value), the knobs' columns at each run (``knobs.at``) its
+    Jacobian. ``fun``, ``lo``, ``hi`` as for search; at most ``evals`` runs,
+    ``x``'s own (the first) among them. Returns ``x`` itself where its run
+    gave no value."""
+    def at(z):
+        return np.concatenate([x[:q], z])
+    start = np.clip(x[q:], lo[q:], hi[q:])
+    if not np.isfinite(fun(at(start))).all():
+        return x
+    found = optimize.least_squares(lambda z: fun(at(z)), start,
+                                   jac=lambda z: knobs.at(fun(at(z))),
+                                   bounds=(lo[q:], hi[q:]), max_nfev=evals, xtol=1e-3, ftol=1e-3)
+    return at(found.x)

@@ -203,8 +203,9 @@ def refined_text(res):
     return (f"The fit on the diagnosis' signatures left weighted RMSE "
             f"{ref['weighted_rmse_linear']:.2f} (misfit {left['misfit']:.1f} on {left['dof']} "
             f"degrees of freedom, p = {left['p_value']:.2g}); a search of the effect's "
-            f"parameters by re-runs, the knobs re-fitted linearly to each, {found} "
-            f"({ref['evaluations']} evaluations).")
+            f"parameters by re-runs, the knobs re-fitted linearly to each, then of the "
+            f"knobs by re-runs with the effect held, {found} ({ref['evaluations']} "
+            f"evaluations).")
 
 
 def profile_text(res):

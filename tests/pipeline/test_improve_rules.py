@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline.loop import improve as improve_module
+from pipeline.loop.refine import POLISH
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.spec.measurements import load_measurements
 
@@ -376,7 +377,7 @@ def test_where_the_response_changes_shape_the_search_by_re_runs_finds_the_best_f
     assert not res["refined"]["lack_of_fit_linear"]["within_noise"]
     # the E knob takes its row; the other two keep the least misfit there is
     assert res["weighted_rmse_after"] == pytest.approx(np.sqrt(misfit.min() / 3), rel=0.01)
-    assert res["refined"]["evaluations"] <= improve_module.EVALS + 1
+    assert res["refined"]["evaluations"] <= improve_module.EVALS + POLISH
 
 
 class _Linear:
@@ -459,3 +460,52 @@ def test_the_search_re_fits_the_stiffness_knob_where_the_effect_left_the_moduli(
     assert math.exp(x[1]) == pytest.approx(2.2, rel=0.02)
     rmse = [float(np.sqrt(np.mean(fun(y) ** 2))) for y in (np.array([0.4, 0.0]), x)]
     assert rmse[1] < 0.02 * rmse[0]                # 10.6 -> 0.11
+
+
+def _strength_knob(s, k, t):
+    """_proportional's rows with the strength times 0.4 + 0.6 t^2: a knob t
+    whose elasticity on it changes with its value, as the friction knobs' on
+    a peak stress does."""
+    out = _proportional(s, k)
+    out[3] *= 0.4 + 0.6 * t * t
+    return out
+
+
+def test_the_knobs_are_fitted_by_re_runs_where_a_value_is_no_power_of_them():
+    """Measurements at s = 0.8, k = 2.2, t = 0.5, the effect found (s = 0.8)
+    and the knobs at 1. The one step on the logarithms that ends a search
+    takes the strength as a power of t (its elasticity at the base, 1.2) and
+    leaves it 13 % high, the moduli right; the re-runs that follow close most
+    of that, and leave s and the moduli as they were."""
+    from pipeline.loop.refine import Knobs, polish
+    sigma = np.array([1.0, 1.0, 2.0, 1.5])
+    measured = _strength_knob(0.8, 2.2, 0.5)
+    jac = np.array([[30.0, 0.0], [28.0, 0.0], [60.0, 0.0], [0.0, 72.0]]) / sigma[:, None]
+    knobs = Knobs(jac, _strength_knob(0.0, 1.0, 1.0), measured, sigma)
+    runs = []
+
+    def fun(x):
+        runs.append(x.copy())
+        return (_strength_knob(x[0], math.exp(x[1]), math.exp(x[2])) - measured) / sigma
+    x = np.array([0.8, 0.0, 0.0])
+    x[1:] += knobs.step(fun(x))
+    stepped = fun(x)
+    assert stepped[:3] == pytest.approx(0.0, abs=1e-9)
+    assert stepped[3] * sigma[3] / measured[3] == pytest.approx(0.13, abs=0.01)
+    n0 = len(runs)
+    y = polish(fun, x, knobs, 1, np.array([0.0, -5.0, -5.0]), np.array([1.0, 5.0, 5.0]))
+    # the Jacobian asks for the run it is taken at again: improve's runs are cached
+    assert len({tuple(r) for r in runs[n0:]}) <= POLISH
+    assert y[0] == x[0]
+    polished = fun(y)
+    assert abs(polished[3]) < 0.2 * abs(stepped[3])
+    assert polished[:3] == pytest.approx(0.0, abs=0.01)
+    assert math.exp(y[2]) == pytest.approx(0.5, rel=0.03)
+
+
+def test_the_knobs_polish_leaves_a_point_whose_run_gave_no_value():
+    from pipeline.loop.refine import polish
+    x = np.array([0.3, 0.1])
+    y = polish(lambda z: np.full(3, np.nan), x, None, 1, np.array([0.0, -1.0]),
+               np.array([1.0, 1.0]))
+    assert y is x
