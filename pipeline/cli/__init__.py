@@ -14,7 +14,7 @@ from pipeline.cli.common import InputError, Parser
 from pipeline.cli.loop import compare_cmd, diagnose_cmd, improve_cmd, plot_cmd, synthesize_cmd
 from pipeline.cli.study import calibrate_cmd, effects_cmd, run_cmd, test_one_cmd
 from pipeline.loop.profile import PROBES
-from pipeline.loop.refine import EVALS as SEARCH_RUNS
+from pipeline.loop.refine import EVALS as SEARCH_RUNS, POLISH
 from pipeline.spec.layout import PACKING_LAYOUTS
 from pipeline.spec.points import SLENDERNESS, SLENDERNESS_RANGE
 
@@ -134,8 +134,9 @@ def build_parser():
                      f"at 2, 4, 8 ... standard errors from the fit (default {PROBES}; 0: none)")
     imp.add_argument("--search-runs", type=int, default=SEARCH_RUNS, help="re-runs (0-16) "
                      "that search the effect's parameters where the fit on the diagnosis' "
-                     f"linear signatures leaves structure beyond the noise (default "
-                     f"{SEARCH_RUNS}; 0: none)")
+                     f"linear signatures leaves structure beyond the noise, then up to "
+                     f"{POLISH - 1} that fit the knobs with the effect held (default "
+                     f"{SEARCH_RUNS}; 0: neither)")
     imp.add_argument("--no-progress", action="store_true", help="no progress line")
     imp.set_defaults(func=improve_cmd)
     plot = sub.add_parser("plot", help="anisotropy curves, table and stress-strain figures "
