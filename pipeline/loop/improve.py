@@ -87,6 +87,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
 
     seen = {}
 
+    def best_seen():
+        # the run with the least unweighted misfit of all made so far
+        return min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+
     def run(x):
         key = tuple(np.round(x, 12))
         if key not in seen:
@@ -137,17 +141,16 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     seen_rank = int(np.linalg.matrix_rank(jac[:, free]))
     refined = None
     if refine_evals and not by_scatter:
-        x1, r1, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+        x1, r1, _ = best_seen()
         linear = rerun_lack_of_fit(r1 * sigma, cov, diagnosis["verdict"], seen_rank)
         # structure left may be the linearisation's: the effect searched by re-runs
         if linear is not None and not linear["within_noise"]:
             n0 = len(seen)
             fun(search(fun, x1, knob_action, q, lo, hi, refine_evals))
-            polish(fun, min(seen.values(), key=lambda v: float(v[1] @ v[1]))[0], knob_action,
-                   q, lo, hi)
+            polish(fun, best_seen()[0], knob_action, q, lo, hi)
             refined = dict(evaluations=len(seen) - n0, lack_of_fit_linear=linear,
                            weighted_rmse_linear=float(np.sqrt(np.mean(r1 ** 2))))
-    best_x, best_r, _ = min(seen.values(), key=lambda v: float(v[1] @ v[1]))
+    best_x, best_r, _ = best_seen()
     at_fit = jac_at(best_r)
     if by_scatter:
         # the first parameter's error is the scatter's; the rest are fitted with the knobs
