@@ -145,7 +145,7 @@ def diagnose_cmd(args):
     from pathlib import Path
     from pipeline.loop.diagnose import diagnose
     from pipeline.loop.screen import screen_and_confirm
-    from pipeline.report.diagnosis import write_diagnosis_report
+    from pipeline.report.diagnosis import held_miss_lines, write_diagnosis_report
     from pipeline.report.diagnosis_text import (model_share_text, nothing_to_add_text,
                                                 plan_text, screening_summary, sizes_text,
                                                 unmeasured_lines, verdict_text)
@@ -172,8 +172,8 @@ def diagnose_cmd(args):
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
-    lines = _misfit_warning(result) + unmeasured_lines(result) + [
-        f"verdict: {verdict_text(result['verdict'])}"]
+    lines = (_misfit_warning(result) + held_miss_lines(result) + unmeasured_lines(result)
+             + [f"verdict: {verdict_text(result['verdict'])}"])
     if "screening" in result:
         lines = screening_summary(result["screening"]) + lines
     for r in result["ranking"]:

@@ -7,12 +7,14 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.calibrate.saved import misfit_list
+from pipeline.calibrate.stages import TOLERANCE
 from pipeline.loop.compare import FAIL_Z
 from pipeline.loop.ranking import SIZED_SHARE
 from pipeline.report.canvas import new_figure, save
-from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text, next_tests_lines,
-                                            probes_text, profile_text, refined_text, rerun_text,
-                                            scatter_lines, screening_lines, sigma_text, sizes_text,
+from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text,
+                                            next_tests_lines, probes_text, profile_text,
+                                            refined_text, rerun_text, scatter_lines,
+                                            screening_lines, sigma_text, sizes_text, test_text,
                                             unmeasured_lines, verdict_text)
 from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
@@ -87,6 +89,28 @@ def where_it_fails_figure(rows, title="model - measurement", limit=None):
     return fig
 
 
+def held_miss_lines(result):
+    """The calibration's own lab rows that the calibrated model, on this
+    diagnosis' packings, misses beyond the calibration's tolerance: the
+    calibration fitted its targets (c and phi, not each triaxial peak) on
+    its own packings, so a packing-sensitive value can miss here by more,
+    and that part of the misfit is no missing effect."""
+    missed = [p for p in result["points"] if p.get("source") == "calibration"
+              and abs(p["rel_error"]) > TOLERANCE]
+    if not missed:
+        return []
+    each = "; ".join(f"{test_text(p)}: {p['quantity'].replace('_', ' ')} "
+                     f"{100 * p['rel_error']:+.1f} % (z {p['z']:+.1f})" for p in missed)
+    return [f"The calibrated model misses its own calibration rows on these packings by "
+            f"more than the calibration's {100 * TOLERANCE:g} %: {each}. The calibration "
+            "fitted its targets (c and phi, not each triaxial peak) on its own packings; "
+            "what other packings move is part of every misfit below."]
+
+
+def _paragraph(lines):
+    return lines + [""] if lines else []
+
+
 def _misfit_lines(result):
     missed = result.get("calibration_misfits_pct") or {}
     if not missed:
@@ -116,7 +140,7 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"calibration knobs free: {', '.join(result['knobs'])}.",
              f"Compared: {len(result['points'])} measured points{held_text(result)}; "
              f"{len(failing)} fail (|z| > {FAIL_Z:g}).", *unmeasured_lines(result), "",
-             *_misfit_lines(result),
+             *_misfit_lines(result), *_paragraph(held_miss_lines(result)),
              f"**Verdict: {verdict_text(v)}** (lack of fit after re-calibration: weighted "
              f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
              f"{sigma_text(v)}, p = {v['p_lack_of_fit']:.2g})",

@@ -1,6 +1,8 @@
 """The diagnosis' sizes as the report and the command line write them."""
 import math
 
+from pipeline.calibrate.stages import TOLERANCE
+from pipeline.report.diagnosis import held_miss_lines
 from pipeline.report.diagnosis_text import scatter_lines, sizes_text, verdict_text
 
 
@@ -55,3 +57,24 @@ def test_an_undecided_verdict_names_the_candidate_that_passed_alone():
                                      "measure next")
     assert verdict_text(dict(verdict="missing effect: weak_bedding")) == \
         "missing effect: weak_bedding"
+
+
+def point(test, quantity, measured, model, sigma, source, confinement=math.nan):
+    return dict(test=test, angle_deg=0.0, confinement_mpa=confinement, slenderness=2.0,
+                quantity=quantity, measured=measured, model=model, source=source,
+                rel_error=(model - measured) / measured, z=(model - measured) / sigma)
+
+
+def test_a_calibration_row_the_model_misses_on_these_packings_is_named_with_its_error():
+    """UCS 59.84 MPa in the lab, 70.5 on the diagnosis' packings: +17.8 %, z
+    +2.4 at a sigma of 4.44; a row within the tolerance, and a measured row
+    however far off, are not the calibration's to name."""
+    inside = 102.66 * (1 + 0.9 * TOLERANCE)
+    points = [point("ucs", "peak_stress", 59.84, 70.5, 4.44, "calibration"),
+              point("triaxial", "peak_stress", 102.66, inside, 5.0, "calibration", 4.0),
+              point("ucs", "youngs_modulus", 33.0, 50.0, 1.0, "measurements")]
+    text, = held_miss_lines(dict(points=points))
+    assert "UCS at 0 deg: peak stress +17.8 % (z +2.4)." in text
+    assert f"calibration's {100 * TOLERANCE:g} %" in text
+    assert "triaxial at 0 deg" not in text and "youngs" not in text
+    assert held_miss_lines(dict(points=points[1:])) == []
