@@ -99,7 +99,7 @@ def held_miss_lines(result):
               and abs(p["rel_error"]) > TOLERANCE]
     if not missed:
         return []
-    each = "; ".join(f"{test_text(p)}: {p['quantity'].replace('_', ' ')} "
+    each = "; ".join(f"{test_text(p)}: {QUANTITIES[p['quantity']].label} "
                      f"{100 * p['rel_error']:+.1f} % (z {p['z']:+.1f})" for p in missed)
     return [f"The calibrated model misses its own calibration rows on these packings by "
             f"more than the calibration's {100 * TOLERANCE:g} %: {each}. The calibration "
