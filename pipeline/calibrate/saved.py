@@ -46,6 +46,16 @@ def misfit_list(missed):
     return ", ".join(f"{q} {e:+.1f} %" for q, e in missed.items())
 
 
+def accepted_misfit_text(missed, resolution):
+    """The warning every loop output carries when it went on with a calibration
+    that missed the lab (``--accept-misfit``), or "" when none was missed."""
+    if not missed:
+        return ""
+    return (f"the '{resolution}' calibration missed the lab (accepted with --accept-misfit): "
+            f"{misfit_list(missed)}; part of every misfit the loop reports is the "
+            "calibration's own")
+
+
 def misfit_text(result):
     """One line naming what a calibration missed, or "" when it fits."""
     missed = misfits(result)

@@ -134,11 +134,10 @@ def _calibrated(args, study, folder, client):
             .with_packing_layout(args.packing_layout), missed)
 
 
-def _misfit_warning(result):
-    from pipeline.calibrate.saved import misfit_list
-    missed = result["calibration_misfits_pct"]
-    return ["WARNING the calibration missed the lab (accepted): "
-            + misfit_list(missed)] if missed else []
+def _misfit_warning(result, study):
+    from pipeline.calibrate.saved import accepted_misfit_text
+    text = accepted_misfit_text(result["calibration_misfits_pct"], study.resolution)
+    return ["WARNING " + text] if text else []
 
 
 def diagnose_cmd(args):
@@ -172,7 +171,7 @@ def diagnose_cmd(args):
     study = result.pop("study")
     paths = write_diagnosis_report(result, folder / "diagnosis", Path(args.measurements).name,
                                    study)
-    lines = (_misfit_warning(result) + held_miss_lines(result) + unmeasured_lines(result)
+    lines = (_misfit_warning(result, study) + held_miss_lines(result) + unmeasured_lines(result)
              + [f"verdict: {verdict_text(result['verdict'])}"])
     if "screening" in result:
         lines = screening_summary(result["screening"]) + lines
@@ -230,7 +229,7 @@ def improve_cmd(args):
                              progress=not args.no_progress,
                              calibration_data=not args.no_calibration_data,
                              probes=args.profile_probes, refine_evals=args.search_runs))
-    res.pop("study")
+    study = res.pop("study")
     paths = write_improve_report(res, folder / "diagnosis")
     if res["kept_start"]:
         head = f"{args.effect} made no fit better: the model without it is kept"
@@ -238,7 +237,7 @@ def improve_cmd(args):
         head = f"{args.effect}: {fitted_text(res)}" + (
             f"; {profile_text(res)}" if res["profile"] else "")
     rerun = rerun_text(res)
-    text = "".join(w + "\n" for w in _misfit_warning(res)) + (
+    text = "".join(w + "\n" for w in _misfit_warning(res, study)) + (
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
         f"{res['runs_computed']} virtual tests run, {res['runs_cached']} from the cache)\n"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.calibrate.saved import misfit_list
+from pipeline.calibrate.saved import accepted_misfit_text
 from pipeline.calibrate.stages import TOLERANCE
 from pipeline.loop.compare import FAIL_Z
 from pipeline.loop.ranking import SIZED_SHARE
@@ -111,14 +111,6 @@ def _paragraph(lines):
     return lines + [""] if lines else []
 
 
-def _misfit_lines(result):
-    missed = result.get("calibration_misfits_pct") or {}
-    if not missed:
-        return []
-    return ["**The calibration missed the lab** (accepted with --accept-misfit): "
-            + misfit_list(missed) + ". Part of every misfit below is the calibration's own.", ""]
-
-
 def write_diagnosis_report(result, folder, measurements_name, study):
     """diagnosis/report.md with its figure and ranking.csv; returns the paths."""
     folder = Path(folder)
@@ -140,7 +132,9 @@ def write_diagnosis_report(result, folder, measurements_name, study):
              f"calibration knobs free: {', '.join(result['knobs'])}.",
              f"Compared: {len(result['points'])} measured points{held_text(result)}; "
              f"{len(failing)} fail (|z| > {FAIL_Z:g}).", *unmeasured_lines(result), "",
-             *_misfit_lines(result), *_paragraph(held_miss_lines(result)),
+             *_paragraph([f"**WARNING** {accepted}." for accepted in [accepted_misfit_text(
+                 result.get("calibration_misfits_pct"), study.resolution)] if accepted]),
+             *_paragraph(held_miss_lines(result)),
              f"**Verdict: {verdict_text(v)}** (lack of fit after re-calibration: weighted "
              f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
              f"{sigma_text(v)}, p = {v['p_lack_of_fit']:.2g})",

@@ -4,7 +4,7 @@ and the command line."""
 import math
 
 from dem_core.effects import get
-from pipeline.calibrate.saved import misfit_list
+from pipeline.calibrate.saved import accepted_misfit_text
 from pipeline.loop.screen import DISAGREE_Z
 from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
@@ -271,8 +271,8 @@ def screening_summary(s):
                      f"{DISAGREE_Z:g} sigma (RMS {d['rms_z']:.1f} sigma), each on its own "
                      "calibration: a ranking at the coarse resolution need not carry over")
     if s.get("calibration_misfits_pct"):
-        lines.append(f"WARNING the '{s['resolution']}' calibration missed the lab "
-                     f"(accepted): {misfit_list(s['calibration_misfits_pct'])}")
+        lines.append("WARNING " + accepted_misfit_text(s["calibration_misfits_pct"],
+                                                       s["resolution"]))
     return lines
 
 

@@ -90,4 +90,4 @@ def test_accept_misfit_goes_on_and_says_so(missed_study, tmp_path):
     # the loop's model runs packings of its own at each point unless told otherwise
     assert result["packing_layout"] == "per_point"
     report = (out / "tiny_study" / "diagnosis" / "report.md").read_text()
-    assert "**The calibration missed the lab**" in report and "ucs -42.0 %" in report
+    assert "**WARNING** the 'tiny' calibration missed the lab" in report and "ucs -42.0 %" in report
