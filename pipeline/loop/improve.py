@@ -198,7 +198,9 @@ def in_values(prof, value):
     parameter's values, ``value(x)`` the value at coordinate x."""
     return dict(prof, interval=tuple(value(x) for x in prof["interval"]),
                 points=[(value(x), rise) for x, rise in prof["points"]],
-                scatter=[(value(x), sd) for x, sd in prof["scatter"]])
+                scatter=[(value(x), sd) for x, sd in prof["scatter"]],
+                unconfirmed=tuple(None if u is None else (value(u[0]), u[1])
+                                  for u in prof["unconfirmed"]))
 
 
 def rerun_lack_of_fit(residual, cov, verdict, fitted):

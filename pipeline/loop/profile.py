@@ -19,7 +19,13 @@ the paired differences between a probe and the fit and calls an edge only
 where the rise exceeds RISE and twice the standard deviation the scatter
 gives it; a plateau the re-runs only jitter on is not mistaken for a bound.
 (The scatter adds nothing to the rise on average: the fit's own run carries
-as much of it as the probe's.)"""
+as much of it as the probe's.)
+
+The re-fit of the knobs at a probe is linear, and the misfit it leaves is
+what the fit projects, not what a run gives: where the knobs act far from
+linearly, a probe can sit inside the interval on the projection while its
+own run, the knobs one linear step from the fit, is far worse. Such a side
+is said to rest on the linear re-fit, with the run's own rise."""
 import math
 
 import numpy as np
@@ -44,8 +50,10 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
     RISE beyond the re-runs' scatter, "range" where the parameter's range
     ends first, "probed" where the probes ended first, "scatter" where they
     ended with a rise the re-runs' scatter could make: the interval is at
-    least that wide), points [(value, rise)] and scatter [(value, the
-    standard deviation the re-runs' scatter gives the rise)]."""
+    least that wide), points [(value, rise)], scatter [(value, the
+    standard deviation the re-runs' scatter gives the rise)] and unconfirmed
+    (per side: None, or (value, rise as run) of the first probe inside the
+    interval whose run, unprojected, rose beyond RISE and its scatter)."""
     rest = [j for j in np.flatnonzero(free) if j != 0]
     keep = projector(jac[:, rest])
     r0 = fun(x)
@@ -54,11 +62,11 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
     def misfit(r):
         return float(np.sum((keep @ r) ** 2))
 
-    base = misfit(r0)
+    base, base_run = misfit(r0), float(r0 @ r0)
     step = 2.0 * se if math.isfinite(se) and se > 0 else 0.25 * (hi[0] - lo[0])
-    points, scatter, interval, edges = [(float(x[0]), 0.0)], [], [], []
+    points, scatter, interval, edges, unconfirmed = [(float(x[0]), 0.0)], [], [], [], []
     for side in (-1.0, 1.0):
-        last, edge, how = (float(x[0]), 0.0), None, "probed"
+        last, edge, how, linear_only = (float(x[0]), 0.0), None, "probed", None
         for k in range(probes):
             value = float(np.clip(x[0] + side * step * 2 ** k, lo[0], hi[0]))
             if value == last[0]:
@@ -66,11 +74,14 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
                 break
             moved = _moved(x, r0, jac, rest, value, lo, hi)
             r = fun(moved)
-            spread = 0.0 if d0 is None else rerun_scatter(keep, r, draws(moved) - d0)
+            diff = None if d0 is None else draws(moved) - d0
+            spread = 0.0 if diff is None else rerun_scatter(keep, r, diff)
             rise = misfit(r) - base
             if not math.isfinite(rise):
                 # a re-run that gave no value: this side ends at the last probe
                 break
+            as_run = float(r @ r) - base_run
+            spread_run = 0.0 if diff is None else rerun_scatter(np.eye(len(r)), r, diff)
             points.append((value, rise))
             scatter.append((value, spread))
             if rise >= max(RISE, SIGNIFICANT * spread):
@@ -81,14 +92,17 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
                 edge, how = start[0] + (value - start[0]) * (1.0 - a) / (b - a), "rise"
                 break
             how = "scatter" if rise >= RISE else "probed"
+            if linear_only is None and as_run >= max(RISE, SIGNIFICANT * spread_run):
+                linear_only = (value, as_run)
             last = (value, rise)
             if value in (lo[0], hi[0]):
                 how = "range"
                 break
         interval.append(last[0] if edge is None else edge)
         edges.append(how)
+        unconfirmed.append(linear_only)
     return dict(interval=tuple(interval), edges=tuple(edges), points=sorted(points),
-                scatter=sorted(scatter))
+                scatter=sorted(scatter), unconfirmed=tuple(unconfirmed))
 
 
 def rerun_scatter(keep, r, diff):

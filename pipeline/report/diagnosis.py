@@ -12,10 +12,11 @@ from pipeline.loop.compare import FAIL_Z
 from pipeline.loop.ranking import SIZED_SHARE
 from pipeline.report.canvas import new_figure, save
 from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text,
-                                            next_tests_lines, probes_text, profile_text,
-                                            refined_text, rerun_text, scatter_lines,
+                                            next_tests_lines, scatter_lines,
                                             screening_lines, sigma_text, sizes_text, test_text,
                                             unmeasured_lines, verdict_text)
+from pipeline.report.improve_text import (probes_text, profile_text, refined_text, rerun_text,
+                                          unconfirmed_text)
 from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
 from pipeline.spec.quantities import QUANTITIES
@@ -241,7 +242,8 @@ def write_improve_report(res, folder):
             fitted += (f" {profile_text(res)}: where the weighted misfit, with the knobs "
                        "re-fitted, has risen by 1 and by twice what re-running the same "
                        "packings scatters it (where it departs from +- 1 s.e., the response "
-                       f"is not linear in the size). Re-runs: {probes_text(res['profile'])}.")
+                       f"is not linear in the size). Re-runs: {probes_text(res['profile'])}."
+                       + "".join(f" {t}" for t in [unconfirmed_text(res["profile"])] if t))
     rerun = rerun_text(res)
     searched = refined_text(res)
     lines = ["", f"## What was added: {effect}", "", fitted + (f" {searched}" if searched else ""),

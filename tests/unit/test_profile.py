@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline.loop.profile import profile, rerun_scatter
-from pipeline.report.diagnosis_text import probes_text, profile_text
+from pipeline.report.improve_text import probes_text, profile_text, unconfirmed_text
 
 JAC = 10 * np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 0.0], [0.5, 2.0]])   # size, knob
 TRUTH = np.array([0.3, 0.1])
@@ -33,6 +33,32 @@ def test_a_linear_model_with_a_correlated_knob_gives_the_standard_error():
     assert prof["interval"] == pytest.approx((0.3 - se, 0.3 + se), rel=1e-9)
     rises = [r for v, r in prof["points"] if v != 0.3]
     assert rises == pytest.approx([4.0, 4.0], rel=1e-9)
+    # the knobs' one linear step is exact here: every run confirms its projection
+    assert prof["unconfirmed"] == (None, None)
+    assert unconfirmed_text(dict(prof, parameter="f")) == ""
+
+
+def test_a_side_only_the_knobs_linear_re_fit_holds_is_named():
+    """A size fully aliased with a knob that acts as exp(knob) - 1: the
+    projection cancels every rise (the size is not bounded), while the run at
+    the knob's one linear step, knob = -d, keeps s (d + exp(-d) - 1): its own
+    rise |s|^2 (d + exp(-d) - 1)^2 passes 1 at the second probe, d = -+0.4."""
+    s = 10 * np.array([1.0, 2.0, 1.0, 0.5])
+
+    def fun(x):
+        return s * ((x[0] - 1.0) + math.expm1(x[1]))
+    jac = np.column_stack([s, s])
+    prof = profile(fun, np.array([1.0, 0.0]), jac, FREE, np.array([0.0, -5.0]),
+                   np.array([2.0, 5.0]), 0.1)
+    assert prof["edges"] == ("probed", "probed")
+    assert prof["interval"] == pytest.approx((0.2, 1.8))
+    assert [r for _, r in prof["points"]] == pytest.approx([0.0] * 7, abs=1e-9)
+    (low, low_rise), (high, high_rise) = prof["unconfirmed"]
+    assert (low, high) == pytest.approx((0.6, 1.4))
+    assert low_rise == pytest.approx(s @ s * (-0.4 + math.exp(0.4) - 1) ** 2)
+    assert high_rise == pytest.approx(s @ s * (0.4 + math.exp(-0.4) - 1) ** 2)
+    text = unconfirmed_text(dict(prof, parameter="friction"))
+    assert "below the fit, run at friction 0.6" in text and f"{high_rise:+.3g}" in text
 
 
 def test_the_range_ends_a_side_where_the_misfit_stays_flat():
