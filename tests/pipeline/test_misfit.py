@@ -91,3 +91,9 @@ def test_accept_misfit_goes_on_and_says_so(missed_study, tmp_path):
     assert result["packing_layout"] == "per_point"
     report = (out / "tiny_study" / "diagnosis" / "report.md").read_text()
     assert "**WARNING** the 'tiny' calibration missed the lab" in report and "ucs -42.0 %" in report
+    # the same warning heads the command's own output (its runs now from the cache)
+    p = _cli("diagnose", path, "--measurements", tmp_path / "lab.csv", "--out", out,
+             "--effects", "platen_friction", "--accept-misfit", "--no-progress")
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith("WARNING the 'tiny' calibration missed the lab (accepted with "
+                               "--accept-misfit): ucs -42.0 %")
