@@ -239,12 +239,11 @@ def improve_cmd(args):
         head = f"{args.effect}: {fitted_text(res)}" + (
             f"; {profile_text(res)}" if res["profile"] else "")
     rerun = rerun_text(res)
-    unconfirmed = unconfirmed_text(res["profile"]) if res["profile"] else ""
     text = "".join(w + "\n" for w in _misfit_warning(res, study)) + (
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
         f"{res['runs_computed']} virtual tests run, {res['runs_cached']} from the cache)\n"
-        + "".join(f"{line}\n" for line in (refined_text(res), unconfirmed, rerun) if line)
+        + "".join(f"{line}\n" for line in (refined_text(res), unconfirmed_text(res), rerun) if line)
         + f"the loop's answer: {res['answer']}\n"
         f"report: {paths['report']}\ntable: {paths['table']}\n"
         f"figures: {', '.join(paths['figures'])}")

@@ -128,13 +128,13 @@ def write_diagnosis_report(result, folder, measurements_name, study):
         for r in result["ranking"] for p in r["parameters"]]) + "\n")
     v = result["verdict"]
     failing = [p for p in result["points"] if p["fails"]]
+    accepted = accepted_misfit_text(result.get("calibration_misfits_pct"), study.resolution)
     lines = [f"# Diagnosis of {study.name} against {measurements_name}", "",
              f"Model: {study.resolution} resolution, {study.packings} packing(s), "
              f"calibration knobs free: {', '.join(result['knobs'])}.",
              f"Compared: {len(result['points'])} measured points{held_text(result)}; "
              f"{len(failing)} fail (|z| > {FAIL_Z:g}).", *unmeasured_lines(result), "",
-             *_paragraph([f"**WARNING** {accepted}." for accepted in [accepted_misfit_text(
-                 result.get("calibration_misfits_pct"), study.resolution)] if accepted]),
+             *_paragraph([f"**WARNING** {accepted}."] if accepted else []),
              *_paragraph(held_miss_lines(result)),
              f"**Verdict: {verdict_text(v)}** (lack of fit after re-calibration: weighted "
              f"misfit {v['misfit']:.1f} on {v['dof']} degrees of freedom, "
@@ -242,8 +242,9 @@ def write_improve_report(res, folder):
             fitted += (f" {profile_text(res)}: where the weighted misfit, with the knobs "
                        "re-fitted, has risen by 1 and by twice what re-running the same "
                        "packings scatters it (where it departs from +- 1 s.e., the response "
-                       f"is not linear in the size). Re-runs: {probes_text(res['profile'])}."
-                       + "".join(f" {t}" for t in [unconfirmed_text(res["profile"])] if t))
+                       f"is not linear in the size). Re-runs: {probes_text(res['profile'])}.")
+            unconfirmed = unconfirmed_text(res)
+            fitted += f" {unconfirmed}" if unconfirmed else ""
     rerun = rerun_text(res)
     searched = refined_text(res)
     lines = ["", f"## What was added: {effect}", "", fitted + (f" {searched}" if searched else ""),

@@ -49,9 +49,13 @@ def profile_text(res):
             f"{low:.3g}{ends[how_low]} to {high:.3g}{ends[how_high]}")
 
 
-def unconfirmed_text(prof):
-    """Each side of the profile interval that only the knobs' linear re-fit
-    holds (pipeline.loop.profile), as a sentence; empty where none does."""
+def unconfirmed_text(res):
+    """Each side of improve's profile interval that only the knobs' linear
+    re-fit holds (pipeline.loop.profile), as a sentence; empty where none
+    does or without a profile."""
+    prof = res.get("profile")
+    if not prof:
+        return ""
     sides = [f"{side} the fit, run at {prof['parameter']} {value:.3g} with the knobs one "
              f"linear step from the fit, the misfit rose by {rise:+.3g}"
              for side, u in zip(("below", "above"), prof.get("unconfirmed") or (None, None))

@@ -35,7 +35,7 @@ def test_a_linear_model_with_a_correlated_knob_gives_the_standard_error():
     assert rises == pytest.approx([4.0, 4.0], rel=1e-9)
     # the knobs' one linear step is exact here: every run confirms its projection
     assert prof["unconfirmed"] == (None, None)
-    assert unconfirmed_text(dict(prof, parameter="f")) == ""
+    assert unconfirmed_text(dict(profile=dict(prof, parameter="f"))) == ""
 
 
 def test_a_side_only_the_knobs_linear_re_fit_holds_is_named():
@@ -57,7 +57,7 @@ def test_a_side_only_the_knobs_linear_re_fit_holds_is_named():
     assert (low, high) == pytest.approx((0.6, 1.4))
     assert low_rise == pytest.approx(s @ s * (-0.4 + math.exp(0.4) - 1) ** 2)
     assert high_rise == pytest.approx(s @ s * (0.4 + math.exp(-0.4) - 1) ** 2)
-    text = unconfirmed_text(dict(prof, parameter="friction"))
+    text = unconfirmed_text(dict(profile=dict(prof, parameter="friction")))
     assert "below the fit, run at friction 0.6" in text and f"{high_rise:+.3g}" in text
 
 
