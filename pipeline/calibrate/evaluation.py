@@ -13,15 +13,16 @@ from pipeline.spec.quantities import RECORD_KEYS
 class AngleEvaluator:
     """Model properties at one angle for batches of user-unit materials. The
     Brazilian strength may average more packings (``brazilian_packings``) than
-    the rest: it scatters most between packings and costs least."""
+    the rest: it scatters most between packings and costs least. ``progress``:
+    a progress line on stderr for each batch that computes anything."""
 
     def __init__(self, study, client, cache_dir, angle, confinements, packings,
-                 brazilian_packings=None):
+                 brazilian_packings=None, progress=False):
         self.study, self.client = study, client
         self.angle, self.confs, self.packings = angle, tuple(confinements), packings
         self.brazilian_packings = brazilian_packings or packings
         self.evaluator = Evaluator(study, lambda: client, cache_dir,
-                                   lambda point: self.packings_of(point.test))
+                                   lambda point: self.packings_of(point.test), progress)
 
     @property
     def computed(self):

@@ -12,6 +12,7 @@ from pipeline import __version__
 from pipeline.cli.cache import cache_cmd
 from pipeline.cli.common import InputError, Parser
 from pipeline.cli.loop import compare_cmd, diagnose_cmd, improve_cmd, plot_cmd, synthesize_cmd
+from pipeline.calibrate.holdout import HOLDOUT_RANGE
 from pipeline.cli.study import calibrate_cmd, effects_cmd, run_cmd, test_one_cmd
 from pipeline.loop.profile import PROBES
 from pipeline.loop.refine import EVALS as SEARCH_RUNS, POLISH
@@ -66,6 +67,11 @@ def build_parser():
                          "(saved, then used by run)")
     cal.add_argument("--force", action="store_true", help="recalibrate even if a saved "
                      "calibration from the same inputs exists")
+    cal.add_argument("--holdout", type=int, default=0, metavar="N",
+                     help="then run the calibrated material on N packings it was not fitted "
+                     f"on and give each quantity with its standard error ({HOLDOUT_RANGE[0]}-"
+                     f"{HOLDOUT_RANGE[1]}; recorded in the saved calibration and "
+                     "calibration_<resolution>_holdout.csv)")
     cal.set_defaults(func=calibrate_cmd)
     cmp_ = sub.add_parser("compare", help="model versus measurements: residuals, z-scores, "
                           "metrics and a where-it-fails figure")

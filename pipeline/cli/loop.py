@@ -103,27 +103,30 @@ def _loop_inputs(args, effect_names):
 
 def _on_calibrated(args, study, folder, what, work):
     """``work(calibrated study, LazyClient)`` on a lazily opened cluster, after the
-    study's calibration (loaded, or run); its dict result gains ``study`` and
-    ``calibration_misfits_pct``. A calibration that missed its tolerance is
+    study's calibration (loaded, or run); its dict result gains ``study``,
+    ``calibration_misfits_pct`` and ``calibration_holdout`` (the calibration's
+    held-out check, None when it has none). A calibration that missed its tolerance is
     refused (InputError) unless ``--accept-misfit``: the loop would read the
     calibration's own misfit as a missing effect."""
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
-            study, missed = _calibrated(args, study, folder, client)
+            study, missed, holdout = _calibrated(args, study, folder, client)
             log(what + " ...")
-            return dict(work(study, client), study=study, calibration_misfits_pct=missed)
+            return dict(work(study, client), study=study, calibration_misfits_pct=missed,
+                        calibration_holdout=holdout)
     except (SchedulerUnreachable, ValueError) as err:
         raise InputError(str(err)) from None
 
 
 def _calibrated(args, study, folder, client):
     """(the study with its calibrated material and the loop's packing layout,
-    {quantity: missed by %}); the calibration is loaded, or run on ``client``
-    (a LazyClient), on the study's own layout."""
+    {quantity: missed by %}, the calibration's held-out check or None); the
+    calibration is loaded, or run on ``client`` (a LazyClient), on the study's
+    own layout."""
     from pipeline.calibrate.saved import ensure_calibrated, misfit_text, misfits
     if not study.calibration:
-        return study.with_packing_layout(args.packing_layout), {}
+        return study.with_packing_layout(args.packing_layout), {}, None
     calibration = ensure_calibrated(study, folder, client, log)
     missed = misfits(calibration)
     if missed and not args.accept_misfit:
@@ -131,7 +134,7 @@ def _calibrated(args, study, folder, client):
                          "misfit as a missing effect: calibrate at a finer resolution, or "
                          "give --accept-misfit")
     return (study.with_material(calibration["material"])
-            .with_packing_layout(args.packing_layout), missed)
+            .with_packing_layout(args.packing_layout), missed, calibration.get("holdout"))
 
 
 def _misfit_warning(result, study):
@@ -158,7 +161,7 @@ def diagnose_cmd(args):
         if coarse is None:
             return diagnose(st, measurements, client(), folder / "tasks", candidates,
                             **options)
-        screened, missed = _calibrated(args, coarse, folder, client)
+        screened, missed, _ = _calibrated(args, coarse, folder, client)
         log(f"screening at '{coarse.resolution}' resolution, then confirming the "
             f"{args.screen_keep} leading candidates at '{st.resolution}' ...")
         res = screen_and_confirm(screened, st, measurements, client(), folder / "tasks",

@@ -168,6 +168,7 @@ def _calibration_text(cal):
 
 
 def calibrate_cmd(args):
+    from pipeline.calibrate import holdout
     from pipeline.calibrate.saved import calibration_table, ensure_calibrated, misfits
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
     from pipeline.spec.study import load_study
@@ -179,23 +180,58 @@ def calibrate_cmd(args):
     if not study.calibration:
         raise InputError(f"study {study.name} names no calibration data (the study's "
                          "calibration field)")
+    if args.holdout:
+        try:
+            holdout.check_holdout_packings(args.holdout)
+        except ValueError as err:
+            raise InputError(str(err)) from None
+    folder = output_dir(study, args.out)
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
-            result = ensure_calibrated(study, output_dir(study, args.out), client,
-                                       log=log,
-                                       force=args.force)
+            result = ensure_calibrated(study, folder, client, log=log, force=args.force)
+            held = holdout.check(study, result, client, folder, args.holdout) \
+                if args.holdout else None
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None
     summary = dict(knobs=result["knobs"], table=calibration_table(result),
                    misfits=misfits(result),
                    runs_computed=result["runs_computed"], runs_cached=result["runs_cached"],
                    evaluations=result["evaluations"], wall_time_s=result["wall_time_s"],
-                   material=result["material"])
+                   material=result["material"], holdout=held)
     text = _calibration_text(summary) + (
         f"{result['evaluations']} evaluations, {result['runs_computed']} virtual tests run, "
         f"{result['runs_cached']} from cache")
+    if held:
+        hold = result["holdout"]
+        text += (f"\n{_holdout_text(hold)}held-out check: {hold['runs_computed']} virtual "
+                 f"tests run, {hold['runs_cached']} from cache")
+        if warning := holdout.misses_text(held, args.holdout):
+            log("WARNING " + warning)
     emit(args, text, summary)
     return 0
+
+
+def _holdout_text(hold):
+    from pipeline.calibrate.holdout import MISS_SE
+    from pipeline.calibrate.stages import TOLERANCE
+    first, n = hold["first_packing"], hold["packings"]
+    lines = [f"held-out check: the calibrated material on {n} packings it was not fitted on "
+             f"(packings {first}-{first + n - 1}):",
+             f"  {'quantity':<22}{'lab':>9}{'fitted':>9}{'held-out +- s.e.':>19}"
+             f"{'error +- s.e.':>17}{'scatter':>9}{'packings':>10}"]
+    for r in hold["rows"]:
+        held = f"{r['mean']:.2f} +- {r['se']:.2f}"
+        error = f"{r['error_pct']:+.1f} +- {r['error_se_pct']:.1f} %"
+        lines.append(f"  {r['quantity'] + ' [' + r['units'] + ']':<22}{r['lab']:>9.2f}"
+                     f"{r['fitted']:>9.2f}{held:>19}{error:>17}{r['scatter_pct']:>7.0f} %"
+                     f"{r['packings_needed'] or '-':>10}"
+                     + ("  MISSES" if r["status"] == "misses" else
+                        "  unresolved" if r["status"] == "unresolved" else ""))
+    lines.append(f"  MISSES: beyond the {100 * TOLERANCE:g} % tolerance by more than "
+                 f"{MISS_SE:g} standard errors; unresolved: beyond it, within that. scatter: "
+                 "one packing's standard deviation; packings: how many a mean needs for a "
+                 f"standard error of {50 * TOLERANCE:g} %")
+    return "\n".join(lines) + "\n"
 
 
 def effects_cmd(args):

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.calibrate.holdout import HOLDOUT_PACKINGS, drift_text
 from pipeline.calibrate.saved import accepted_misfit_text
 from pipeline.calibrate.stages import TOLERANCE
 from pipeline.loop.compare import FAIL_Z
@@ -102,10 +103,14 @@ def held_miss_lines(result):
         return []
     each = "; ".join(f"{test_text(p)}: {QUANTITIES[p['quantity']].label} "
                      f"{100 * p['rel_error']:+.1f} % (z {p['z']:+.1f})" for p in missed)
+    hold = result.get("calibration_holdout")
+    drift = (drift_text(hold) if hold else
+             f"`calibrate --holdout {HOLDOUT_PACKINGS}` measures how far the calibrated model "
+             "moves on packings it was not fitted on.")
     return [f"The calibrated model misses its own calibration rows on these packings by "
             f"more than the calibration's {100 * TOLERANCE:g} %: {each}. The calibration "
             "fitted its targets (c and phi, not each triaxial peak) on its own packings; "
-            "what other packings move is part of every misfit below."]
+            f"what other packings move is part of every misfit below. {drift}".rstrip()]
 
 
 def _paragraph(lines):

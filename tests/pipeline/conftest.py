@@ -9,6 +9,17 @@ import pytest
 
 STUDY = Path(__file__).parent / "studies" / "tiny_study.py"
 BIN = Path(sys.executable).parent
+# a calibration's lab values at 0 deg, and the measurements file that gives them
+LAB = dict(ucs=60.0, youngs_modulus=33.0, cohesion=11.0, friction_angle=53.0,
+           tensile_strength=6.65)
+MEASURED = """test,angle_deg,confinement_mpa,quantity,value,std
+ucs,0,0,peak_stress,60,
+ucs,0,0,youngs_modulus,33,
+triaxial,0,4,peak_stress,100,
+brazilian,0,,tensile_strength,6.65,
+envelope,0,,cohesion,11,
+envelope,0,,friction_angle,53,
+"""
 
 
 @pytest.fixture(scope="session")
@@ -68,6 +79,24 @@ def dask_cluster(tmp_path):
     cluster = DaskCluster(tmp_path)
     yield cluster
     cluster.close()
+
+
+def saved_calibration(tmp_path, model, **fields):
+    """(script, results folder, study) of the tiny study at 0 deg with a
+    calibration on MEASURED saved as having given ``model``, so that nothing
+    has to run for it; ``fields`` go into the saved result."""
+    from pipeline.calibrate import saved
+    from pipeline.spec.study import load_study
+    (tmp_path / "lab.csv").write_text(MEASURED)
+    path = copy_study(tmp_path, calibration=dict(measurements="lab.csv"), angles_deg=[0],
+                      tests=["ucs", "brazilian"], confinements_mpa=[0])
+    study = load_study(path)
+    out = tmp_path / "results"
+    saved.save(dict(resolution=study.resolution, knobs={}, material=study.material,
+                    lab=LAB, model=model, key=saved.calibration_key(study), jacobians={},
+                    runs_computed=0, runs_cached=0, evaluations=0, wall_time_s=0.0,
+                    **fields), out / study.name)
+    return path, out, study
 
 
 def copy_study(tmp_path, template=STUDY, **changes):

@@ -6,23 +6,12 @@ import sys
 
 import pytest
 
-from conftest import copy_study
+from conftest import LAB, saved_calibration
 from pipeline.calibrate import saved
 from pipeline.calibrate.stages import TOLERANCE
-from pipeline.spec.study import load_study
 
-LAB = dict(ucs=60.0, youngs_modulus=33.0, cohesion=11.0, friction_angle=53.0,
-           tensile_strength=6.65)
 # the quartz schist's tiny calibration as it missed: UCS -42 %, c -23 %, sigma_t +25 %
 MISSED = dict(LAB, ucs=34.8, cohesion=8.47, tensile_strength=8.31)
-MEASURED = """test,angle_deg,confinement_mpa,quantity,value,std
-ucs,0,0,peak_stress,60,
-ucs,0,0,youngs_modulus,33,
-triaxial,0,4,peak_stress,100,
-brazilian,0,,tensile_strength,6.65,
-envelope,0,,cohesion,11,
-envelope,0,,friction_angle,53,
-"""
 
 
 def test_misfits_name_each_quantity_beyond_the_tolerance():
@@ -41,15 +30,7 @@ def test_misfits_name_each_quantity_beyond_the_tolerance():
 @pytest.fixture()
 def missed_study(tmp_path):
     """A study whose saved calibration missed the lab, so that nothing has to run."""
-    (tmp_path / "lab.csv").write_text(MEASURED)
-    path = copy_study(tmp_path, calibration=dict(measurements="lab.csv"), angles_deg=[0],
-                      tests=["ucs", "brazilian"], confinements_mpa=[0])
-    study = load_study(path)
-    out = tmp_path / "results"
-    saved.save(dict(resolution=study.resolution, knobs={}, material=study.material,
-                    lab=LAB, model=MISSED, key=saved.calibration_key(study), jacobians={},
-                    runs_computed=0, runs_cached=0, evaluations=0, wall_time_s=0.0),
-               out / study.name)
+    path, out, _ = saved_calibration(tmp_path, MISSED)
     return path, out
 
 

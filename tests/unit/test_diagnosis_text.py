@@ -78,3 +78,20 @@ def test_a_calibration_row_the_model_misses_on_these_packings_is_named_with_its_
     assert f"calibration's {100 * TOLERANCE:g} %" in text
     assert "triaxial at 0 deg" not in text and "youngs" not in text
     assert held_miss_lines(dict(points=points[1:])) == []
+
+
+def test_the_calibrations_held_out_drift_is_quoted_where_its_rows_miss():
+    """With a held-out check recorded, its quantities beyond the tolerance are
+    quoted with their standard errors; without one, the check is named."""
+    points = [point("ucs", "peak_stress", 59.84, 70.5, 4.44, "calibration")]
+    rows = [dict(quantity="ucs", error_pct=8.9, error_se_pct=2.1, status="unresolved"),
+            dict(quantity="youngs_modulus", error_pct=-1.9, error_se_pct=1.6, status="holds"),
+            dict(quantity="cohesion", error_pct=10.9, error_se_pct=2.7, status="misses")]
+    text, = held_miss_lines(dict(points=points, calibration_holdout=dict(packings=8,
+                                                                         rows=rows)))
+    assert text.endswith("On 8 packings it was not fitted on, the calibrated model itself "
+                         "gives ucs +8.9 +- 2.1 % (unresolved), cohesion +10.9 +- 2.7 % "
+                         "(misses) against the lab (`calibrate --holdout 8`).")
+    text, = held_miss_lines(dict(points=points))
+    assert text.endswith("`calibrate --holdout 8` measures how far the calibrated model moves "
+                         "on packings it was not fitted on.")
