@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline.calibrate.evaluation import AngleEvaluator
-from pipeline.calibrate.saved import save
+from pipeline.calibrate.saved import error_text, save
 from pipeline.calibrate.stages import TOLERANCE
 from pipeline.spec.envelope import mohr_coulomb
 from pipeline.spec.microparameters import to_model
@@ -121,7 +121,7 @@ def _envelope_of_means(values, q):
 def check(study, result, client_factory, folder, packings=HOLDOUT_PACKINGS):
     """Run the check on the saved calibration ``result`` (on the client that
     ``client_factory()`` returns) and record it there (``holdout``) and in
-    calibration_<resolution>_holdout.csv; the rows."""
+    calibration_<resolution>_holdout.csv; the record."""
     values, runs = holdout_values(study, result, client_factory(), Path(folder) / "tasks",
                                   packings)
     rows = holdout_table(result, values)
@@ -130,7 +130,7 @@ def check(study, result, client_factory, folder, packings=HOLDOUT_PACKINGS):
                              runs_computed=runs["computed"], runs_cached=runs["cached"])
     path = save(result, folder)
     path.with_name(f"{path.stem}_holdout.csv").write_text(holdout_csv(rows))
-    return rows
+    return result["holdout"]
 
 
 def holdout_csv(rows):
@@ -141,23 +141,6 @@ def holdout_csv(rows):
                                *(f"{r[k]:.4g}" for k in keys), r["status"],
                                "" if r["packings_needed"] is None else str(r["packings_needed"])]))
     return "\n".join(lines) + "\n"
-
-
-def error_text(row):
-    return f"{row['quantity']} {row['error_pct']:+.1f} +- {row['error_se_pct']:.1f} %"
-
-
-def misses_text(rows, packings):
-    """One line naming the quantities the held-out packings miss, or ""."""
-    missed = [r for r in rows if r["status"] == "misses"]
-    if not missed:
-        return ""
-    need = max(r["packings_needed"] for r in missed)
-    return (f"the calibration does not hold on {packings} packings it was not fitted on: "
-            + ", ".join(map(error_text, missed))
-            + "; its packings' mean fitted their own scatter along with the rock (a mean "
-            f"has a standard error of {50 * TOLERANCE:g} % on about {need} packings: the "
-            "study's calibration packings / brazilian_packings)")
 
 
 def drift_text(hold):

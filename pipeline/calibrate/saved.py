@@ -66,6 +66,25 @@ def misfit_text(result):
             "cannot represent the rock's lab values; docs/modelling.md, Calibration)")
 
 
+def error_text(row):
+    """A held-out row's error against the lab: "ucs +8.9 +- 2.1 %"."""
+    return f"{row['quantity']} {row['error_pct']:+.1f} +- {row['error_se_pct']:.1f} %"
+
+
+def holdout_misses_text(hold):
+    """One line naming what a held-out check (a calibration's ``holdout``)
+    found beyond the tolerance by more than its scatter, or ""."""
+    missed = [r for r in (hold or {}).get("rows", ()) if r["status"] == "misses"]
+    if not missed:
+        return ""
+    need = max(r["packings_needed"] for r in missed)
+    return (f"the calibration does not hold on {hold['packings']} packings it was not fitted "
+            f"on: {', '.join(map(error_text, missed))}; its packings' mean fitted their own "
+            f"scatter along with the rock (a mean has a standard error of {50 * TOLERANCE:g} "
+            f"% on about {need} packings: the study's calibration packings / "
+            "brazilian_packings)")
+
+
 def _table_csv(result):
     columns = list(result.get("reference_values") or {})
     lines = [",".join(["quantity", "lab", *columns, "model", "error_pct"])]
@@ -233,6 +252,6 @@ def ensure_calibrated(study, folder, client_factory, log=print, force=False):
 
 
 def _warn_misfit(result, log):
-    text = misfit_text(result)
-    if text:
-        log("WARNING " + text)
+    for text in (misfit_text(result), holdout_misses_text(result.get("holdout"))):
+        if text:
+            log("WARNING " + text)

@@ -164,12 +164,14 @@ def _calibration_text(cal):
     if any(r["missed"] for r in cal["table"]):
         lines.append(f"  WARNING: MISSED = beyond the {100 * TOLERANCE:g} % tolerance; the loop "
                      "(diagnose, improve) refuses this calibration unless --accept-misfit")
-    return "\n".join(lines) + "\n"
+    held = _holdout_text(cal["holdout"]) if cal.get("holdout") else ""
+    return "\n".join(lines) + "\n" + held
 
 
 def calibrate_cmd(args):
     from pipeline.calibrate import holdout
-    from pipeline.calibrate.saved import calibration_table, ensure_calibrated, misfits
+    from pipeline.calibrate.saved import (calibration_table, ensure_calibrated,
+                                          holdout_misses_text, misfits)
     from pipeline.run.scheduler import LazyClient, SchedulerUnreachable
     from pipeline.spec.study import load_study
     from pipeline.workflow.study import output_dir
@@ -189,23 +191,22 @@ def calibrate_cmd(args):
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
             result = ensure_calibrated(study, folder, client, log=log, force=args.force)
-            held = holdout.check(study, result, client, folder, args.holdout) \
-                if args.holdout else None
+            if args.holdout:
+                held = holdout.check(study, result, client, folder, args.holdout)
     except SchedulerUnreachable as err:
         raise InputError(str(err)) from None
     summary = dict(knobs=result["knobs"], table=calibration_table(result),
                    misfits=misfits(result),
                    runs_computed=result["runs_computed"], runs_cached=result["runs_cached"],
                    evaluations=result["evaluations"], wall_time_s=result["wall_time_s"],
-                   material=result["material"], holdout=held)
+                   material=result["material"], holdout=result.get("holdout"))
     text = _calibration_text(summary) + (
         f"{result['evaluations']} evaluations, {result['runs_computed']} virtual tests run, "
         f"{result['runs_cached']} from cache")
-    if held:
-        hold = result["holdout"]
-        text += (f"\n{_holdout_text(hold)}held-out check: {hold['runs_computed']} virtual "
-                 f"tests run, {hold['runs_cached']} from cache")
-        if warning := holdout.misses_text(held, args.holdout):
+    if args.holdout:
+        text += (f"\nheld-out check: {held['runs_computed']} virtual tests run, "
+                 f"{held['runs_cached']} from cache")
+        if warning := holdout_misses_text(held):
             log("WARNING " + warning)
     emit(args, text, summary)
     return 0

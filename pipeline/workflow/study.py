@@ -86,7 +86,8 @@ def _run(study, folder, cache, client, progress, calibrate, log, t0, base_calibr
                 wall_time_s=time.perf_counter() - t0,
                 calibration=None if calibration is None else dict(
                     knobs=calibration["knobs"], runs_computed=calibration["runs_computed"],
-                    table=calibration_table(calibration), misfits=misfits(calibration)))
+                    table=calibration_table(calibration), misfits=misfits(calibration),
+                    holdout=calibration.get("holdout")))
 
 
 def _raise_interrupt(signum, frame):

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.calibrate import holdout
+from pipeline.calibrate import holdout, saved
 from pipeline.calibrate.stages import TOLERANCE
 from pipeline.spec.points import TESTS, points_at
 
@@ -94,9 +94,11 @@ def test_the_held_out_mean_its_standard_error_and_the_verdict_on_it():
     assert rows["tensile_strength"]["se"] == 0.0
     assert rows["cohesion"]["mean"] == pytest.approx(10.0)
     assert u["fitted"] == 60.0 and u["lab"] == 60.0
-    text = holdout.misses_text(list(rows.values()), 4)
-    assert "ucs +10.0 +- 1.0 %" in text and "youngs_modulus" not in text
-    assert holdout.misses_text([rows["tensile_strength"]], 4) == ""
+    text = saved.holdout_misses_text(dict(packings=4, rows=list(rows.values())))
+    assert text.startswith("the calibration does not hold on 4 packings it was not fitted on: "
+                           "ucs +10.0 +- 1.0 %;")
+    assert "youngs_modulus" not in text
+    assert saved.holdout_misses_text(dict(packings=4, rows=[rows["tensile_strength"]])) == ""
 
 
 @pytest.mark.parametrize("cv", [0.03, 0.07, 0.11, 0.27])
