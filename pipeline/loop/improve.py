@@ -10,7 +10,7 @@ from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, diagnosis_rows, evalua
 from pipeline.loop.noise import covariance, key_correlation, key_name
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
-from pipeline.loop.refine import EVALS, Knobs, polish, search
+from pipeline.loop.refine import EVALS, Knobs, fit_by_reruns, polish, search
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.loop.trials import coordinate, per_coordinate, trial_settings, value_at
 from pipeline.loop.verdict import loop_answer
@@ -37,7 +37,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     ``diagnosis`` its own rows are compared (``calibration_data`` applies to
     the diagnosis made here without one). ``probes``: re-runs per side for
     the profile interval of the effect's first parameter
-    (pipeline.loop.profile; 0: none), which also count as evaluations.
+    (pipeline.loop.profile; 0: none), which also count as evaluations; a
+    probe whose own run rises where the knobs' linear re-fit says it does not
+    takes up to refine.POLISH runs more, the knobs fitted by re-runs.
     Where the fit leaves structure beyond the noise, the effect's parameters
     are searched by at most ``refine_evals`` re-runs more, then the knobs
     re-fitted by a few re-runs with the effect held (pipeline.loop.refine;
@@ -166,9 +168,13 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         best_x = np.array(coordinates([p.default for p in params]) + [0.0] * len(knobs))
         best_r = before
     elif probes and not by_scatter:
-        # its re-runs bound the size; the fit stays the optimiser's
+        # its re-runs bound the size; the fit stays the optimiser's. A probe whose
+        # own run belies the knobs' linear re-fit has them fitted by re-runs
+        rest = free & (np.arange(len(free)) != 0)
         prof = dict(in_values(profile(fun, best_x, at_fit, free, lo, hi, se[0], probes,
-                                      draws=lambda x: run(x)[2]),
+                                      draws=lambda x: run(x)[2],
+                                      refit=lambda x: fit_by_reruns(
+                                          fun, x, lambda r: jac_at(r)[:, rest], rest, lo, hi)),
                               lambda x: value_at(effect, params[0], x)),
                     parameter=params[0].name)
     values = [value_at(effect, p, v) for p, v in zip(params, np.clip(best_x[:q], lo[:q],
@@ -200,7 +206,8 @@ def in_values(prof, value):
                 points=[(value(x), rise) for x, rise in prof["points"]],
                 scatter=[(value(x), sd) for x, sd in prof["scatter"]],
                 unconfirmed=tuple(None if u is None else (value(u[0]), u[1])
-                                  for u in prof["unconfirmed"]))
+                                  for u in prof["unconfirmed"]),
+                refitted=[value(x) for x in prof["refitted"]])
 
 
 def rerun_lack_of_fit(residual, cov, verdict, fitted):

@@ -24,8 +24,12 @@ as much of it as the probe's.)
 The re-fit of the knobs at a probe is linear, and the misfit it leaves is
 what the fit projects, not what a run gives: where the knobs act far from
 linearly, a probe can sit inside the interval on the projection while its
-own run, the knobs one linear step from the fit, is far worse. Such a side
-is said to rest on the linear re-fit, with the run's own rise."""
+own run, the knobs one linear step from the fit, is far worse. Given a
+``refit``, such a probe has the knobs (and the effect's other parameters)
+fitted by re-runs and is scored on that run's own misfit, unprojected: at
+least what the best knobs would leave there, so an edge found so lies, if
+anything, nearer the fit than the true one. Without one, such a side is
+said to rest on the linear re-fit, with the run's own rise."""
 import math
 
 import numpy as np
@@ -39,7 +43,7 @@ PROBES = 3
 SIGNIFICANT = 2.0   # a rise counts beyond this many standard deviations of its scatter
 
 
-def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
+def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None, refit=None):
     """The profile of parameter 0 about the fitted ``x``: ``fun(x)`` the
     weighted residuals of a re-run, ``jac`` their Jacobian (columns as in x),
     ``free`` which coordinates the fit moves, ``lo``/``hi`` their bounds and
@@ -53,7 +57,11 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
     least that wide), points [(value, rise)], scatter [(value, the
     standard deviation the re-runs' scatter gives the rise)] and unconfirmed
     (per side: None, or (value, rise as run) of the first probe inside the
-    interval whose run, unprojected, rose beyond RISE and its scatter)."""
+    interval whose run, unprojected, rose beyond RISE and its scatter).
+    ``refit(x)``, when given, returns x with the other free coordinates
+    fitted by re-runs (parameter 0 held); it is called on such a probe,
+    which is then scored on the re-fitted run's own rise (``refitted``:
+    those probes' values)."""
     rest = [j for j in np.flatnonzero(free) if j != 0]
     keep = projector(jac[:, rest])
     r0 = fun(x)
@@ -63,8 +71,19 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
         return float(np.sum((keep @ r) ** 2))
 
     base, base_run = misfit(r0), float(r0 @ r0)
+
+    def scored(moved):
+        # (rise, its scatter, rise as run, its scatter) of the run at ``moved``
+        r = fun(moved)
+        diff = None if d0 is None else draws(moved) - d0
+        if diff is None:
+            return misfit(r) - base, 0.0, float(r @ r) - base_run, 0.0
+        return (misfit(r) - base, rerun_scatter(keep, r, diff), float(r @ r) - base_run,
+                rerun_scatter(np.eye(len(r)), r, diff))
+
     step = 2.0 * se if math.isfinite(se) and se > 0 else 0.25 * (hi[0] - lo[0])
     points, scatter, interval, edges, unconfirmed = [(float(x[0]), 0.0)], [], [], [], []
+    refitted = []
     for side in (-1.0, 1.0):
         last, edge, how, linear_only = (float(x[0]), 0.0), None, "probed", None
         for k in range(probes):
@@ -73,15 +92,17 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
                 how = "range"
                 break
             moved = _moved(x, r0, jac, rest, value, lo, hi)
-            r = fun(moved)
-            diff = None if d0 is None else draws(moved) - d0
-            spread = 0.0 if diff is None else rerun_scatter(keep, r, diff)
-            rise = misfit(r) - base
+            rise, spread, as_run, spread_run = scored(moved)
+            if (refit is not None and rise < max(RISE, SIGNIFICANT * spread)
+                    and as_run >= max(RISE, SIGNIFICANT * spread_run)):
+                # the projection uses the knobs' action at the fit, which here is
+                # belied: the run with the knobs fitted by re-runs is the measure
+                _, _, rise, spread = scored(refit(moved))
+                as_run, spread_run = rise, spread
+                refitted.append(value)
             if not math.isfinite(rise):
                 # a re-run that gave no value: this side ends at the last probe
                 break
-            as_run = float(r @ r) - base_run
-            spread_run = 0.0 if diff is None else rerun_scatter(np.eye(len(r)), r, diff)
             points.append((value, rise))
             scatter.append((value, spread))
             if rise >= max(RISE, SIGNIFICANT * spread):
@@ -102,7 +123,8 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None):
         edges.append(how)
         unconfirmed.append(linear_only)
     return dict(interval=tuple(interval), edges=tuple(edges), points=sorted(points),
-                scatter=sorted(scatter), unconfirmed=tuple(unconfirmed))
+                scatter=sorted(scatter), unconfirmed=tuple(unconfirmed),
+                refitted=sorted(refitted))
 
 
 def rerun_scatter(keep, r, diff):

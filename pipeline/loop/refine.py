@@ -101,18 +101,29 @@ def search(fun, x, knobs, q, lo, hi, evals=EVALS):
 
 def polish(fun, x, knobs, q, lo, hi, evals=POLISH):
     """``x`` with its knobs x[q:] fitted by re-runs, the effect's coordinates
-    x[:q] held: a trust-region least-squares fit (scipy's trf, which keeps a
+    x[:q] held (fit_by_reruns, the knobs' columns at each run ``knobs.at``
+    its Jacobian). ``fun``, ``lo``, ``hi`` as for search."""
+    move = np.arange(len(x)) >= q
+    return fit_by_reruns(fun, x, lambda r: knobs.at(r), move, lo, hi, evals)
+
+
+def fit_by_reruns(fun, x, jac_at, move, lo, hi, evals=POLISH):
+    """``x`` with the coordinates ``move`` (a mask) fitted by re-runs and the
+    rest held: a trust-region least-squares fit (scipy's trf, which keeps a
     step only where its run lowers the misfit and shrinks its region where a
-    run gives no value), the knobs' columns at each run (``knobs.at``) its
-    Jacobian. ``fun``, ``lo``, ``hi`` as for search; at most ``evals`` runs,
-    ``x``'s own (the first) among them. Returns ``x`` itself where its run
-    gave no value."""
+    run gives no value), ``jac_at(r)`` the moved coordinates' columns at a run
+    with residuals r its Jacobian. ``fun``, ``lo``, ``hi`` as for search; at
+    most ``evals`` runs, ``x``'s own (the first) among them. Returns ``x``
+    itself where its run gave no value."""
     def at(z):
-        return np.concatenate([x[:q], z])
-    start = np.clip(x[q:], lo[q:], hi[q:])
+        out = x.copy()
+        out[move] = z
+        return out
+    start = np.clip(x[move], lo[move], hi[move])
     if not np.isfinite(fun(at(start))).all():
         return x
     found = optimize.least_squares(lambda z: fun(at(z)), start,
-                                   jac=lambda z: knobs.at(fun(at(z))),
-                                   bounds=(lo[q:], hi[q:]), max_nfev=evals, xtol=1e-3, ftol=1e-3)
+                                   jac=lambda z: jac_at(fun(at(z))),
+                                   bounds=(lo[move], hi[move]), max_nfev=evals, xtol=1e-3,
+                                   ftol=1e-3)
     return at(found.x)

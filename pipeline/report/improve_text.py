@@ -72,7 +72,9 @@ def probes_text(prof):
     scatter it by +- 7.82)", to three figures (an edge needs twice the
     scatter); the scatter part only where the re-runs scatter."""
     scatter = dict(prof.get("scatter", ()))
+    refitted = prof.get("refitted", ())
     return "; ".join(f"{prof['parameter']} {value:.3g}: misfit {rise:+.3g}"
                      + (f" (re-runs scatter it by +- {scatter[value]:.3g})"
                         if scatter[value] else "")
+                     + (", the knobs fitted by re-runs" if value in refitted else "")
                      for value, rise in prof["points"] if value in scatter)

@@ -231,6 +231,11 @@ def test_a_saturating_effect_is_bounded_below_only(tiny_study, measurements, mon
     assert rise > 1.0
     assert prof["interval"][0] == pytest.approx(0.5 - 2 * se / np.sqrt(rise), rel=1e-6)
     assert prof["interval"][0] < 0.5 - se
+    # above, the knob's one linear step follows the secant the friction no longer
+    # has (its run rose by 1.4): fitted by re-runs, the knob confirms the flat profile
+    assert prof["refitted"] == pytest.approx([0.5 + 2 * se, 1.0])
+    assert prof["unconfirmed"] == (None, None)
+    assert all(abs(r) < 1e-6 for v, r in prof["points"] if v > 0.5)
 
 
 def test_no_profile_is_drawn_when_asked_for_none(tiny_study, measurements, monkeypatch):

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from pipeline.loop.profile import profile, rerun_scatter
+from pipeline.loop.refine import fit_by_reruns
 from pipeline.report.improve_text import probes_text, profile_text, unconfirmed_text
 
 JAC = 10 * np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 0.0], [0.5, 2.0]])   # size, knob
@@ -178,3 +179,55 @@ def test_the_report_lists_each_re_run_with_its_scatter():
                 scatter=[(0.2, 7.822), (0.4, 0.0)])
     assert probes_text(prof) == ("friction 0.2: misfit +14.7 (re-runs scatter it by +- "
                                  "7.82); friction 0.4: misfit -0.5")
+
+
+def test_a_knob_at_its_bound_ends_the_interval_once_re_runs_fit_it():
+    """r = s (d + k) with the knob bounded to |k| <= 1: at the fit its
+    signature cancels any size, so the projection never rises, while no knob
+    in range cancels a size beyond |d| = 1, where the misfit is exactly
+    |s|^2 (|d| - 1)^2, 1 at |d| = 1 + 1/|s| = 1.04. Fitted by re-runs at the
+    probes (d = 1, 2 at a standard error of 0.5), the edges lie there."""
+    s = 10 * np.array([1.0, 2.0, 1.0, 0.5])
+    lo, hi = np.array([-5.0, -1.0]), np.array([5.0, 1.0])
+
+    def fun(x):
+        return s * (x[0] + np.clip(x[1], -1.0, 1.0))
+    jac = np.column_stack([s, s])
+    x = np.zeros(2)
+    alone = profile(fun, x, jac, FREE, lo, hi, 0.5)
+    assert alone["edges"] == ("probed", "probed") and alone["interval"] == (-4.0, 4.0)
+    assert alone["unconfirmed"] == ((-2.0, pytest.approx(s @ s)), (2.0, pytest.approx(s @ s)))
+    prof = profile(fun, x, jac, FREE, lo, hi, 0.5, refit=lambda z: fit_by_reruns(
+        fun, z, lambda r: jac[:, 1:], np.array([False, True]), lo, hi))
+    assert prof["edges"] == ("rise", "rise")
+    assert prof["interval"] == pytest.approx((-1.04, 1.04), rel=1e-6)
+    assert prof["refitted"] == [-2.0, 2.0]
+    assert prof["unconfirmed"] == (None, None)
+    assert "2: misfit +625, the knobs fitted by re-runs" in probes_text(
+        dict(prof, parameter="f"))
+
+
+def test_re_runs_that_refit_an_aliased_knob_confirm_its_flat_profile():
+    """The size aliased with a knob acting as exp(knob) - 1 (above): fitted by
+    re-runs, the knob cancels every probe's residual (knob = ln(2 - size)),
+    so the profile is flat as the projection said and no side rests on the
+    linear re-fit. The probes re-fitted are those whose linear step left a
+    rise beyond 1: all but the first pair (0.8, 1.2; 0.29 and 0.22)."""
+    s = 10 * np.array([1.0, 2.0, 1.0, 0.5])
+
+    def fun(x):
+        return s * ((x[0] - 1.0) + math.expm1(x[1]))
+    jac = np.column_stack([s, s])
+    lo, hi = np.array([0.0, -5.0]), np.array([2.0, 5.0])
+
+    def refit(x):
+        # the knob's column at each run, s e^k with e^k read off the run, as
+        # improve takes the knobs' columns at each run (refine.Knobs.at)
+        return fit_by_reruns(fun, x, lambda r: (s * (r[0] / s[0] + 2.0 - x[0]))[:, None],
+                             np.array([False, True]), lo, hi)
+    prof = profile(fun, np.array([1.0, 0.0]), jac, FREE, lo, hi, 0.1, refit=refit)
+    assert prof["edges"] == ("probed", "probed")
+    assert prof["interval"] == pytest.approx((0.2, 1.8))
+    assert prof["unconfirmed"] == (None, None)
+    assert prof["refitted"] == pytest.approx([0.2, 0.6, 1.4, 1.8])
+    assert all(abs(rise) < 1e-3 for _, rise in prof["points"])
