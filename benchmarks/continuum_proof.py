@@ -144,7 +144,8 @@ def summary_markdown(cases, design, noise):
              "not by the engine (pipeline/workflow/continuum.py).", "",
              "The loop's answer is the diagnosis' verdict, except where that says "
              "structure remains and the leading candidate, re-run and fitted by improve, "
-             "leaves the misfit within the noise (pipeline.loop.verdict.loop_answer). "
+             "leaves the misfit within the noise, on the model's packings and on packings "
+             "none of the fit's runs had (pipeline.loop.verdict.loop_answer). "
              "Improve runs on the last diagnosis: the one after the plan's recommendation "
              "where that was followed (below).", "",
              "| set | expected | verdict | expected effect ranked | its sizes | "

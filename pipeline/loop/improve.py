@@ -1,6 +1,7 @@
 """Add an effect and refit: the effect's parameters and the calibration knobs
 fitted together to the measurements, re-run, with the error before and after."""
 import math
+from dataclasses import replace
 
 import numpy as np
 from scipy import optimize
@@ -13,10 +14,15 @@ from pipeline.loop.ranking import errors, joint, projector, tail
 from pipeline.loop.refine import EVALS, Knobs, fit_by_reruns, polish, search
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.loop.trials import coordinate, per_coordinate, trial_settings, value_at
-from pipeline.loop.verdict import loop_answer
+from pipeline.loop.verdict import loop_answer, rerun_promotes
 from pipeline.run.evaluator import Evaluator
 from pipeline.spec.knobs import knob_range, scaled_material
 from pipeline.spec.microparameters import to_model
+
+# the confirmation's packings: seeds this far beyond the model's, clear of those
+# the proofs give their specimens and model draws (pipeline.workflow) and below
+# the stride of a point's own packings (pipeline.spec.layout)
+CONFIRM_DRAW = 7000
 
 
 def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosis=None,
@@ -46,7 +52,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     0: neither), the fit the best run (``refined``: what the linearised fit
     left, or None where no search ran).
     ``answer``: the loop's answer after the diagnosis and this re-run
-    (pipeline.loop.verdict.loop_answer)."""
+    (pipeline.loop.verdict.loop_answer); ``confirmation``: where the re-run
+    would overrule the diagnosis, the lack of fit of the fit run once more on
+    packings none of its runs had (seed ``seed``), else None."""
     params = get(effect).parameters
     q = len(params)
     knobs = knobs or list(REFIT_KNOBS)
@@ -183,6 +191,15 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     # the knobs and the effect's parameters the fit moved, as many as the data see
     left = None if kept_start else rerun_lack_of_fit(best_r * sigma, cov, diagnosis["verdict"],
                                                      seen_rank)
+    confirmation, again = None, None
+    if rerun_promotes(diagnosis, effect, left):
+        # the fit is the least misfit of its runs, which scatter: before it
+        # overrules the diagnosis it runs once more on packings none of them had
+        again = Evaluator(replace(study, seed=study.seed + CONFIRM_DRAW), lambda: client,
+                          cache_dir, progress=progress)
+        mean = evaluate(again, rows, {"x": variant(best_x)})["x"][0]
+        confirmation = rerun_lack_of_fit(mean - measured, cov, diagnosis["verdict"], seen_rank)
+        confirmation["seed"] = study.seed + CONFIRM_DRAW
     res = dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
                value_se={p.name: float(e) for p, e in zip(params, se)},
                correlation=corr.tolist(), profile=prof,
@@ -192,8 +209,11 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                points_before=diagnosis["points"],
                rel_error_after=(best_r * sigma / measured).tolist(),
                z_after=best_r.tolist(),
-               evaluations=len(seen), runs_computed=ev.computed, runs_cached=ev.cached,
-               kept_start=kept_start, lack_of_fit_after=left, refined=refined,
+               evaluations=len(seen) + (again is not None),
+               runs_computed=ev.computed + (again.computed if again else 0),
+               runs_cached=ev.cached + (again.cached if again else 0),
+               kept_start=kept_start, lack_of_fit_after=left, confirmation=confirmation,
+               refined=refined,
                sized_by="the scatter between specimens" if by_scatter else "the means")
     res["answer"] = loop_answer(diagnosis, res)
     return res

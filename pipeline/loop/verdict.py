@@ -52,21 +52,34 @@ def decide(verdict, rows, alpha):
     return verdict
 
 
-def loop_answer(diagnosis, improved):
-    """The loop's answer after the diagnosis and improve of its leading
-    candidate: the diagnosis' verdict, except where that says structure
-    remains and the candidate, re-run and fitted, leaves a misfit within the
-    noise (improve's lack_of_fit_after). The diagnosis scales an effect's
+def rerun_promotes(diagnosis, effect, left):
+    """Whether improve's re-run of ``effect``, leaving the lack of fit
+    ``left`` (rerun_lack_of_fit), overrules the diagnosis: where that says
+    structure remains, ``effect`` is its leading candidate and the re-run
+    leaves the misfit within the noise. The diagnosis scales an effect's
     signature linearly from one trial setting, far from the off-value; a
     response that curves (a soft foliation shear) explains less there than
     re-run. The knobs' signatures are small steps, so their linearisation is
     not what is in doubt. A re-run that leaves structure does not take back a
     named effect: a few evaluations of noisy runs bound its reach from above."""
     v = diagnosis["verdict"]
-    left = improved.get("lack_of_fit_after")
     lead = diagnosis["ranking"][0]["effect"] if diagnosis["ranking"] else None
-    if (v["verdict"] == NOTHING or v.get("effect") or improved["effect"] != lead
-            or left is None or not left["within_noise"]):
+    return not (v["verdict"] == NOTHING or v.get("effect") or effect != lead
+                or left is None or not left["within_noise"])
+
+
+def loop_answer(diagnosis, improved):
+    """The loop's answer after the diagnosis and improve of its leading
+    candidate: the diagnosis' verdict, except where improve's re-run
+    overrules it (rerun_promotes) and the same fit, run on packings none of
+    its runs had (``confirmation``), leaves the misfit within the noise as
+    well: the fit is the best of its runs, and runs of a bonded-particle
+    model scatter, so its own misfit is the least of several draws."""
+    v = diagnosis["verdict"]
+    left, again = improved.get("lack_of_fit_after"), improved.get("confirmation")
+    if (not rerun_promotes(diagnosis, improved["effect"], left) or again is None
+            or not again["within_noise"]):
         return v["verdict"]
-    return (f"missing effect: {lead} (re-run, it leaves the misfit within the noise, "
-            f"p = {left['p_value']:.2g}; its linearised signature did not)")
+    return (f"missing effect: {improved['effect']} (re-run, it leaves the misfit within "
+            f"the noise, p = {left['p_value']:.2g}, on packings it was not fitted on "
+            f"p = {again['p_value']:.2g}; its linearised signature did not)")

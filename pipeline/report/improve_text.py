@@ -12,9 +12,17 @@ def rerun_text(res):
         return None
     said = ("within the noise: the effect explains the misfit" if left["within_noise"]
             else "structure remains after the re-run")
-    return (f"lack of fit after the re-run: weighted misfit {left['misfit']:.1f} on "
+    text = (f"lack of fit after the re-run: weighted misfit {left['misfit']:.1f} on "
             f"{left['dof']} degrees of freedom (knobs and the effect's fitted parameters "
             f"counted), p = {left['p_value']:.2g}: {said}")
+    again = res.get("confirmation")
+    if again:
+        text += (f"; the fit run again on packings none of its runs had (seed "
+                 f"{again['seed']}), as the least misfit of several runs is optimistic: "
+                 f"misfit {again['misfit']:.1f}, p = {again['p_value']:.2g}, "
+                 + ("within the noise there too" if again["within_noise"]
+                    else "structure remains there"))
+    return text
 
 
 def refined_text(res):

@@ -91,6 +91,43 @@ def test_the_fit_starts_from_the_better_start_and_finds_the_size(tiny_study, mea
     assert res["answer"] == "missing effect: platen_friction"
 
 
+@pytest.mark.parametrize("elsewhere, named", [(0.0, True), (4.0, False)])
+def test_a_re_run_overrules_the_diagnosis_only_where_other_packings_agree(
+        tiny_study, measurements, monkeypatch, elsewhere, named):
+    """The diagnosis said structure remains; the friction, re-run, cancels the
+    misfit on the model's packings. The same fit is run once more on packings
+    no run of it had (seed + CONFIRM_DRAW): where those also leave the misfit
+    within the noise the friction is named; where they leave the UCS
+    ``elsewhere`` sigmas off (misfit 16 on one degree of freedom) it is not."""
+    helps = -BEFORE / 0.4
+    _written_model(monkeypatch, tiny_study, lambda f: f * helps)
+    written = improve_module.evaluate
+    seeds = []
+
+    def evaluate(ev, rows, variants):
+        seeds.append(ev.study.seed)
+        out = written(ev, rows, variants)
+        if ev.study.seed != tiny_study.seed:
+            (label, (mean, *_)), = out.items()
+            out = _as_runs(label, mean + np.array([elsewhere * SIGMA[0], 0.0, 0.0]))
+        return out
+    monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    diagnosis = _diagnosis(0.9, helps)
+    diagnosis["verdict"].update(verdict="structure remains that no candidate explains",
+                                effect=None)
+    res = improve_module.improve(tiny_study, measurements, "platen_friction", None, None,
+                                 knobs=["emod_scale"], diagnosis=diagnosis)
+    assert res["lack_of_fit_after"]["within_noise"]
+    again = res["confirmation"]
+    assert seeds[-1] == again["seed"] == tiny_study.seed + improve_module.CONFIRM_DRAW
+    assert seeds.count(again["seed"]) == 1
+    assert again["dof"] == 1 and again["misfit"] == pytest.approx(elsewhere ** 2, abs=0.01)
+    assert again["within_noise"] == named
+    assert res["answer"].startswith("missing effect: platen_friction (re-run") == named
+    if not named:
+        assert res["answer"] == "structure remains that no candidate explains"
+
+
 def test_parameter_errors_are_the_inverse_information_with_the_knobs_free():
     from pipeline.loop.ranking import projector
     rng = np.random.default_rng(2)

@@ -4,6 +4,7 @@ import math
 from pipeline.calibrate.stages import TOLERANCE
 from pipeline.report.diagnosis import held_miss_lines
 from pipeline.report.diagnosis_text import scatter_lines, sizes_text, verdict_text
+from pipeline.report.improve_text import rerun_text
 
 
 def weak_bedding_row(strength_ratio):
@@ -95,3 +96,13 @@ def test_the_calibrations_held_out_drift_is_quoted_where_its_rows_miss():
     text, = held_miss_lines(dict(points=points))
     assert text.endswith("`calibrate --holdout 8` measures how far the calibrated model moves "
                          "on packings it was not fitted on.")
+
+
+def test_the_re_run_fit_confirmed_on_other_packings_is_said_with_its_own_test():
+    left = dict(misfit=4.2, dof=5, p_value=0.52, within_noise=True)
+    res = dict(lack_of_fit_after=left, confirmation=None)
+    assert rerun_text(res).endswith("p = 0.52: within the noise: the effect explains the misfit")
+    res["confirmation"] = dict(misfit=19.4, dof=5, p_value=0.0016, within_noise=False, seed=7000)
+    text = rerun_text(res)
+    assert "packings none of its runs had (seed 7000)" in text
+    assert text.endswith("misfit 19.4, p = 0.0016, structure remains there")
