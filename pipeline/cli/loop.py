@@ -223,8 +223,7 @@ def improve_cmd(args):
     from pipeline.loop.improve import improve
     from pipeline.report.diagnosis import write_improve_report
     from pipeline.report.diagnosis_text import fitted_text
-    from pipeline.report.improve_text import (profile_text, refined_text, rerun_text,
-                                              unconfirmed_text)
+    from pipeline.report.improve_text import profile_text, refined_text, rerun_text
     checked("--profile-probes", args.profile_probes, 0, 4, integer=True)
     checked("--search-runs", args.search_runs, 0, 16, integer=True)
     study, measurements, folder = _loop_inputs(args, [args.effect])
@@ -246,7 +245,7 @@ def improve_cmd(args):
         f"{head}; weighted RMSE {res['weighted_rmse_before']:.2f} -> "
         f"{res['weighted_rmse_after']:.2f} ({res['evaluations']} evaluations, "
         f"{res['runs_computed']} virtual tests run, {res['runs_cached']} from the cache)\n"
-        + "".join(f"{line}\n" for line in (refined_text(res), unconfirmed_text(res), rerun) if line)
+        + "".join(f"{line}\n" for line in (refined_text(res), rerun) if line)
         + f"the loop's answer: {res['answer']}\n"
         f"report: {paths['report']}\ntable: {paths['table']}\n"
         f"figures: {', '.join(paths['figures'])}")

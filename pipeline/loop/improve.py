@@ -179,10 +179,10 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
         # its re-runs bound the size; the fit stays the optimiser's. A probe whose
         # own run belies the knobs' linear re-fit has them fitted by re-runs
         rest = free & (np.arange(len(free)) != 0)
-        prof = dict(in_values(profile(fun, best_x, at_fit, free, lo, hi, se[0], probes,
-                                      draws=lambda x: run(x)[2],
-                                      refit=lambda x: fit_by_reruns(
-                                          fun, x, lambda r: jac_at(r)[:, rest], rest, lo, hi)),
+        prof = dict(in_values(profile(fun, best_x, at_fit, free, lo, hi, se[0],
+                                      lambda x: fit_by_reruns(
+                                          fun, x, lambda r: jac_at(r)[:, rest], rest, lo, hi),
+                                      probes, draws=lambda x: run(x)[2]),
                               lambda x: value_at(effect, params[0], x)),
                     parameter=params[0].name)
     values = [value_at(effect, p, v) for p, v in zip(params, np.clip(best_x[:q], lo[:q],
@@ -225,8 +225,6 @@ def in_values(prof, value):
     return dict(prof, interval=tuple(value(x) for x in prof["interval"]),
                 points=[(value(x), rise) for x, rise in prof["points"]],
                 scatter=[(value(x), sd) for x, sd in prof["scatter"]],
-                unconfirmed=tuple(None if u is None else (value(u[0]), u[1])
-                                  for u in prof["unconfirmed"]),
                 refitted=[value(x) for x in prof["refitted"]])
 
 

@@ -24,12 +24,11 @@ as much of it as the probe's.)
 The re-fit of the knobs at a probe is linear, and the misfit it leaves is
 what the fit projects, not what a run gives: where the knobs act far from
 linearly, a probe can sit inside the interval on the projection while its
-own run, the knobs one linear step from the fit, is far worse. Given a
-``refit``, such a probe has the knobs (and the effect's other parameters)
-fitted by re-runs and is scored on that run's own misfit, unprojected: at
-least what the best knobs would leave there, so an edge found so lies, if
-anything, nearer the fit than the true one. Without one, such a side is
-said to rest on the linear re-fit, with the run's own rise."""
+own run, the knobs one linear step from the fit, is far worse. Such a probe
+has the knobs (and the effect's other parameters) fitted by re-runs and is
+scored on that run's own misfit, unprojected: at least what the best knobs
+would leave there, so an edge found so lies, if anything, nearer the fit
+than the true one."""
 import math
 
 import numpy as np
@@ -43,7 +42,7 @@ PROBES = 3
 SIGNIFICANT = 2.0   # a rise counts beyond this many standard deviations of its scatter
 
 
-def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None, refit=None):
+def profile(fun, x, jac, free, lo, hi, se, refit, probes=PROBES, draws=None):
     """The profile of parameter 0 about the fitted ``x``: ``fun(x)`` the
     weighted residuals of a re-run, ``jac`` their Jacobian (columns as in x),
     ``free`` which coordinates the fit moves, ``lo``/``hi`` their bounds and
@@ -55,13 +54,11 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None, refit=None
     ends first, "probed" where the probes ended first, "scatter" where they
     ended with a rise the re-runs' scatter could make: the interval is at
     least that wide), points [(value, rise)], scatter [(value, the
-    standard deviation the re-runs' scatter gives the rise)] and unconfirmed
-    (per side: None, or (value, rise as run) of the first probe inside the
-    interval whose run, unprojected, rose beyond RISE and its scatter).
-    ``refit(x)``, when given, returns x with the other free coordinates
-    fitted by re-runs (parameter 0 held); it is called on such a probe,
-    which is then scored on the re-fitted run's own rise (``refitted``:
-    those probes' values)."""
+    standard deviation the re-runs' scatter gives the rise)] and refitted
+    (the values of the probes scored on a re-fit). ``refit(x)`` returns x
+    with the other free coordinates fitted by re-runs, parameter 0 held: it
+    is called on a probe whose run, unprojected, rose beyond RISE and its
+    scatter while its projection did not."""
     rest = [j for j in np.flatnonzero(free) if j != 0]
     keep = projector(jac[:, rest])
     r0 = fun(x)
@@ -82,10 +79,9 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None, refit=None
                 rerun_scatter(np.eye(len(r)), r, diff))
 
     step = 2.0 * se if math.isfinite(se) and se > 0 else 0.25 * (hi[0] - lo[0])
-    points, scatter, interval, edges, unconfirmed = [(float(x[0]), 0.0)], [], [], [], []
-    refitted = []
+    points, scatter, interval, edges, refitted = [(float(x[0]), 0.0)], [], [], [], []
     for side in (-1.0, 1.0):
-        last, edge, how, linear_only = (float(x[0]), 0.0), None, "probed", None
+        last, edge, how = (float(x[0]), 0.0), None, "probed"
         for k in range(probes):
             value = float(np.clip(x[0] + side * step * 2 ** k, lo[0], hi[0]))
             if value == last[0]:
@@ -93,12 +89,11 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None, refit=None
                 break
             moved = _moved(x, r0, jac, rest, value, lo, hi)
             rise, spread, as_run, spread_run = scored(moved)
-            if (refit is not None and rise < max(RISE, SIGNIFICANT * spread)
+            if (rise < max(RISE, SIGNIFICANT * spread)
                     and as_run >= max(RISE, SIGNIFICANT * spread_run)):
                 # the projection uses the knobs' action at the fit, which here is
                 # belied: the run with the knobs fitted by re-runs is the measure
                 _, _, rise, spread = scored(refit(moved))
-                as_run, spread_run = rise, spread
                 refitted.append(value)
             if not math.isfinite(rise):
                 # a re-run that gave no value: this side ends at the last probe
@@ -113,18 +108,14 @@ def profile(fun, x, jac, free, lo, hi, se, probes=PROBES, draws=None, refit=None
                 edge, how = start[0] + (value - start[0]) * (1.0 - a) / (b - a), "rise"
                 break
             how = "scatter" if rise >= RISE else "probed"
-            if linear_only is None and as_run >= max(RISE, SIGNIFICANT * spread_run):
-                linear_only = (value, as_run)
             last = (value, rise)
             if value in (lo[0], hi[0]):
                 how = "range"
                 break
         interval.append(last[0] if edge is None else edge)
         edges.append(how)
-        unconfirmed.append(linear_only)
     return dict(interval=tuple(interval), edges=tuple(edges), points=sorted(points),
-                scatter=sorted(scatter), unconfirmed=tuple(unconfirmed),
-                refitted=sorted(refitted))
+                scatter=sorted(scatter), refitted=sorted(refitted))
 
 
 def rerun_scatter(keep, r, diff):

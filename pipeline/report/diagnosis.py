@@ -16,8 +16,7 @@ from pipeline.report.diagnosis_text import (TEST_LABELS, fitted_text, held_text,
                                             next_tests_lines, scatter_lines,
                                             screening_lines, sigma_text, sizes_text, test_text,
                                             unmeasured_lines, verdict_text)
-from pipeline.report.improve_text import (probes_text, profile_text, refined_text, rerun_text,
-                                          unconfirmed_text)
+from pipeline.report.improve_text import probes_text, profile_text, refined_text, rerun_text
 from pipeline.spec.measurements import shape_text
 from pipeline.spec.points import SLENDERNESS
 from pipeline.spec.quantities import QUANTITIES
@@ -245,11 +244,10 @@ def write_improve_report(res, folder):
                   + ", ".join(f"{k} x{v:.3g}" for k, v in res["knobs"].items()) + ".")
         if res.get("profile"):
             fitted += (f" {profile_text(res)}: where the weighted misfit, with the knobs "
-                       "re-fitted, has risen by 1 and by twice what re-running the same "
+                       "re-fitted (by re-runs where a probe's own run belies their linear "
+                       "re-fit), has risen by 1 and by twice what re-running the same "
                        "packings scatters it (where it departs from +- 1 s.e., the response "
                        f"is not linear in the size). Re-runs: {probes_text(res['profile'])}.")
-            unconfirmed = unconfirmed_text(res)
-            fitted += f" {unconfirmed}" if unconfirmed else ""
     rerun = rerun_text(res)
     searched = refined_text(res)
     lines = ["", f"## What was added: {effect}", "", fitted + (f" {searched}" if searched else ""),

@@ -57,24 +57,6 @@ def profile_text(res):
             f"{low:.3g}{ends[how_low]} to {high:.3g}{ends[how_high]}")
 
 
-def unconfirmed_text(res):
-    """Each side of improve's profile interval that only the knobs' linear
-    re-fit holds (pipeline.loop.profile), as a sentence; empty where none
-    does or without a profile."""
-    prof = res.get("profile")
-    if not prof:
-        return ""
-    sides = [f"{side} the fit, run at {prof['parameter']} {value:.3g} with the knobs one "
-             f"linear step from the fit, the misfit rose by {rise:+.3g}"
-             for side, u in zip(("below", "above"), prof.get("unconfirmed") or (None, None))
-             if u for value, rise in [u]]
-    if not sides:
-        return ""
-    return ("The interval rests on the knobs' linear re-fit where its own runs rise: "
-            + "; ".join(sides) + ". The knobs act far from linearly there, and the edge "
-            "on that side may lie nearer the fit than the interval says.")
-
-
 def probes_text(prof):
     """The profile's re-runs, e.g. "friction 0.162: misfit +14.7 (re-runs
     scatter it by +- 7.82)", to three figures (an edge needs twice the

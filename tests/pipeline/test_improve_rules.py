@@ -271,7 +271,6 @@ def test_a_saturating_effect_is_bounded_below_only(tiny_study, measurements, mon
     # above, the knob's one linear step follows the secant the friction no longer
     # has (its run rose by 1.4): fitted by re-runs, the knob confirms the flat profile
     assert prof["refitted"] == pytest.approx([0.5 + 2 * se, 1.0])
-    assert prof["unconfirmed"] == (None, None)
     assert all(abs(r) < 1e-6 for v, r in prof["points"] if v > 0.5)
 
 

@@ -1,6 +1,6 @@
 """The profile interval (pipeline.loop.profile) on residuals written down: a
 linear model with a correlated knob, one whose re-runs fail, one bounded by
-its range."""
+its range, knobs that act far from linearly, re-runs that scatter."""
 import math
 
 import numpy as np
@@ -8,7 +8,7 @@ import pytest
 
 from pipeline.loop.profile import profile, rerun_scatter
 from pipeline.loop.refine import fit_by_reruns
-from pipeline.report.improve_text import probes_text, profile_text, unconfirmed_text
+from pipeline.report.improve_text import probes_text, profile_text
 
 JAC = 10 * np.array([[1.0, 1.0], [2.0, 1.0], [1.0, 0.0], [0.5, 2.0]])   # size, knob
 TRUTH = np.array([0.3, 0.1])
@@ -25,48 +25,35 @@ def _se():
     return math.sqrt(cov[0, 0])
 
 
+def _knobs_by_reruns(fun, jac, lo, hi, free):
+    """The refit improve gives the profile: the other free coordinates fitted
+    by re-runs, ``jac``'s columns their Jacobian."""
+    rest = free & (np.arange(len(free)) != 0)
+    return lambda x: fit_by_reruns(fun, x, lambda r: jac[:, rest], rest, lo, hi)
+
+
+def _never(x):
+    raise AssertionError("no probe here needs its knobs fitted by re-runs")
+
+
 def test_a_linear_model_with_a_correlated_knob_gives_the_standard_error():
     """The knob re-fitted at each probe: the misfit rises by (d / s.e.)^2, 4
     at 2 s.e., so each edge lies 1 s.e. from the fit."""
     se = _se()
-    prof = profile(_linear, TRUTH.copy(), JAC, FREE, LO, HI, se)
+    # the knobs' one linear step is exact here: every run confirms its projection
+    prof = profile(_linear, TRUTH.copy(), JAC, FREE, LO, HI, se, _never)
     assert prof["edges"] == ("rise", "rise")
     assert prof["interval"] == pytest.approx((0.3 - se, 0.3 + se), rel=1e-9)
     rises = [r for v, r in prof["points"] if v != 0.3]
     assert rises == pytest.approx([4.0, 4.0], rel=1e-9)
-    # the knobs' one linear step is exact here: every run confirms its projection
-    assert prof["unconfirmed"] == (None, None)
-    assert unconfirmed_text(dict(profile=dict(prof, parameter="f"))) == ""
-
-
-def test_a_side_only_the_knobs_linear_re_fit_holds_is_named():
-    """A size fully aliased with a knob that acts as exp(knob) - 1: the
-    projection cancels every rise (the size is not bounded), while the run at
-    the knob's one linear step, knob = -d, keeps s (d + exp(-d) - 1): its own
-    rise |s|^2 (d + exp(-d) - 1)^2 passes 1 at the second probe, d = -+0.4."""
-    s = 10 * np.array([1.0, 2.0, 1.0, 0.5])
-
-    def fun(x):
-        return s * ((x[0] - 1.0) + math.expm1(x[1]))
-    jac = np.column_stack([s, s])
-    prof = profile(fun, np.array([1.0, 0.0]), jac, FREE, np.array([0.0, -5.0]),
-                   np.array([2.0, 5.0]), 0.1)
-    assert prof["edges"] == ("probed", "probed")
-    assert prof["interval"] == pytest.approx((0.2, 1.8))
-    assert [r for _, r in prof["points"]] == pytest.approx([0.0] * 7, abs=1e-9)
-    (low, low_rise), (high, high_rise) = prof["unconfirmed"]
-    assert (low, high) == pytest.approx((0.6, 1.4))
-    assert low_rise == pytest.approx(s @ s * (-0.4 + math.exp(0.4) - 1) ** 2)
-    assert high_rise == pytest.approx(s @ s * (0.4 + math.exp(-0.4) - 1) ** 2)
-    text = unconfirmed_text(dict(profile=dict(prof, parameter="friction")))
-    assert "below the fit, run at friction 0.6" in text and f"{high_rise:+.3g}" in text
+    assert prof["refitted"] == []
 
 
 def test_the_range_ends_a_side_where_the_misfit_stays_flat():
     """A fit at 0.05 (its s.e. 0.053) probed with steps of 2 x 0.02: the
     misfit rises by 0.57 at 0.01 and by 0.9 at 0, where the range ends."""
     x = np.array([0.05, 0.1])
-    prof = profile(lambda z: _linear(z) - _linear(x), x, JAC, FREE, LO, HI, 0.02)
+    prof = profile(lambda z: _linear(z) - _linear(x), x, JAC, FREE, LO, HI, 0.02, _never)
     assert _se() == pytest.approx(0.0528, abs=1e-4)
     assert prof["edges"][0] == "range" and prof["interval"][0] == 0.0
     assert prof["points"][0] == pytest.approx((0.0, (0.05 / _se()) ** 2), rel=1e-9)
@@ -76,7 +63,7 @@ def test_the_range_ends_a_side_where_the_misfit_stays_flat():
 def test_a_re_run_without_a_value_ends_its_side_at_the_last_probe():
     def fails_above(x):
         return np.full(4, np.nan) if x[0] > 0.31 else _linear(x)
-    prof = profile(fails_above, TRUTH.copy(), JAC, FREE, LO, HI, 0.01)
+    prof = profile(fails_above, TRUTH.copy(), JAC, FREE, LO, HI, 0.01, _never)
     assert prof["edges"][1] == "probed" and prof["interval"][1] == 0.3
     assert all(math.isfinite(r) for _, r in prof["points"])
 
@@ -123,6 +110,7 @@ def _sides(seeds, jitter, saturates_at, with_draws):
         x[fitted] -= np.linalg.pinv(jac[:, fitted]) @ exact(x)
         se = math.sqrt(np.linalg.inv(jac.T @ jac)[0, 0])
         out.append(profile(fun, x, jac, free, lo, hi, se,
+                           _knobs_by_reruns(fun, jac, lo, hi, free),
                            draws=draws if with_draws else None))
     return out
 
@@ -139,11 +127,17 @@ def test_re_run_scatter_on_a_plateau_is_not_taken_for_a_bound():
     assert np.mean([p["edges"][1] == "rise" for p in exact]) > 0.3
     assert np.mean([p["edges"][1] == "rise" for p in counted]) < 3 * 0.023 + 0.01
     # on the plateau the rise is scatter alone: its mean is near zero (the fit's
-    # run scatters as much as the probe's) and its spread what the scatter says
+    # run scatters as much as the probe's) and its spread what the scatter says.
+    # On the plateau the knobs' linear step follows a signature the size no longer
+    # has, so about one probe in four has its knobs fitted by re-runs; it keeps
+    # the least of those runs, a new draw each, which lowers its rise: a lower
+    # rise only widens the interval
     rises = [r for p in counted for v, r in p["points"] if v > 0.5]
     spreads = [s for p in counted for v, s in p["scatter"] if v > 0.5]
-    assert abs(np.mean(rises)) < 0.2 * np.mean(spreads)
+    assert -0.35 * np.mean(spreads) < np.mean(rises) < 0.2 * np.mean(spreads)
     assert np.std(rises) == pytest.approx(np.mean(spreads), rel=0.25)
+    refitted = sum(v > 0.5 for p in counted for v in p["refitted"])
+    assert 0.1 * len(rises) < refitted < 0.35 * len(rises)
 
 
 def test_a_size_that_acts_is_still_bounded_through_the_scatter():
@@ -193,26 +187,24 @@ def test_a_knob_at_its_bound_ends_the_interval_once_re_runs_fit_it():
     def fun(x):
         return s * (x[0] + np.clip(x[1], -1.0, 1.0))
     jac = np.column_stack([s, s])
-    x = np.zeros(2)
-    alone = profile(fun, x, jac, FREE, lo, hi, 0.5)
-    assert alone["edges"] == ("probed", "probed") and alone["interval"] == (-4.0, 4.0)
-    assert alone["unconfirmed"] == ((-2.0, pytest.approx(s @ s)), (2.0, pytest.approx(s @ s)))
-    prof = profile(fun, x, jac, FREE, lo, hi, 0.5, refit=lambda z: fit_by_reruns(
-        fun, z, lambda r: jac[:, 1:], np.array([False, True]), lo, hi))
+    prof = profile(fun, np.zeros(2), jac, FREE, lo, hi, 0.5,
+                   _knobs_by_reruns(fun, jac, lo, hi, FREE))
     assert prof["edges"] == ("rise", "rise")
     assert prof["interval"] == pytest.approx((-1.04, 1.04), rel=1e-6)
+    # at d = 1 the clipped linear step is exact; at 2 the projection said 0
     assert prof["refitted"] == [-2.0, 2.0]
-    assert prof["unconfirmed"] == (None, None)
     assert "2: misfit +625, the knobs fitted by re-runs" in probes_text(
         dict(prof, parameter="f"))
 
 
 def test_re_runs_that_refit_an_aliased_knob_confirm_its_flat_profile():
-    """The size aliased with a knob acting as exp(knob) - 1 (above): fitted by
-    re-runs, the knob cancels every probe's residual (knob = ln(2 - size)),
-    so the profile is flat as the projection said and no side rests on the
-    linear re-fit. The probes re-fitted are those whose linear step left a
-    rise beyond 1: all but the first pair (0.8, 1.2; 0.29 and 0.22)."""
+    """A size fully aliased with a knob acting as exp(knob) - 1: the
+    projection cancels every rise, while the run at the knob's one linear
+    step, knob = -d, keeps s (d + exp(-d) - 1), a rise |s|^2 (d + exp(-d) -
+    1)^2 beyond 1 from the second probe on (0.29 and 0.22 at d = -+0.2, 5.3
+    and 3.1 at -+0.4). Fitted by re-runs, the knob cancels each of those
+    probes' residual (knob = ln(2 - size)): the profile is flat, as the
+    projection said, to the last probes."""
     s = 10 * np.array([1.0, 2.0, 1.0, 0.5])
 
     def fun(x):
@@ -225,9 +217,8 @@ def test_re_runs_that_refit_an_aliased_knob_confirm_its_flat_profile():
         # improve takes the knobs' columns at each run (refine.Knobs.at)
         return fit_by_reruns(fun, x, lambda r: (s * (r[0] / s[0] + 2.0 - x[0]))[:, None],
                              np.array([False, True]), lo, hi)
-    prof = profile(fun, np.array([1.0, 0.0]), jac, FREE, lo, hi, 0.1, refit=refit)
+    prof = profile(fun, np.array([1.0, 0.0]), jac, FREE, lo, hi, 0.1, refit)
     assert prof["edges"] == ("probed", "probed")
     assert prof["interval"] == pytest.approx((0.2, 1.8))
-    assert prof["unconfirmed"] == (None, None)
     assert prof["refitted"] == pytest.approx([0.2, 0.6, 1.4, 1.8])
     assert all(abs(rise) < 1e-3 for _, rise in prof["points"])
