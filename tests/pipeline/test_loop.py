@@ -12,6 +12,7 @@ import sys
 import pytest
 
 from pipeline.loop.diagnose import diagnose
+from pipeline.loop.refine import POLISH
 from pipeline.loop.trials import trial_settings
 from pipeline.spec.measurements import load_measurements
 from pipeline.run.scheduler import open_client
@@ -134,9 +135,12 @@ def test_improve_recovers_the_hidden_value_and_the_error_falls(hidden_friction, 
     assert 0 < se and abs(value - 0.4) <= 2.5 * se, res
     assert res["weighted_rmse_after"] < 0.7 * res["weighted_rmse_before"], res
     # the fit's 6, the start it did not take (the diagnosis' trial runs, cached)
-    # and the profile's re-runs, at most two per side
+    # and the profile's re-runs, at most two per side, with up to POLISH - 1 more
+    # for each probe whose knobs were fitted by re-runs
     prof = res["profile"]
-    assert res["evaluations"] <= 7 + len(prof["points"]) - 1 <= 11
+    probes = len(prof["points"]) - 1
+    assert probes <= 4
+    assert res["evaluations"] <= 7 + probes + (POLISH - 1) * len(prof["refitted"])
     low, high = prof["interval"]
     assert low < value < high and prof["parameter"] == "friction"
 
