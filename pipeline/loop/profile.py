@@ -26,9 +26,10 @@ what the fit projects, not what a run gives: where the knobs act far from
 linearly, a probe can sit inside the interval on the projection while its
 own run, the knobs one linear step from the fit, is far worse. Such a probe
 has the knobs (and the effect's other parameters) fitted by re-runs and is
-scored on that run's own misfit, unprojected: at least what the best knobs
-would leave there, so an edge found so lies, if anything, nearer the fit
-than the true one."""
+scored on that run's own misfit, unprojected. A fit that stops short leaves
+it above what the best knobs would (an edge nearer the fit than the true
+one); the least of several runs, each a new draw, lies below where runs
+scatter (an edge farther out)."""
 import math
 
 import numpy as np
