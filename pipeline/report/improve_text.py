@@ -60,7 +60,8 @@ def profile_text(res):
 def probes_text(prof):
     """The profile's re-runs, e.g. "friction 0.162: misfit +14.7 (re-runs
     scatter it by +- 7.82)", to three figures (an edge needs twice the
-    scatter); the scatter part only where the re-runs scatter."""
+    scatter); the scatter part only where the re-runs scatter, and "the
+    knobs fitted by re-runs" where the probe's rise is that re-fit's."""
     scatter = dict(prof.get("scatter", ()))
     refitted = prof.get("refitted", ())
     return "; ".join(f"{prof['parameter']} {value:.3g}: misfit {rise:+.3g}"
