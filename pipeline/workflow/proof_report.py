@@ -25,8 +25,9 @@ def summary_markdown(result, design):
              "and after improve (the top-ranked effect fitted with the knobs, re-run). "
              "Recovered: the fitted value +- its standard error with the knobs free, and "
              "its 68 % profile interval from re-runs (pipeline.loop.profile).", "",
-             "The loop's answer: the verdict after improve re-ran the top-ranked effect "
-             "(pipeline.loop.verdict.loop_answer).", "",
+             "The loop's answer: the verdict after improve re-ran the top-ranked effect, "
+             "confirmed on packings none of the fit's runs had where it overrules the "
+             "diagnosis (pipeline.loop.verdict.loop_answer).", "",
              "| hidden effect | value | ranked first | top | verdict | loop's answer | "
              "recovered | "
              "weighted RMSE before / knobs alone / after improve | fall | left out: verdict "
