@@ -7,7 +7,8 @@ import numpy as np
 from scipy import optimize
 
 from dem_core.effects import get
-from pipeline.loop.diagnose import REFIT_KNOBS, diagnose, diagnosis_rows, evaluate, noise_key
+from pipeline.loop.diagnose import (REFIT_KNOBS, diagnose, diagnosis_rows, evaluate,
+                                    evaluate_beside, noise_key)
 from pipeline.loop.noise import covariance, key_correlation, key_name
 from pipeline.loop.profile import PROBES, profile
 from pipeline.loop.ranking import errors, joint, projector, tail
@@ -191,15 +192,14 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
     # the knobs and the effect's parameters the fit moved, as many as the data see
     left = None if kept_start else rerun_lack_of_fit(best_r * sigma, cov, diagnosis["verdict"],
                                                      seen_rank)
-    confirmation, again = None, None
+    confirmation = None
     if rerun_promotes(diagnosis, effect, left):
         # the fit is the least misfit of its runs, which scatter: before it
         # overrules the diagnosis it runs once more on packings none of them had
-        again = Evaluator(replace(study, seed=study.seed + CONFIRM_DRAW), lambda: client,
-                          cache_dir, progress=progress)
-        mean = evaluate(again, rows, {"x": variant(best_x)})["x"][0]
-        confirmation = rerun_lack_of_fit(mean - measured, cov, diagnosis["verdict"], seen_rank)
-        confirmation["seed"] = study.seed + CONFIRM_DRAW
+        fresh = replace(study, seed=study.seed + CONFIRM_DRAW)
+        mean = evaluate_beside(ev, fresh, rows, {"x": variant(best_x)})["x"][0]
+        confirmation = dict(rerun_lack_of_fit(mean - measured, cov, diagnosis["verdict"],
+                                              seen_rank), seed=fresh.seed)
     res = dict(effect=effect, values={p.name: float(v) for p, v in zip(params, values)},
                value_se={p.name: float(e) for p, e in zip(params, se)},
                correlation=corr.tolist(), profile=prof,
@@ -209,11 +209,9 @@ def improve(study, measurements, effect, client, cache_dir, knobs=None, diagnosi
                points_before=diagnosis["points"],
                rel_error_after=(best_r * sigma / measured).tolist(),
                z_after=best_r.tolist(),
-               evaluations=len(seen) + (again is not None),
-               runs_computed=ev.computed + (again.computed if again else 0),
-               runs_cached=ev.cached + (again.cached if again else 0),
-               kept_start=kept_start, lack_of_fit_after=left, confirmation=confirmation,
-               refined=refined,
+               evaluations=len(seen) + (confirmation is not None),
+               runs_computed=ev.computed, runs_cached=ev.cached, kept_start=kept_start,
+               lack_of_fit_after=left, confirmation=confirmation, refined=refined,
                sized_by="the scatter between specimens" if by_scatter else "the means")
     res["answer"] = loop_answer(diagnosis, res)
     return res

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.loop import improve as improve_module
+from pipeline.loop import diagnose as diagnose_module, improve as improve_module
 from pipeline.loop.refine import POLISH
 from pipeline.loop.scatter import EXPLAINS_SCATTER
 from pipeline.spec.measurements import load_measurements
@@ -112,6 +112,8 @@ def test_a_re_run_overrules_the_diagnosis_only_where_other_packings_agree(
             out = _as_runs(label, mean + np.array([elsewhere * SIGMA[0], 0.0, 0.0]))
         return out
     monkeypatch.setattr(improve_module, "evaluate", evaluate)
+    # the confirmation runs through diagnose.evaluate_beside, on its own packings
+    monkeypatch.setattr(diagnose_module, "evaluate", evaluate)
     diagnosis = _diagnosis(0.9, helps)
     diagnosis["verdict"].update(verdict="structure remains that no candidate explains",
                                 effect=None)
