@@ -14,6 +14,7 @@ import numpy as np
 from pipeline.calibrate.evaluation import AngleEvaluator
 from pipeline.calibrate.saved import error_text, save
 from pipeline.calibrate.stages import TOLERANCE
+from pipeline.run.evaluator import packing_values
 from pipeline.spec.envelope import mohr_coulomb
 from pipeline.spec.microparameters import to_model
 from pipeline.spec.points import TESTS
@@ -46,29 +47,26 @@ def holdout_values(study, result, client, cache_dir, packings=HOLDOUT_PACKINGS):
                         progress=True)
     by_point = ev.evaluator.run({0: to_model(result["material"], study.effects)},
                                 ev.points(TESTS))[0]
-    return packing_values(by_point, first, first_b), dict(computed=ev.computed,
-                                                          cached=ev.cached)
+    return held_values(by_point, first, first_b), dict(computed=ev.computed,
+                                                       cached=ev.cached)
 
 
-def packing_values(by_point, first, first_brazilian):
+def held_values(by_point, first, first_brazilian):
     """Per-packing quantities of ``by_point`` ({point: payloads in packing
     order}) from packing ``first`` on (``first_brazilian`` for the Brazilian):
     UCS and E of each UCS test, the tensile strength of each disc, and the
     cohesion and friction angle of each packing's own Mohr-Coulomb fit;
     ``envelope``: (sigma_3 of each row, peak sigma_1 [row, packing])."""
-    def values(test, key, confinement=0.0):
-        start = first_brazilian if test == "brazilian" else first
+    def values(test, quantity, confinement=0.0):
         runs = next(r for p, r in by_point.items()
                     if p.test == test and (test == "brazilian" or p.confinement_mpa == confinement))
-        return np.array([r["record"][key] if r["status"] == "ok" else math.nan
-                         for r in runs[start:]], float)
+        start = first_brazilian if test == "brazilian" else first
+        return packing_values(runs[start:], RECORD_KEYS[quantity])
 
-    out = dict(ucs=values("ucs", RECORD_KEYS["peak_stress"]),
-               youngs_modulus=values("ucs", RECORD_KEYS["youngs_modulus"]),
-               tensile_strength=values("brazilian", RECORD_KEYS["tensile_strength"]))
+    out = dict(ucs=values("ucs", "peak_stress"), youngs_modulus=values("ucs", "youngs_modulus"),
+               tensile_strength=values("brazilian", "tensile_strength"))
     confs = sorted({p.confinement_mpa for p in by_point if p.test == "triaxial"})
-    peaks = np.array([out["ucs"]] + [values("triaxial", RECORD_KEYS["peak_stress"], c)
-                                     for c in confs])
+    peaks = np.array([out["ucs"]] + [values("triaxial", "peak_stress", c) for c in confs])
     fits = [mohr_coulomb([0.0] + confs, col) if np.all(np.isfinite(col)) else (math.nan,) * 2
             for col in peaks.T]
     out["cohesion"] = np.array([f[0] for f in fits], float)

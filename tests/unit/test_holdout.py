@@ -41,7 +41,7 @@ def payloads(envelopes, moduli, tensile, failed=()):
 def test_each_held_out_packing_gets_its_own_envelope_and_the_calibrations_are_left_out():
     envelopes = [(99.0, 10.0), (99.0, 10.0), (11.1, 53.2), (9.5, 50.0), (12.0, 56.0)]
     by_point = payloads(envelopes, [1.0, 1.0, 30.0, 33.0, 36.0], [1.0, 6.0, 6.5, 7.0, 7.5])
-    v = holdout.packing_values(by_point, first=2, first_brazilian=1)
+    v = holdout.held_values(by_point, first=2, first_brazilian=1)
     assert v["cohesion"] == pytest.approx([11.1, 9.5, 12.0], rel=1e-12)
     assert v["friction_angle"] == pytest.approx([53.2, 50.0, 56.0], rel=1e-12)
     assert v["ucs"] == pytest.approx([sigma1(c, phi, 0.0) for c, phi in envelopes[2:]])
@@ -56,7 +56,7 @@ def test_a_failed_run_leaves_its_packing_out_of_that_quantity_only():
     envelopes = [(10.0, 50.0)] * 4
     by_point = payloads(envelopes, [30.0] * 4, [6.0] * 4,
                         failed={("triaxial", 2), ("brazilian", 3)})
-    v = holdout.packing_values(by_point, first=1, first_brazilian=1)
+    v = holdout.held_values(by_point, first=1, first_brazilian=1)
     assert np.isnan(v["cohesion"][1]) and np.isfinite(v["cohesion"][[0, 2]]).all()
     assert np.isfinite(v["ucs"]).all()
     assert np.isnan(v["tensile_strength"][2])
