@@ -191,6 +191,8 @@ def calibrate_cmd(args):
     try:
         with LazyClient(args.workers or 2, args.scheduler) as client:
             result = ensure_calibrated(study, folder, client, log=log, force=args.force)
+            # a loaded calibration's recorded check has been warned about already
+            warned = holdout_misses_text(result.get("holdout"))
             if args.holdout:
                 held = holdout.check(study, result, client, folder, args.holdout)
     except SchedulerUnreachable as err:
@@ -206,7 +208,7 @@ def calibrate_cmd(args):
     if args.holdout:
         text += (f"\nheld-out check: {held['runs_computed']} virtual tests run, "
                  f"{held['runs_cached']} from cache")
-        if warning := holdout_misses_text(held):
+        if (warning := holdout_misses_text(held)) and warning != warned:
             log("WARNING " + warning)
     emit(args, text, summary)
     return 0
